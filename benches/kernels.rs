@@ -29,7 +29,7 @@ use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use milank::config::{Case, RunOverrides, System};
 use milank::constants::G_AU3_MSUN_YR2;
 use milank::elements::{to_state, Elements};
-use milank::nbody::{kepler_drift, ElementFrame, Simulation, WhOptions};
+use milank::nbody::{kepler_drift, Coordinates, ElementFrame, Simulation, WhOptions};
 use milank::orbit::disturbing::{rd_gradient, Hkpq, SemiMajorAxisFunctions};
 use milank::orbit::rd4::{Rd4History, Rd4Model};
 use milank::orbit::OrbitSample;
@@ -351,6 +351,40 @@ fn wh_step(c: &mut Criterion<ThreadCpu>) {
             g.bench_function(format!("{name}_corr11_checked"), |bch| {
                 bch.iter(|| {
                     let t = sim.t_yr() + 1.5 * sim.dt_yr();
+                    sim.integrate_to(t).unwrap()
+                })
+            });
+        }
+    }
+
+    // Democratic heliocentric, no corrector: the scalar kernels against the SIMD lanes
+    // (WhOptions::vectorized), one public step and 100 steps through integrate_to (checks
+    // every 10 steps, as in a run; divide by 100 for ns/step).
+    for (name, make) in &systems {
+        if name.contains("gr") {
+            continue;
+        }
+        for vectorized in [false, true] {
+            let tag = if vectorized { "lanes" } else { "scalar" };
+            let dh = |corr: u32| {
+                let mut s = make(corr);
+                let st = s.synchronized();
+                let mut o = WhOptions::new(s.dt_yr());
+                o.corrector_order = 0;
+                o.coordinates = Coordinates::DemocraticHeliocentric;
+                o.vectorized = vectorized;
+                s = Simulation::from_barycentric(&st.masses_msun, &st.pos_au, &st.vel_au_yr, o)
+                    .unwrap();
+                s
+            };
+            let mut sim = dh(0);
+            g.bench_function(format!("{name}_dh_{tag}_step"), |bch| {
+                bch.iter(|| sim.step())
+            });
+            let mut sim = dh(0);
+            g.bench_function(format!("{name}_dh_{tag}_x100"), |bch| {
+                bch.iter(|| {
+                    let t = sim.t_yr() + 100.5 * sim.dt_yr();
                     sim.integrate_to(t).unwrap()
                 })
             });

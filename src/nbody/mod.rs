@@ -8,6 +8,7 @@
 //! - [`kepler`]: the exact Kepler drift (universal variables, staged solver);
 //! - [`whfast`]: the WH map, symplectic correctors (orders 3-17), lazy synchronisation,
 //!   close-encounter and unbound detection: [`Simulation`];
+//! - [`lanes`]: the democratic-heliocentric kernels eight planets at a time (SIMD lanes);
 //! - [`gr`]: the GR potential (Nobili & Roxburgh 1986, REBOUNDx `gr_potential`);
 //! - [`diagnostics`]: energy, angular momentum, Hill radii, trends;
 //! - [`history`]: the run filtered into mean orbits, an [`crate::orbit::OrbitHistory`].
@@ -30,6 +31,7 @@ pub mod diagnostics;
 pub mod gr;
 pub mod history;
 pub mod kepler;
+pub mod lanes;
 pub mod whfast;
 
 pub use coords::Coordinates;

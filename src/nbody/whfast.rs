@@ -84,6 +84,7 @@ use super::coords::{
 use super::diagnostics::{angular_momentum, mutual_hill_radius, total_energy};
 use super::gr::gr_acc_prefactor;
 use super::kepler::kepler_drift;
+use super::lanes::{kernels_for_cpu, LaneIsa, Lanes8, LANES};
 
 /// `alpha = sqrt(7/40)`: the corrector drifts are multiples `k alpha dt` (Wisdom et al. 1996).
 pub const CORRECTOR_ALPHA: f64 =
@@ -166,6 +167,11 @@ pub struct WhOptions {
     /// Steps between checks for unbound orbits / non-finite values and refreshes of the Hill
     /// radii (>= 1).
     pub check_interval_steps: u32,
+    /// Run the drift, kick and jump eight planets at a time in SIMD lanes
+    /// ([`super::lanes`]; AVX-512 or AVX2 chosen at run time). Needs democratic
+    /// heliocentric coordinates, no corrector and at most 8 planets. Same map as the scalar
+    /// democratic path, to rounding. Default false.
+    pub vectorized: bool,
 }
 
 impl WhOptions {
@@ -179,6 +185,7 @@ impl WhOptions {
             coordinates: Coordinates::Jacobi,
             encounter_hill_factor: 1.0,
             check_interval_steps: 10,
+            vectorized: false,
         }
     }
 }
@@ -306,6 +313,13 @@ pub struct Simulation {
     /// First body whose Kepler drift failed.
     kepler_failure: Option<usize>,
     names: Vec<String>,
+    /// The SIMD lanes ([`WhOptions::vectorized`]) and the instruction set they run on.
+    lanes: Option<Box<Lanes8>>,
+    isa: LaneIsa,
+    /// The lanes hold a newer state than `x`, `v` (planets 1..): copy back before reading.
+    aos_stale: bool,
+    /// `x`, `v` (or the thresholds) changed outside the lanes: reload before the next step.
+    lanes_stale: bool,
 }
 
 fn check_vec(v: &Vec3, what: &str, i: usize) -> Result<()> {
@@ -379,6 +393,19 @@ impl Simulation {
                 "corrector_order = {} needs Jacobi coordinates (use 0 with democratic heliocentric)",
                 opts.corrector_order
             )));
+        }
+        if opts.vectorized {
+            if opts.coordinates != Coordinates::DemocraticHeliocentric {
+                return Err(ctx(
+                    "vectorized = true needs democratic heliocentric coordinates".into(),
+                ));
+            }
+            if n - 1 > LANES {
+                return Err(ctx(format!(
+                    "vectorized = true holds at most {LANES} planets, got {}",
+                    n - 1
+                )));
+            }
         }
         if !opts.gr.is_empty() && opts.gr.len() != n - 1 {
             return Err(ctx(format!(
@@ -465,11 +492,21 @@ impl Simulation {
             kepler_failure: None,
             names: Vec::new(),
             masses,
+            lanes: None,
+            isa: kernels_for_cpu(),
+            aos_stale: false,
+            lanes_stale: true,
         };
         sim.check().map_err(|e| match e {
             Error::Stopped { message, .. } => ctx(format!("initial state: {message}")),
             other => other,
         })?;
+        if opts.vectorized {
+            sim.lanes = Some(Box::new(Lanes8::new(
+                &sim.x, &sim.v, &sim.gm, &sim.gr_k, &sim.thr2,
+            )));
+            sim.lanes_stale = false;
+        }
         Ok(sim)
     }
 
@@ -773,6 +810,11 @@ impl Simulation {
     /// Problems found (encounters, solver failures) are reported by [`Simulation::check`]
     /// and [`Simulation::integrate_to`].
     pub fn step(&mut self) {
+        if self.lanes.is_some() {
+            self.step_lanes();
+            self.pull_lanes();
+            return;
+        }
         let dt = self.dt;
         let first = self.synchronized;
         if first && !self.corrector.is_empty() {
@@ -791,12 +833,63 @@ impl Simulation {
         self.n_steps += 1;
     }
 
+    /// One step on the SIMD lanes (same map as the democratic branch of
+    /// [`Simulation::step`]); leaves `x`, `v` stale (see [`Simulation::pull_lanes`]).
+    fn step_lanes(&mut self) {
+        let dt = self.dt;
+        let first = self.synchronized;
+        let h = if first { 0.5 * dt } else { dt };
+        let isa = self.isa;
+        let Some(l8) = self.lanes.as_deref_mut() else {
+            return;
+        };
+        if self.lanes_stale {
+            l8.load_state(&self.x, &self.v);
+            l8.load_thresholds(&self.thr2, self.masses.len());
+            self.lanes_stale = false;
+        }
+        let rep = l8.drift(isa, h);
+        l8.jump(0.5 * dt);
+        let worst = l8.kick(isa, dt);
+        l8.jump(0.5 * dt);
+        let pair = if worst >= 1.0 {
+            l8.closest_pair()
+        } else {
+            None
+        };
+        for k in 0..3 {
+            self.x[0][k] += h * self.v[0][k];
+        }
+        if let Some(i) = rep.failed_body {
+            self.kepler_failure.get_or_insert(i);
+        }
+        if let Some((i, j, r2)) = pair {
+            self.note_pair(i, j, r2);
+        }
+        self.aos_stale = true;
+        self.synchronized = false;
+        self.n_steps += 1;
+    }
+
+    /// Copies the lanes' state back into `x`, `v` if it is newer.
+    #[inline]
+    fn pull_lanes(&mut self) {
+        if self.aos_stale {
+            if let Some(l8) = self.lanes.as_deref() {
+                l8.store_state(&mut self.x, &mut self.v);
+            }
+            self.aos_stale = false;
+        }
+    }
+
     /// Completes the pending half drift and undoes the corrector in place (no-op when
     /// already synchronised). The next [`Simulation::step`] re-applies the corrector.
     pub fn synchronize(&mut self) {
         if self.synchronized {
             return;
         }
+        self.pull_lanes();
+        self.lanes_stale = true;
         self.drift(0.5 * self.dt);
         if !self.corrector.is_empty() {
             self.apply_corrector(-1.0);
@@ -828,8 +921,13 @@ impl Simulation {
             });
         }
         let n = (k + 1e-9).floor().max(0.0) as u64;
+        let lanes = self.lanes.is_some();
         for _ in 0..n {
-            self.step();
+            if lanes {
+                self.step_lanes();
+            } else {
+                self.step();
+            }
             if self.encounter.is_some() || self.kepler_failure.is_some() {
                 return self.check();
             }
@@ -838,6 +936,7 @@ impl Simulation {
                 self.check()?;
             }
         }
+        self.pull_lanes();
         Ok(())
     }
 
@@ -845,6 +944,9 @@ impl Simulation {
     /// non-finite state, unbound orbit) and refreshes the encounter thresholds. Called by
     /// [`Simulation::integrate_to`]; call it yourself when driving [`Simulation::step`].
     pub fn check(&mut self) -> Result<()> {
+        self.pull_lanes();
+        // The thresholds are refreshed below: the lanes reload them before the next step.
+        self.lanes_stale = true;
         self.steps_since_check = 0;
         let t = self.t_yr();
         let n = self.masses.len();
@@ -995,6 +1097,7 @@ impl Simulation {
     /// over short periods; off by half a drift and the corrector, which are periodic terms
     /// of the step size that such averages remove).
     pub fn raw_state(&mut self) -> (&[Vec3], &[Vec3]) {
+        self.pull_lanes();
         match self.coordinates {
             Coordinates::Jacobi => {
                 jacobi_to_inertial(&self.masses, &self.x, &mut self.pos);
@@ -1010,6 +1113,7 @@ impl Simulation {
     /// Inertial positions (au) of the stored, possibly unsynchronised state: cheap, for
     /// monitoring only (off by half a drift and the corrector).
     pub fn raw_positions(&mut self) -> &[Vec3] {
+        self.pull_lanes();
         match self.coordinates {
             Coordinates::Jacobi => jacobi_to_inertial(&self.masses, &self.x, &mut self.pos),
             Coordinates::DemocraticHeliocentric => {

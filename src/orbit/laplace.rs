@@ -119,7 +119,7 @@ fn series<const M: usize>(s: f64, j: u32, alpha: f64) -> [f64; M] {
         let mut n = 0u64;
         for (m, out) in sum.iter_mut().enumerate() {
             let m = m as u64;
-            if m < j64 || (m - j64) % 2 != 0 {
+            if m < j64 || !(m - j64).is_multiple_of(2) {
                 continue;
             }
             let target = (m - j64) / 2;

@@ -1,12 +1,17 @@
 """REBOUND WHFast reference for the outer solar-system fundamental frequencies.
 
 Integrates the Sun and eight planets from data/solar_system_j2000_de421.csv (DE421 J2000
-barycentric states) 10 Myr into the past with WHFast (dt = -8 d, corrector 11, Jacobi, no GR),
+barycentric states) 10 Myr (or --myr) into the past with WHFast (dt = -8 d, corrector 11, Jacobi, no GR),
 samples heliocentric osculating h, k, p, q every kyr, and finds the leading lines of k + i h
 and q + i p by a frequency analysis (Hann window, FFT peak refined by maximising the windowed
-projection, joint least squares). Writes data/peers/rebound_solar_10myr_freqs.json.
+projection, joint least squares). Writes data/peers/rebound_solar_<N>myr_freqs.json.
 
-    python3 validation/peers/rebound_solar_freqs.py        # ~11 min on one core
+    python3 validation/peers/rebound_solar_freqs.py             # 10 Myr, ~11 min on one core
+    python3 validation/peers/rebound_solar_freqs.py --myr 20    # 20 Myr, ~22 min
+
+Why 20 Myr: Neptune's k + i h has a line at 0.7865 arcsec/yr, 1.7% of g8's amplitude and
+0.11 arcsec/yr from g8 (less than the 0.13 arcsec/yr resolution of 10 Myr), so a 10-Myr
+window moves g8 by up to 2e-3 depending on where it sits; 20 Myr resolves the pair.
 
 Needs `pip install rebound numpy scipy`.
 """
@@ -47,6 +52,10 @@ def naff(x, dt, n=6):
 
 
 def main():
+    import argparse
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--myr", type=int, default=10, help="span into the past, Myr (default 10)")
+    myr = ap.parse_args().myr
     sim = rebound.Simulation()
     sim.G = 0.01720209895 ** 2  # au^3 / (Msun day^2)
     for r in load():
@@ -56,7 +65,7 @@ def main():
     sim.integrator.corrector = 11
     sim.integrator.safe_mode = 0
     sim.move_to_com()
-    n, span = 10001, -1e7 * 365.25
+    n, span = 1000 * myr + 1, -myr * 1e6 * 365.25
     out = np.zeros((n, 8, 4))
     t0 = time.time()
     for i in range(n):
@@ -76,12 +85,12 @@ def main():
         values[label] = min(lines, key=lambda f: abs(f - la))
         print(f"{label} ({names[j]}): {values[label]:.5f} arcsec/yr, La2004 {la} ({(values[label] - la) / abs(la):+.1e})")
     json.dump({
-        "source": f"REBOUND {rebound.__version__} WHFast, dt = -8 d, corrector 11, DE421 J2000 states, 10 Myr into the past, heliocentric elements every kyr",
-        "command": "python3 validation/peers/rebound_solar_freqs.py",
+        "source": f"REBOUND {rebound.__version__} WHFast, dt = -8 d, corrector 11, DE421 J2000 states, {myr} Myr into the past, heliocentric elements every kyr",
+        "command": "python3 validation/peers/rebound_solar_freqs.py" + ("" if myr == 10 else f" --myr {myr}"),
         "date_utc": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
         "run_seconds": round(secs, 1),
         "values_arcsec_yr": values,
-    }, open(os.path.join(ROOT, "data/peers/rebound_solar_10myr_freqs.json"), "w"), indent=1)
+    }, open(os.path.join(ROOT, f"data/peers/rebound_solar_{myr}myr_freqs.json"), "w"), indent=1)
 
 
 if __name__ == "__main__":

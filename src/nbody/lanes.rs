@@ -1,0 +1,551 @@
+//! Eight planets at once: the democratic-heliocentric Wisdom-Holman kernels written across
+//! bodies, so that the compiler maps each planet to one SIMD lane (AVX-512: all 8 in one
+//! register; AVX2: two registers of 4).
+//!
+//! # When to use it
+//! Through [`super::WhOptions::vectorized`], for systems of at most [`LANES`] planets in
+//! democratic heliocentric coordinates, when the cost per step matters (long runs, parameter
+//! grids). It integrates the same map as the scalar democratic-heliocentric path of
+//! [`super::whfast`] (`D(dt/2) J(dt/2) K(dt) J(dt/2) D(dt/2)`, Duncan, Levison & Lee 1998),
+//! so the two agree to rounding; the tests hold them together. No correctors (those need
+//! Jacobi coordinates).
+//!
+//! # Method (the idea of WHFast512, Javaheri, Rein & Tamayo 2023, MNRAS 523, 2519; written
+//! here from the equations, not from its code)
+//! - Layout: structure of arrays, `x[k][lane]`, lane `l` = planet `l + 1`. Unused lanes hold
+//!   massless dummies on wide circular orbits (10^4 au apart), so every lane always computes
+//!   and nothing is masked.
+//! - Drift: each lane solves its own universal Kepler equation (see [`super::kepler`] for
+//!   the equations) from the third-order series guess, by the same rearranged Newton step,
+//!   all lanes in lock-step until every lane has converged (at most
+//!   [`LANE_NEWTON_MAX_ITER`]). Stumpff functions by their series (valid for
+//!   `|beta s^2| <= 1`, i.e. steps up to about a sixth of an orbit). A lane that does not
+//!   converge, leaves the series range, or needs the long-step path is redone by the scalar
+//!   staged solver [`super::kepler::kepler_drift`], so robustness is the scalar solver's.
+//! - Kick: `a_i = sum_{j != i} G m_j (x_j - x_i) / |x_j - x_i|^3` (plus the GR term). The 28
+//!   pairs of 8 lanes are four lane shifts `j = i + k (mod 8)`, `k = 1..4`: shifts 1-3 give
+//!   each pair once and add the reaction to lane `i + k` (Newton's third law); shift 4 pairs
+//!   each lane with its opposite, each pair seen from both ends, so no reaction is added.
+//!   32 pair evaluations instead of 56, in 4 vector passes.
+//! - Jump: `x_i += h sum_j G m_j u_j / (G m_0)` (a horizontal sum).
+//! - Close encounters: each pass keeps the largest `threshold^2 / r^2`; only when it
+//!   reaches 1 is the pair found by a scalar scan.
+//!
+//! The lanes are plain `f64` arrays and plain loops: no intrinsics and no `unsafe` beyond
+//! the run-time choice of the instruction set ([`kernels_for_cpu`]), which compiles the same
+//! source three times (AVX-512F, AVX2+FMA, baseline) and calls the best one the CPU has.
+
+use super::kepler::kepler_drift;
+
+/// Planets per lane group (the width of an AVX-512 register of f64).
+pub const LANES: usize = 8;
+/// Newton iterations before a lane is handed to the scalar solver.
+pub const LANE_NEWTON_MAX_ITER: usize = 8;
+/// Radius (au) of the first dummy lane's circular orbit; dummy `l` sits at `(l + 1)` times it.
+const DUMMY_RADIUS_AU: f64 = 1.0e4;
+/// A lane is accepted when its Newton change is below this fraction of `s`: the quartic
+/// update then leaves an error ~ (2e-5)^4 = 1.6e-19 of `s`, below rounding.
+const LANE_ACCEPT: f64 = 2.0e-5;
+
+/// 1/n! for the series coefficients.
+const fn inv_fact(n: usize) -> f64 {
+    let mut f = 1.0;
+    let mut k = 2;
+    while k <= n {
+        f *= k as f64;
+        k += 1;
+    }
+    1.0 / f
+}
+/// Series terms for `c2`, `c3` at `|z| <= 1` (the last, z^9/21!, is below 2e-20).
+const TERMS: usize = 10;
+const fn coeffs(n: usize) -> [f64; TERMS] {
+    let mut c = [0.0; TERMS];
+    let mut k = 0;
+    while k < TERMS {
+        c[k] = inv_fact(2 * k + n);
+        k += 1;
+    }
+    c
+}
+const C2: [f64; TERMS] = coeffs(2);
+const C3: [f64; TERMS] = coeffs(3);
+
+/// `(c2(z), c3(z))`: `sum_k c[k] w^k` with `w = -z`, by Estrin's scheme (depth 4 instead of
+/// Horner's 10: the lanes' Newton passes are latency-bound).
+#[inline(always)]
+fn c2c3(z: f64) -> (f64, f64) {
+    let w = -z;
+    let w2 = w * w;
+    let w4 = w2 * w2;
+    let w8 = w4 * w4;
+    #[inline(always)]
+    fn estrin(c: &[f64; TERMS], w: f64, w2: f64, w4: f64, w8: f64) -> f64 {
+        let b0 = c[0] + c[1] * w;
+        let b1 = c[2] + c[3] * w;
+        let b2 = c[4] + c[5] * w;
+        let b3 = c[6] + c[7] * w;
+        let b4 = c[8] + c[9] * w;
+        let d0 = b0 + b1 * w2;
+        let d1 = b2 + b3 * w2;
+        (d0 + d1 * w4) + b4 * w8
+    }
+    (estrin(&C2, w, w2, w4, w8), estrin(&C3, w, w2, w4, w8))
+}
+
+/// One f64 per lane, aligned for a 512-bit load.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[repr(C, align(64))]
+pub struct Lane(pub [f64; LANES]);
+
+impl Default for Lane {
+    fn default() -> Self {
+        Lane([0.0; LANES])
+    }
+}
+
+/// Eight planets in structure-of-arrays form (democratic heliocentric coordinates: `x`
+/// heliocentric positions in au, `u` barycentric velocities in au/yr).
+#[derive(Debug, Clone)]
+pub struct Lanes8 {
+    /// Active planets (lanes `0..n` are planets `1..=n`).
+    n: usize,
+    /// `G m_0`, au^3/yr^2.
+    mu: f64,
+    x: [Lane; 3],
+    u: [Lane; 3],
+    /// `G m_i` per lane, twice over (index `l + k` reads lane `(l + k) mod 8`).
+    gm2: [f64; 2 * LANES],
+    /// GR acceleration prefactor per lane (0 = off).
+    kgr: Lane,
+    /// Encounter threshold^2 (au^2) of the pair (lane, lane + shift), shifts 1..=4 (0 = none).
+    thr2: [Lane; 4],
+}
+
+/// Which compiled version of the kernels runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LaneIsa {
+    /// AVX-512F: eight lanes per register.
+    Avx512,
+    /// AVX2 with FMA: four lanes per register.
+    Avx2,
+    /// Whatever the build target has (SSE2 on x86-64): two lanes per register.
+    Baseline,
+}
+
+/// The best instruction set of this CPU for the lane kernels (checked at run time).
+pub fn kernels_for_cpu() -> LaneIsa {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::is_x86_feature_detected!("avx512f") {
+            return LaneIsa::Avx512;
+        }
+        if std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma") {
+            return LaneIsa::Avx2;
+        }
+    }
+    LaneIsa::Baseline
+}
+
+/// Outcome of a drift: the first planet (1-based body index) whose drift failed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct DriftReport {
+    /// Lanes redone by the scalar solver.
+    pub scalar_lanes: u32,
+    /// First planet whose scalar drift failed (non-finite), as a body index.
+    pub failed_body: Option<usize>,
+}
+
+impl Lanes8 {
+    /// Lanes for planets `1..n_bodies` of the democratic-heliocentric arrays `x`, `u`
+    /// (slot 0, the barycentre, is not held here), `gm[i] = G m_i`, GR prefactors `gr_k`,
+    /// and pair thresholds `thr2` (row-major `n_bodies^2`, entry `i * n + j`, `i < j`).
+    /// Panics if there are more than [`LANES`] planets (the caller checks).
+    pub fn new(x: &[[f64; 3]], u: &[[f64; 3]], gm: &[f64], gr_k: &[f64], thr2: &[f64]) -> Self {
+        let nb = gm.len();
+        let n = nb - 1;
+        assert!(n <= LANES, "Lanes8 holds at most {LANES} planets, got {n}");
+        let mu = gm[0];
+        let mut l8 = Lanes8 {
+            n,
+            mu,
+            x: [Lane::default(); 3],
+            u: [Lane::default(); 3],
+            gm2: [0.0; 2 * LANES],
+            kgr: Lane::default(),
+            thr2: [Lane::default(); 4],
+        };
+        for l in 0..LANES {
+            if l < n {
+                l8.gm2[l] = gm[l + 1];
+                l8.kgr.0[l] = gr_k[l + 1];
+            } else {
+                // Massless dummy on a circular orbit, far from everything and from the other
+                // dummies (their radii differ by DUMMY_RADIUS_AU).
+                let r = DUMMY_RADIUS_AU * (l + 1) as f64;
+                l8.x[0].0[l] = r;
+                l8.u[1].0[l] = (mu / r).sqrt();
+            }
+            l8.gm2[l + LANES] = l8.gm2[l];
+        }
+        l8.load_state(x, u);
+        l8.load_thresholds(thr2, nb);
+        l8
+    }
+
+    /// Copies planets `1..=n` of `x`, `u` into the lanes.
+    pub fn load_state(&mut self, x: &[[f64; 3]], u: &[[f64; 3]]) {
+        for l in 0..self.n {
+            for k in 0..3 {
+                self.x[k].0[l] = x[l + 1][k];
+                self.u[k].0[l] = u[l + 1][k];
+            }
+        }
+    }
+
+    /// Copies the lanes back into planets `1..=n` of `x`, `u`.
+    pub fn store_state(&self, x: &mut [[f64; 3]], u: &mut [[f64; 3]]) {
+        for l in 0..self.n {
+            for k in 0..3 {
+                x[l + 1][k] = self.x[k].0[l];
+                u[l + 1][k] = self.u[k].0[l];
+            }
+        }
+    }
+
+    /// Copies the pair thresholds (row-major `nb x nb`, upper triangle) into the shifts.
+    pub fn load_thresholds(&mut self, thr2: &[f64], nb: usize) {
+        for s in 0..4 {
+            for l in 0..LANES {
+                let j = (l + s + 1) % LANES;
+                let (a, b) = (l.min(j), l.max(j));
+                self.thr2[s].0[l] = if b < self.n {
+                    thr2[(a + 1) * nb + (b + 1)]
+                } else {
+                    0.0
+                };
+            }
+        }
+    }
+
+    /// Kepler drift of every lane by `h` (yr) about `G m_0`.
+    pub fn drift(&mut self, isa: LaneIsa, h: f64) -> DriftReport {
+        match isa {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: kernels_for_cpu() found AVX-512F on this CPU.
+            LaneIsa::Avx512 => unsafe { self.drift_avx512(h) },
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: kernels_for_cpu() found AVX2 and FMA on this CPU.
+            LaneIsa::Avx2 => unsafe { self.drift_avx2(h) },
+            _ => self.drift_generic(h),
+        }
+    }
+
+    /// Interaction kick by `h` (yr): planet-planet forces and the GR term. Returns the
+    /// largest `threshold^2 / r^2` over the pairs (>= 1: a pair is inside its threshold).
+    pub fn kick(&mut self, isa: LaneIsa, h: f64) -> f64 {
+        match isa {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: as in drift.
+            LaneIsa::Avx512 => unsafe { self.kick_avx512(h) },
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: as in drift.
+            LaneIsa::Avx2 => unsafe { self.kick_avx2(h) },
+            _ => self.kick_generic(h),
+        }
+    }
+
+    /// The jump `x_i += h sum_j G m_j u_j / (G m_0)`.
+    pub fn jump(&mut self, h: f64) {
+        let f = h / self.mu;
+        for k in 0..3 {
+            // Pairwise sum: a short dependency chain, in a fixed order (reproducible).
+            let mut w = [0.0; LANES];
+            for l in 0..LANES {
+                w[l] = self.gm2[l] * self.u[k].0[l];
+            }
+            let p = ((w[0] + w[1]) + (w[2] + w[3])) + ((w[4] + w[5]) + (w[6] + w[7]));
+            let dx = f * p;
+            for l in 0..LANES {
+                self.x[k].0[l] += dx;
+            }
+        }
+    }
+
+    /// The pair (body indices, `r^2`) with the largest `threshold^2 / r^2`, if any pair has
+    /// a threshold: the scalar scan run when [`Lanes8::kick`] reports an encounter.
+    pub fn closest_pair(&self) -> Option<(usize, usize, f64)> {
+        let mut best: Option<(usize, usize, f64, f64)> = None;
+        for s in 0..4 {
+            for l in 0..LANES {
+                let j = (l + s + 1) % LANES;
+                let t2 = self.thr2[s].0[l];
+                if t2 == 0.0 {
+                    continue;
+                }
+                let mut r2 = 0.0;
+                for k in 0..3 {
+                    let d = self.x[k].0[j] - self.x[k].0[l];
+                    r2 += d * d;
+                }
+                let ratio = t2 / r2;
+                if best.is_none_or(|b| ratio > b.3) {
+                    best = Some((l.min(j) + 1, l.max(j) + 1, r2, ratio));
+                }
+            }
+        }
+        best.map(|(i, j, r2, _)| (i, j, r2))
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    fn drift_avx512(&mut self, h: f64) -> DriftReport {
+        self.drift_body(h)
+    }
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn drift_avx2(&mut self, h: f64) -> DriftReport {
+        self.drift_body(h)
+    }
+    fn drift_generic(&mut self, h: f64) -> DriftReport {
+        self.drift_body(h)
+    }
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    fn kick_avx512(&mut self, h: f64) -> f64 {
+        self.kick_body(h)
+    }
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    fn kick_avx2(&mut self, h: f64) -> f64 {
+        self.kick_body(h)
+    }
+    fn kick_generic(&mut self, h: f64) -> f64 {
+        self.kick_body(h)
+    }
+
+    /// The drift, written lane by lane without branches (compiled per instruction set).
+    #[inline(always)]
+    fn drift_body(&mut self, h: f64) -> DriftReport {
+        let mu = self.mu;
+        let mut r0 = [0.0; LANES];
+        let mut inv_r0 = [0.0; LANES];
+        let mut eta0 = [0.0; LANES];
+        let mut zeta0 = [0.0; LANES];
+        let mut beta = [0.0; LANES];
+        let mut s = [0.0; LANES];
+        // Setup and the fourth-order series guess: the reversion of
+        // t(s) / r0 = s + c2 s^2 + c3 s^3 + c4 s^4 + ..., c2 = eta0 / (2 r0), c3 = zeta0 / (6 r0),
+        // c4 = -beta eta0 / (24 r0), is u - c2 u^2 + (2 c2^2 - c3) u^3
+        // + (5 c2 c3 - 5 c2^3 - c4) u^4 with u = dt / r0 (kepler::drift_staged stops at u^3).
+        for l in 0..LANES {
+            let (x0, x1, x2) = (self.x[0].0[l], self.x[1].0[l], self.x[2].0[l]);
+            let (v0, v1, v2) = (self.u[0].0[l], self.u[1].0[l], self.u[2].0[l]);
+            let r = (x0 * x0 + x1 * x1 + x2 * x2).sqrt();
+            let inv_r = 1.0 / r;
+            let vv = v0 * v0 + v1 * v1 + v2 * v2;
+            let eta = x0 * v0 + x1 * v1 + x2 * v2;
+            let b = 2.0 * mu * inv_r - vv;
+            let z0 = mu - b * r;
+            let uu = h * inv_r;
+            let k2 = 0.5 * eta * inv_r;
+            let k3 = z0 * inv_r * (1.0 / 6.0);
+            let k4 = -b * eta * inv_r * (1.0 / 24.0);
+            let a3 = 2.0 * k2 * k2 - k3;
+            let a4 = 5.0 * k2 * (k3 - k2 * k2) - k4;
+            r0[l] = r;
+            inv_r0[l] = inv_r;
+            eta0[l] = eta;
+            zeta0[l] = z0;
+            beta[l] = b;
+            s[l] = uu * (1.0 + uu * (-k2 + uu * (a3 + uu * a4)));
+        }
+        // Newton in lock-step, with Danby's quartic correction (Danby 1988, Sect. 6.6): the
+        // Newton change dN (from the rearranged, cancellation-free step) is divided by
+        // 1 + a, a = (d2 t2 / 2 + d2^2 t3 / 6) / t1, d2 = dN / (1 + dN t2 / (2 t1)), with t1,
+        // t2, t3 the first three derivatives of t(s). Both divisions are taken as series
+        // (the neglected terms are O(dN^4), so the order, four, is kept without their
+        // latency). A lane whose Newton change is below LANE_ACCEPT of s takes its last
+        // update and is done: its G functions are carried to the new s by Taylor series
+        // (G1' = G0, G2' = G1, G0' = -beta G1; the delta^4 terms are below 1e-20), which
+        // saves the pass that would only confirm convergence.
+        let mut g1 = [0.0; LANES];
+        let mut g2 = [0.0; LANES];
+        let mut done = [false; LANES];
+        for _ in 0..LANE_NEWTON_MAX_ITER {
+            let mut all = true;
+            for l in 0..LANES {
+                let sl = s[l];
+                let s2 = sl * sl;
+                let b = beta[l];
+                let (c2, c3) = c2c3(b * s2);
+                let gg2 = c2 * s2;
+                let gg3 = c3 * s2 * sl;
+                let gg1 = sl - b * gg3;
+                let gg0 = 1.0 - b * gg2;
+                let q = eta0[l] * gg1 + zeta0[l] * gg2;
+                let inv_t1 = 1.0 / (r0[l] + q);
+                let dn = (sl * q - eta0[l] * gg2 - zeta0[l] * gg3 + h) * inv_t1 - sl;
+                let t2 = eta0[l] * gg0 + zeta0[l] * gg1;
+                let t3 = zeta0[l] * gg0 - b * eta0[l] * gg1;
+                let d2 = dn * (1.0 - 0.5 * dn * t2 * inv_t1);
+                let a = (0.5 * d2 * t2 + d2 * d2 * t3 * (1.0 / 6.0)) * inv_t1;
+                let d = dn * (1.0 - a + a * a);
+                let accept = dn.abs() <= LANE_ACCEPT * sl.abs();
+                let half_d2 = 0.5 * d * d;
+                let sixth_d3 = half_d2 * d * (1.0 / 3.0);
+                let g1n = gg1 + d * gg0 - b * (half_d2 * gg1 + sixth_d3 * gg0);
+                let g2n = gg2 + d * gg1 + half_d2 * gg0 - b * sixth_d3 * gg1;
+                let was = done[l];
+                g1[l] = if was { g1[l] } else { g1n };
+                g2[l] = if was { g2[l] } else { g2n };
+                s[l] = if was { sl } else { sl + d };
+                let now = was | accept;
+                done[l] = now;
+                all &= now;
+            }
+            if all {
+                break;
+            }
+        }
+        // Update the converged lanes in place; the others are redone below.
+        let mut ok = [false; LANES];
+        for l in 0..LANES {
+            let sl = s[l];
+            let z = beta[l] * sl * sl;
+            let g0 = 1.0 - beta[l] * g2[l];
+            let rn = r0[l] * g0 + eta0[l] * g1[l] + mu * g2[l];
+            let fm1 = -mu * g2[l] * inv_r0[l];
+            let g = r0[l] * g1[l] + eta0[l] * g2[l];
+            let fdot = -mu * g1[l] * inv_r0[l] / rn;
+            // gdot - 1 as in the scalar solver, with one division on selected operands (no
+            // branch, so the loop stays vectorised).
+            let f = 1.0 + fm1;
+            let use_f = f > 0.5;
+            let num = if use_f { fdot * g - fm1 } else { -mu * g2[l] };
+            let den = if use_f { f } else { rn };
+            let gdm1 = num / den;
+            let good = done[l] & (z.abs() <= 1.0) & (fm1 + g + fdot + gdm1).is_finite();
+            ok[l] = good;
+            let (fm1, g, fdot, gdm1) = if good {
+                (fm1, g, fdot, gdm1)
+            } else {
+                (0.0, 0.0, 0.0, 0.0)
+            };
+            let (x0, x1, x2) = (self.x[0].0[l], self.x[1].0[l], self.x[2].0[l]);
+            let (v0, v1, v2) = (self.u[0].0[l], self.u[1].0[l], self.u[2].0[l]);
+            self.x[0].0[l] = x0 + (fm1 * x0 + g * v0);
+            self.x[1].0[l] = x1 + (fm1 * x1 + g * v1);
+            self.x[2].0[l] = x2 + (fm1 * x2 + g * v2);
+            self.u[0].0[l] = v0 + (fdot * x0 + gdm1 * v0);
+            self.u[1].0[l] = v1 + (fdot * x1 + gdm1 * v1);
+            self.u[2].0[l] = v2 + (fdot * x2 + gdm1 * v2);
+        }
+        let mut rep = DriftReport::default();
+        if ok.iter().all(|&o| o) {
+            return rep;
+        }
+        for (l, &good) in ok.iter().enumerate() {
+            if good {
+                continue;
+            }
+            rep.scalar_lanes += 1;
+            let mut r = [self.x[0].0[l], self.x[1].0[l], self.x[2].0[l]];
+            let mut v = [self.u[0].0[l], self.u[1].0[l], self.u[2].0[l]];
+            let st = kepler_drift(mu, &mut r, &mut v, h);
+            if !st.is_ok() && rep.failed_body.is_none() && l < self.n {
+                rep.failed_body = Some(l + 1);
+            }
+            for k in 0..3 {
+                self.x[k].0[l] = r[k];
+                self.u[k].0[l] = v[k];
+            }
+        }
+        rep
+    }
+
+    /// The kick, four lane shifts (see the module docs), compiled per instruction set.
+    #[inline(always)]
+    fn kick_body(&mut self, h: f64) -> f64 {
+        let x = [self.x[0].0, self.x[1].0, self.x[2].0];
+        let mut gm = [0.0; LANES];
+        gm.copy_from_slice(&self.gm2[..LANES]);
+        let mut a = [[0.0; LANES]; 3];
+        let mut worst = [0.0f64; LANES];
+        shift_pass::<1>(&x, &gm, &self.thr2[0].0, &mut a, &mut worst);
+        shift_pass::<2>(&x, &gm, &self.thr2[1].0, &mut a, &mut worst);
+        shift_pass::<3>(&x, &gm, &self.thr2[2].0, &mut a, &mut worst);
+        shift_pass::<4>(&x, &gm, &self.thr2[3].0, &mut a, &mut worst);
+        let any_gr = self.kgr.0.iter().any(|&k| k != 0.0);
+        for l in 0..LANES {
+            let (x0, x1, x2) = (x[0][l], x[1][l], x[2][l]);
+            let fgr = if any_gr {
+                let r2 = x0 * x0 + x1 * x1 + x2 * x2;
+                self.kgr.0[l] / (r2 * r2)
+            } else {
+                0.0
+            };
+            self.u[0].0[l] += h * (a[0][l] - fgr * x0);
+            self.u[1].0[l] += h * (a[1][l] - fgr * x1);
+            self.u[2].0[l] += h * (a[2][l] - fgr * x2);
+        }
+        worst.iter().fold(0.0, |m, &w| m.max(w))
+    }
+}
+
+/// `v` rotated so that lane `l` holds lane `l + K (mod 8)` (a register permutation once
+/// `K` is a constant).
+#[inline(always)]
+fn rot_from_ahead<const K: usize>(v: &[f64; LANES]) -> [f64; LANES] {
+    core::array::from_fn(|l| v[(l + K) % LANES])
+}
+
+/// `v` rotated so that lane `l` holds lane `l - K (mod 8)`.
+#[inline(always)]
+fn rot_from_behind<const K: usize>(v: &[f64; LANES]) -> [f64; LANES] {
+    core::array::from_fn(|l| v[(l + LANES - K) % LANES])
+}
+
+/// Pairs `(l, l + K mod 8)` of one lane shift: the pull of `l + K` on `l`, and for K < 4 the
+/// reaction on `l + K`, rotated back to its own lane (K = 4 sees each pair from both ends).
+#[inline(always)]
+fn shift_pass<const K: usize>(
+    x: &[[f64; LANES]; 3],
+    gm: &[f64; LANES],
+    thr2: &[f64; LANES],
+    a: &mut [[f64; LANES]; 3],
+    worst: &mut [f64; LANES],
+) {
+    let xr = [
+        rot_from_ahead::<K>(&x[0]),
+        rot_from_ahead::<K>(&x[1]),
+        rot_from_ahead::<K>(&x[2]),
+    ];
+    let gmr = rot_from_ahead::<K>(gm);
+    let mut t = [[0.0; LANES]; 3];
+    for l in 0..LANES {
+        let d0 = xr[0][l] - x[0][l];
+        let d1 = xr[1][l] - x[1][l];
+        let d2 = xr[2][l] - x[2][l];
+        let r2 = d0 * d0 + d1 * d1 + d2 * d2;
+        let r = r2.sqrt();
+        let ir3 = 1.0 / (r2 * r);
+        let fi = gmr[l] * ir3;
+        a[0][l] += fi * d0;
+        a[1][l] += fi * d1;
+        a[2][l] += fi * d2;
+        worst[l] = worst[l].max(thr2[l] * (ir3 * r));
+        let fj = gm[l] * ir3;
+        t[0][l] = fj * d0;
+        t[1][l] = fj * d1;
+        t[2][l] = fj * d2;
+    }
+    if K < 4 {
+        for c in 0..3 {
+            let back = rot_from_behind::<K>(&t[c]);
+            for l in 0..LANES {
+                a[c][l] -= back[l];
+            }
+        }
+    }
+}

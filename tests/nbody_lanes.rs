@@ -1,0 +1,284 @@
+//! The SIMD-lane kernels (`WhOptions::vectorized`, src/nbody/lanes.rs) against the scalar
+//! democratic-heliocentric map they re-implement (the oracle: same equations, independent
+//! loops), and against physics: energy conservation, reversibility, encounters, fallbacks.
+//!
+//! The two paths evaluate the same map in a different order of floating-point operations,
+//! so their states part by rounding amplified by the Lyapunov growth of the N-body problem;
+//! over 100 yr of the Sun + 8 planets this stays at the 1e-11 level (measured below).
+
+mod nbody_common;
+
+use milank::constants::{DAYS_PER_YEAR, G_AU3_MSUN_YR2};
+use milank::elements::{norm, sub, Elements, Vec3};
+use milank::nbody::lanes::{kernels_for_cpu, LaneIsa, Lanes8};
+use milank::nbody::{kepler_drift, Coordinates, ElementFrame, Simulation, WhOptions};
+use milank::Error;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+fn dh_options(dt_yr: f64, vectorized: bool) -> WhOptions {
+    let mut o = WhOptions::new(dt_yr);
+    o.corrector_order = 0;
+    o.coordinates = Coordinates::DemocraticHeliocentric;
+    o.vectorized = vectorized;
+    o
+}
+
+fn max_rel_diff(a: &[Vec3], b: &[Vec3]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(p, q)| norm(sub(*p, *q)) / norm(*q))
+        .fold(0.0, f64::max)
+}
+
+/// Sun + 8 planets (DE421), dt = 8 d, 100 yr: lanes and scalar DH agree to 1e-9 in
+/// positions and velocities (rounding, Lyapunov-amplified), and both conserve energy
+/// alike (the DH map without correctors: |dE/E| ~ 1e-7 at 8 d, bounded).
+#[test]
+fn lanes_match_the_scalar_democratic_map_solar_system() {
+    println!("lane kernels run on {:?}", kernels_for_cpu());
+    let (names, m, x, v) = nbody_common::solar_system();
+    let dt = 8.0 / DAYS_PER_YEAR;
+    let mut a = Simulation::from_barycentric(&m, &x, &v, dh_options(dt, false)).unwrap();
+    let mut b = Simulation::from_barycentric(&m, &x, &v, dh_options(dt, true)).unwrap();
+    a.set_names(&names).unwrap();
+    b.set_names(&names).unwrap();
+    let e0 = a.energy();
+    let mut worst = 0.0f64;
+    for k in 1..=10 {
+        let t = 10.0 * k as f64;
+        a.integrate_to(t).unwrap();
+        b.integrate_to(t).unwrap();
+        let (sa, sb) = (a.synchronized(), b.synchronized());
+        worst = worst
+            .max(max_rel_diff(&sb.pos_au[1..], &sa.pos_au[1..]))
+            .max(max_rel_diff(&sb.vel_au_yr[1..], &sa.vel_au_yr[1..]));
+    }
+    let (ea, eb) = (
+        ((a.energy() - e0) / e0).abs(),
+        ((b.energy() - e0) / e0).abs(),
+    );
+    println!("lanes vs scalar DH over 100 yr: max relative state difference {worst:.3e}; |dE/E| scalar {ea:.3e}, lanes {eb:.3e}");
+    assert!(worst < 1e-9, "{worst:.3e}");
+    assert!((ea - eb).abs() <= 1e-3 * ea + 1e-14, "{ea:.3e} vs {eb:.3e}");
+    assert_eq!(a.t_yr(), b.t_yr());
+}
+
+/// Fewer than 8 planets (dummy lanes), GR on some, Kepler-62-like compact system: the lanes
+/// still follow the scalar map, the dummies never touch the real planets.
+#[test]
+fn lanes_match_with_dummy_lanes_and_gr() {
+    let (ms, planets) = nbody_common::kepler62();
+    let pb = std::f64::consts::TAU
+        * (planets[0].1.a_au.powi(3) / (G_AU3_MSUN_YR2 * (ms + planets[0].0))).sqrt();
+    let mk = |vec: bool| {
+        let mut o = dh_options(pb / 20.0, vec);
+        o.gr = vec![true, false, true, false, true];
+        Simulation::from_elements(ms, &planets, ElementFrame::Jacobi, o).unwrap()
+    };
+    let (mut a, mut b) = (mk(false), mk(true));
+    let e0 = a.energy();
+    a.integrate_to(20.0).unwrap();
+    b.integrate_to(20.0).unwrap();
+    let (sa, sb) = (a.synchronized(), b.synchronized());
+    let d = max_rel_diff(&sb.pos_au, &sa.pos_au).max(max_rel_diff(&sb.vel_au_yr, &sa.vel_au_yr));
+    let eb = ((b.energy() - e0) / e0).abs();
+    println!("Kepler-62 (5 planets, 3 dummies), 20 yr: max relative difference {d:.3e}, lanes |dE/E| {eb:.3e}");
+    assert!(d < 1e-9, "{d:.3e}");
+    assert!(eb < 1e-6, "{eb:.3e}");
+}
+
+/// The map is time-reversible: 2000 steps forward then back returns to the start within
+/// rounding (the scalar solver fallback is exercised too when the step is long).
+#[test]
+fn lanes_map_is_reversible() {
+    let (_, m, x, v) = nbody_common::solar_system();
+    let mut s =
+        Simulation::from_barycentric(&m, &x, &v, dh_options(8.0 / DAYS_PER_YEAR, true)).unwrap();
+    let start = s.synchronized();
+    for _ in 0..2000 {
+        s.step();
+    }
+    s.synchronize();
+    s.set_dt_yr(-8.0 / DAYS_PER_YEAR).unwrap();
+    for _ in 0..2000 {
+        s.step();
+    }
+    s.synchronize();
+    let end = s.synchronized();
+    let d = max_rel_diff(&end.pos_au[1..], &start.pos_au[1..]);
+    println!("lanes: forward/back 2000 steps: max relative position difference {d:.3e}");
+    assert!(d < 1e-11, "{d:.3e}");
+}
+
+/// The lane drift alone against the scalar solver on random orbits (e up to 0.95, steps up to
+/// half a period, so the lanes' series range is left and the scalar fallback is taken):
+/// each lane equals `kepler_drift` to a few ulps of the orbit size.
+#[test]
+fn lane_drift_matches_scalar_kepler_on_random_orbits() {
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let mu = G_AU3_MSUN_YR2;
+    let mut worst = 0.0f64;
+    let mut fallbacks = 0;
+    for _ in 0..500 {
+        let nb = 9;
+        let mut x = vec![[0.0; 3]; nb];
+        let mut u = vec![[0.0; 3]; nb];
+        let mut gm = vec![mu; nb];
+        let mut periods = Vec::new();
+        for i in 1..nb {
+            let el = Elements {
+                a_au: rng.gen_range(0.05..30.0),
+                e: rng.gen_range(0.0..0.95),
+                inc: rng.gen_range(0.0..3.1),
+                longa: rng.gen_range(0.0..std::f64::consts::TAU),
+                varpi: rng.gen_range(0.0..std::f64::consts::TAU),
+                mean_anomaly: rng.gen_range(0.0..std::f64::consts::TAU),
+            };
+            let (r, vv) = milank::elements::to_state(mu, &el);
+            x[i] = r;
+            u[i] = vv;
+            gm[i] = 0.0;
+            periods.push(std::f64::consts::TAU * (el.a_au.powi(3) / mu).sqrt());
+        }
+        let pmin = periods.iter().cloned().fold(f64::INFINITY, f64::min);
+        let h = pmin * rng.gen_range(-0.5..0.5);
+        let mut l8 = Lanes8::new(&x, &u, &gm, &vec![0.0; nb], &vec![0.0; nb * nb]);
+        let rep = l8.drift(kernels_for_cpu(), h);
+        assert!(rep.failed_body.is_none());
+        fallbacks += rep.scalar_lanes;
+        let (mut xl, mut ul) = (x.clone(), u.clone());
+        l8.store_state(&mut xl, &mut ul);
+        for i in 1..nb {
+            let (mut r, mut vv) = (x[i], u[i]);
+            assert!(kepler_drift(mu, &mut r, &mut vv, h).is_ok());
+            let a = mu / (2.0 * mu / norm(x[i]) - norm(u[i]).powi(2));
+            let er = norm(sub(xl[i], r)) / a;
+            let ev = norm(sub(ul[i], vv)) / (mu / a).sqrt();
+            worst = worst.max(er).max(ev);
+        }
+    }
+    println!("lane drift vs scalar Kepler: worst {worst:.3e} (orbit-size units); {fallbacks} lanes of 4000 took the scalar fallback");
+    assert!(worst < 1e-12, "{worst:.3e}");
+    assert!(fallbacks > 0, "the random set should exercise the fallback");
+}
+
+/// Every instruction-set version of the kernels computes the same thing (the CPU's best
+/// against the baseline build of the same source).
+#[test]
+fn instruction_set_versions_agree() {
+    let (_, m, x, v) = nbody_common::solar_system();
+    let s =
+        Simulation::from_barycentric(&m, &x, &v, dh_options(8.0 / DAYS_PER_YEAR, false)).unwrap();
+    let _ = s;
+    let nb = m.len();
+    let gm: Vec<f64> = m.iter().map(|mi| G_AU3_MSUN_YR2 * mi).collect();
+    let mut xh = vec![[0.0; 3]; nb];
+    let mut uh = vec![[0.0; 3]; nb];
+    milank::nbody::coords::inertial_to_democratic(&m, &x, &v, &mut xh, &mut uh);
+    let mk = || Lanes8::new(&xh, &uh, &gm, &vec![0.0; nb], &vec![0.0; nb * nb]);
+    let (mut a, mut b) = (mk(), mk());
+    let h = 8.0 / DAYS_PER_YEAR;
+    for _ in 0..100 {
+        a.drift(kernels_for_cpu(), h);
+        a.kick(kernels_for_cpu(), h);
+        b.drift(LaneIsa::Baseline, h);
+        b.kick(LaneIsa::Baseline, h);
+    }
+    let (mut xa, mut ua, mut xb, mut ub) = (xh.clone(), uh.clone(), xh.clone(), uh.clone());
+    a.store_state(&mut xa, &mut ua);
+    b.store_state(&mut xb, &mut ub);
+    let d = max_rel_diff(&xa[1..], &xb[1..]).max(max_rel_diff(&ua[1..], &ub[1..]));
+    println!(
+        "{:?} vs baseline after 100 steps: {d:.3e}",
+        kernels_for_cpu()
+    );
+    assert!(d < 1e-12, "{d:.3e}");
+}
+
+/// A close encounter is found by the lanes as by the scalar kick: same error, same time.
+#[test]
+fn lanes_detect_close_encounters() {
+    let el = |a: f64, e: f64, varpi: f64| Elements {
+        a_au: a,
+        e,
+        inc: 0.0,
+        longa: 0.0,
+        varpi,
+        mean_anomaly: 0.0,
+    };
+    // Crossing orbits: 1 au circular and a 0.4-eccentric orbit reaching 1.3 au.
+    let planets = [
+        (3e-6, el(0.5, 0.0, 0.0)),
+        (1e-4, el(1.0, 0.0, 0.0)),
+        (1e-4, el(0.93, 0.4, 2.0)),
+    ];
+    let run = |vec: bool| {
+        let mut s = Simulation::from_elements(
+            1.0,
+            &planets,
+            ElementFrame::Heliocentric,
+            dh_options(0.002, vec),
+        )
+        .unwrap();
+        let r = s.integrate_to(200.0);
+        (r, s.t_yr())
+    };
+    let (ra, ta) = run(false);
+    let (rb, tb) = run(true);
+    match (&ra, &rb) {
+        (Err(Error::Stopped { message: ma, .. }), Err(Error::Stopped { message: mb, .. })) => {
+            println!("scalar: t = {ta} yr: {ma}\nlanes:  t = {tb} yr: {mb}");
+            assert_eq!(ta, tb);
+            assert!(
+                mb.contains("close encounter between body 2 and body 3"),
+                "{mb}"
+            );
+        }
+        other => panic!("expected two encounter stops, got {other:?}"),
+    }
+}
+
+/// Bad set-ups are refused with a message naming the option.
+#[test]
+fn vectorized_needs_democratic_coordinates_and_at_most_8_planets() {
+    let (_, m, x, v) = nbody_common::solar_system();
+    let mut o = WhOptions::new(0.02);
+    o.vectorized = true;
+    let e = Simulation::from_barycentric(&m, &x, &v, o).unwrap_err();
+    assert!(e.to_string().contains("vectorized"), "{e}");
+    let planets: Vec<(f64, Elements)> = (0..9)
+        .map(|k| {
+            (
+                1e-6,
+                Elements {
+                    a_au: 1.0 + 0.5 * k as f64,
+                    e: 0.01,
+                    inc: 0.01,
+                    longa: 0.0,
+                    varpi: 0.0,
+                    mean_anomaly: k as f64,
+                },
+            )
+        })
+        .collect();
+    let e = Simulation::from_elements(1.0, &planets, ElementFrame::Jacobi, dh_options(0.02, true))
+        .unwrap_err();
+    assert!(e.to_string().contains("at most 8 planets"), "{e}");
+}
+
+/// The scalar fallback inside the lanes and random inputs: no panics for tiny/huge steps.
+#[test]
+fn lanes_survive_extreme_steps() {
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let (_, m, x, v) = nbody_common::solar_system();
+    for _ in 0..20 {
+        let dt = 10f64.powf(rng.gen_range(-6.0..1.5));
+        let mut s = Simulation::from_barycentric(&m, &x, &v, dh_options(dt, true)).unwrap();
+        for _ in 0..5 {
+            s.step();
+        }
+        let st = s.synchronized();
+        assert!(st.pos_au.iter().flatten().all(|c| c.is_finite()), "dt {dt}");
+    }
+}
