@@ -142,6 +142,24 @@ pub struct RunConfig {
     pub filter_years: Option<f64>,
     /// N-body: write filtered (mean, default) or osculating elements.
     pub nbody_output: NbodyOutput,
+    /// N-body: which Wisdom-Holman map (`[run] nbody_map`, default `"jacobi"`).
+    pub nbody_map: NbodyMap,
+}
+
+/// `[run] nbody_map`: the Wisdom-Holman map of an N-body run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum NbodyMap {
+    /// `"jacobi"` (default): Jacobi coordinates with symplectic corrector 11 (energy error
+    /// ~1e-11 for the Sun + 8 planets at dt = 8 d).
+    #[default]
+    Jacobi,
+    /// `"democratic"`: democratic heliocentric coordinates, no corrector (energy error
+    /// ~1e-7 for the Sun + 8 planets at dt = 8 d).
+    Democratic,
+    /// `"democratic_lanes"`: the democratic map on SIMD lanes, at most 8 planets
+    /// (`milank::nbody::lanes`): the same orbits as `"democratic"` to rounding, ~3x faster
+    /// on AVX-512 CPUs.
+    DemocraticLanes,
 }
 
 /// Which elements an N-body run writes.
@@ -432,7 +450,7 @@ const SPIN_KEYS: &str =
     "obliquity_deg, rot_period_days, psi_plus_longa_deg | precession_angle_deg | \
 pole_ra_deg + pole_dec_deg, moi, j2, forced_precession_arcsec_yr, forced_precession_scaling";
 const RUN_KEYS: &str =
-    "model, years, output_years, plane, tolerance, dt_days, elements, filter_years, nbody_output";
+    "model, years, output_years, plane, tolerance, dt_days, elements, filter_years, nbody_output, nbody_map";
 
 fn parse_spin(t: &mut Table, body_has_radius: bool) -> Result<Option<SpinConfig>> {
     let Some(st) = t.opt_table("spin")? else {
@@ -634,6 +652,17 @@ fn parse_run(ctx: &Ctx, root: &mut Table, overrides: &RunOverrides) -> Result<Ru
             ))
         }
     };
+    let nbody_map = match t.opt_str("nbody_map")? {
+        None | Some("jacobi") => NbodyMap::Jacobi,
+        Some("democratic") => NbodyMap::Democratic,
+        Some("democratic_lanes") => NbodyMap::DemocraticLanes,
+        Some(s) => {
+            return Err(t.err(
+                "nbody_map",
+                format!("\"{s}\" is not one of \"jacobi\", \"democratic\", \"democratic_lanes\""),
+            ))
+        }
+    };
     t.finish(RUN_KEYS)?;
     let mut run = RunConfig {
         model,
@@ -645,6 +674,7 @@ fn parse_run(ctx: &Ctx, root: &mut Table, overrides: &RunOverrides) -> Result<Ru
         elements,
         filter_years,
         nbody_output,
+        nbody_map,
     };
     if let Some(m) = overrides.model {
         run.model = m;

@@ -243,6 +243,27 @@ pub fn build_simulation(case: &Case, sys: &System) -> Result<crate::nbody::Simul
     };
     let mut opts = WhOptions::new(dt_yr);
     opts.gr = sys.bodies.iter().map(|b| b.gr).collect();
+    match case.run.nbody_map {
+        crate::config::NbodyMap::Jacobi => {}
+        map => {
+            opts.corrector_order = 0;
+            opts.coordinates = crate::nbody::Coordinates::DemocraticHeliocentric;
+            if map == crate::config::NbodyMap::DemocraticLanes {
+                if sys.bodies.len() > crate::nbody::lanes::LANES {
+                    return Err(Error::Config {
+                        file: case.path.clone(),
+                        key: "run.nbody_map".into(),
+                        message: format!(
+                            "\"democratic_lanes\" holds at most {} planets; this case has {} (use \"democratic\" or \"jacobi\")",
+                            crate::nbody::lanes::LANES,
+                            sys.bodies.len()
+                        ),
+                    });
+                }
+                opts.vectorized = true;
+            }
+        }
+    }
     let names: Vec<&str> = std::iter::once("star")
         .chain(sys.bodies.iter().map(|b| b.name.as_str()))
         .collect();

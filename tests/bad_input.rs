@@ -225,3 +225,31 @@ fn bad_run_section() {
 fn toml_syntax_error() {
     assert_refused("name = \"x\"\n[star\nmass_msun = 1\n", &["cannot parse"]);
 }
+
+/// `[run] nbody_map`: an unknown map is refused naming the allowed ones; more planets than
+/// the SIMD lanes hold is refused naming the limit and the alternatives (9 planets).
+#[test]
+fn bad_nbody_map() {
+    let t = base_case().replace(
+        "model = \"rd4\"",
+        "model = \"nbody\"\nnbody_map = \"wh512\"",
+    );
+    assert_refused(&t, &["run.nbody_map", "\"democratic_lanes\""]);
+    let mut nine = base_case().replace(
+        "model = \"rd4\"",
+        "model = \"nbody\"\nnbody_map = \"democratic_lanes\"",
+    );
+    for (k, a) in [1.2, 1.6, 2.1, 2.8].iter().enumerate() {
+        nine.push_str(&format!(
+            "\n[[body]]\nname = \"x{k}\"\nmass_mearth = 1.0\na_au = {a}\ne = 0.01\ninc_deg = 0.1\nlonga_deg = 0.0\nvarpi_deg = 0.0\n"
+        ));
+    }
+    let o = run_case(&nine);
+    assert_eq!(o.code, 2, "{}", o.stderr);
+    assert!(
+        o.stderr.contains("run.nbody_map") && o.stderr.contains("at most 8 planets"),
+        "{}",
+        o.stderr
+    );
+    assert!(!o.out_dir.exists());
+}

@@ -163,8 +163,9 @@ fn lane_drift_matches_scalar_kepler_on_random_orbits() {
     assert!(fallbacks > 0, "the random set should exercise the fallback");
 }
 
-/// Every instruction-set version of the kernels computes the same thing (the CPU's best
-/// against the baseline build of the same source).
+/// Every instruction-set version of the kernels computes the same thing to rounding (the
+/// CPU's best against the baseline build of the same source; on AVX-512 the kick's inverse
+/// square root is the refined 14-bit estimate instead of sqrt and division).
 #[test]
 fn instruction_set_versions_agree() {
     let (_, m, x, v) = nbody_common::solar_system();
@@ -181,9 +182,9 @@ fn instruction_set_versions_agree() {
     let h = 8.0 / DAYS_PER_YEAR;
     for _ in 0..100 {
         a.drift(kernels_for_cpu(), h);
-        a.kick(kernels_for_cpu(), h);
+        a.interaction(kernels_for_cpu(), 0.5 * h, h);
         b.drift(LaneIsa::Baseline, h);
-        b.kick(LaneIsa::Baseline, h);
+        b.interaction(LaneIsa::Baseline, 0.5 * h, h);
     }
     let (mut xa, mut ua, mut xb, mut ub) = (xh.clone(), uh.clone(), xh.clone(), uh.clone());
     a.store_state(&mut xa, &mut ua);
@@ -281,4 +282,42 @@ fn lanes_survive_extreme_steps() {
         let st = s.synchronized();
         assert!(st.pos_au.iter().flatten().all(|c| c.is_finite()), "dt {dt}");
     }
+}
+
+/// `[run] nbody_map = "democratic_lanes"` drives the spin solver with the same orbits as
+/// `"democratic"` (Kepler-62 A, planet f's spin, 300 yr): obliquity and e agree to 1e-9.
+#[test]
+fn case_nbody_map_lanes_matches_democratic() {
+    let run = |map: milank::config::NbodyMap| {
+        let mut case = milank::config::Case::from_file(
+            &std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("validation/cases/kepler62_A.toml"),
+            &Default::default(),
+        )
+        .unwrap();
+        case.run.model = milank::config::Model::Nbody;
+        case.run.years = 300.0;
+        case.run.output_years = 50.0;
+        case.run.nbody_map = map;
+        let sys = case.prepare().unwrap();
+        let times = milank::run::output_times(case.run.years, case.run.output_years);
+        milank::run::run_nbody(&case, &sys, &times, false, &mut Vec::new()).unwrap()
+    };
+    let a = run(milank::config::NbodyMap::Democratic);
+    let b = run(milank::config::NbodyMap::DemocraticLanes);
+    let f = a.spin.iter().position(|s| s.is_some()).unwrap();
+    let (sa, sb) = (a.spin[f].as_ref().unwrap(), b.spin[f].as_ref().unwrap());
+    let d_obl = sa
+        .iter()
+        .zip(sb)
+        .map(|(p, q)| (p.obliquity_rad - q.obliquity_rad).abs())
+        .fold(0.0, f64::max);
+    let d_e = a.orbit[f]
+        .iter()
+        .zip(&b.orbit[f])
+        .map(|(p, q)| (p.elements().0 - q.elements().0).abs())
+        .fold(0.0, f64::max);
+    println!("democratic vs democratic_lanes, 300 yr: |d obliquity| {d_obl:.2e} rad, |d e| {d_e:.2e}; steps {} / {}", a.steps, b.steps);
+    assert_eq!(a.steps, b.steps);
+    assert!(d_obl < 1e-9 && d_e < 1e-9, "{d_obl:.2e} {d_e:.2e}");
 }

@@ -80,22 +80,40 @@ fn mars_past_10_myr_and_outer_solar_system_frequencies() {
     );
     eprintln!("RD4 RMS over -4..0 Myr: {rd_rms:.2} deg");
 
-    // Fundamental frequencies (arcsec/yr) from the filtered N-body orbits. La2004 (Laskar et
-    // al. 2004, Table 3): g5 = 4.2575, g6 = 28.2450, g7 = 3.0879, g8 = 0.6730, s6 = -26.348,
-    // s7 = -2.9925, s8 = -0.6917. Bar: 1e-3 relative. Measured here: g5-g7, s6, s7 within
-    // 2e-4 of La2004; g8 = 0.67173 and s8 = -0.69252 are 1.9e-3 and 1.2e-3 off. REBOUND WHFast
-    // on the same states and span (validation/peers/rebound_solar_freqs.py,
-    // data/peers/rebound_solar_10myr_freqs.json) gives 0.67173 and -0.69252 too: the offset is
-    // La2004's (its values average 50 Myr with its own initial conditions), not the
-    // integrator's. So g8, s8 are held to 3e-3 of La2004, and every frequency to 1e-3 of
-    // REBOUND's: the analyses differ (filtered here, osculating there, and this NAFF takes 6
-    // lines), which moves Neptune's s8 by 9e-4 (it has lines 1.2 resolution widths away over
-    // 10 Myr: -0.69192 here vs -0.69252 from the REBOUND script's analysis, which gives
-    // -0.69252 on milank's filtered orbit too); the other six agree to 1e-4.
-    let rebound: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(repo("data/peers/rebound_solar_10myr_freqs.json")).unwrap(),
-    )
-    .unwrap();
+    // Fundamental frequencies (arcsec/yr) from the filtered N-body orbits, bar 1e-3 of
+    // La2004. Measured here: g5-g7, s6, s7 within 2e-4 of La2004; g8 = 0.67172 and
+    // s8 = -0.69192 are 1.9e-3 and 2.7e-4 off. REBOUND WHFast on the same states and span
+    // (validation/peers/rebound_solar_freqs.py) gives g8 = 0.67173 as well: the limit is the
+    // span, not the integrator. Neptune's k + i h has a second line at 0.7865 arcsec/yr
+    // (1.7% of g8's amplitude), 0.11 arcsec/yr from g8, closer than the resolution
+    // 2 pi / T = 0.13 arcsec/yr of 10 Myr; depending on where a 10-Myr window sits, it pulls
+    // g8 by up to 2e-3 (0.6719 to 0.6742 for windows of a 40-Myr run), and 20 Myr resolves
+    // it (see outer_solar_system_frequencies_20_myr below, which holds every frequency to
+    // 1e-3). So here Neptune is held to 3e-3, and every frequency to 1e-3 of REBOUND's 10-Myr
+    // values (the analyses differ: filtered here, osculating there).
+    let rebound = rebound_values("data/peers/rebound_solar_10myr_freqs.json");
+    for (label, name, want, got) in outer_frequencies(&case, &sys, &nb) {
+        let tol = if name == "Neptune" { 3e-3 } else { 1e-3 };
+        assert!(
+            rel(got, want) < tol,
+            "{label} ({name}): {got} vs La2004 {want}"
+        );
+        let rb = rebound[label];
+        assert!(
+            rel(got, rb) < 1e-3,
+            "{label} ({name}): {got} vs REBOUND {rb}"
+        );
+    }
+}
+
+/// The seven outer fundamental frequencies of an N-body run, from the filtered orbits:
+/// (label, body, La2004 value, measured), arcsec/yr.
+fn outer_frequencies(
+    case: &milank::config::Case,
+    sys: &milank::config::System,
+    nb: &milank::run::NbodyOutcome,
+) -> Vec<(&'static str, &'static str, f64, f64)> {
+    // La2004 (Laskar et al. 2004, A&A 428, 261, Table 3).
     let expect: [(&str, bool, f64, &str); 7] = [
         ("Jupiter", true, 4.2575, "g5"),
         ("Saturn", true, 28.2450, "g6"),
@@ -105,6 +123,7 @@ fn mars_past_10_myr_and_outer_solar_system_frequencies() {
         ("Uranus", false, -2.9925, "s7"),
         ("Neptune", false, -0.6917, "s8"),
     ];
+    let mut out = Vec::new();
     for (name, is_g, want, label) in expect {
         let j = sys.index_of(name).unwrap();
         let mut nodes = nb.history.nodes(j);
@@ -125,16 +144,59 @@ fn mars_past_10_myr_and_outer_solar_system_frequencies() {
         let f: Vec<f64> = lines.iter().map(|p| p.freq_arcsec_yr).collect();
         let (_, got) = nearest(&f, want);
         eprintln!(
-            "{} of {name}: {got:.5} vs La2004 {want} ({:+.2e})",
-            if is_g { "g" } else { "s" },
+            "{label} of {name}: {got:.5} vs La2004 {want} ({:+.2e})",
             (got - want) / want.abs()
         );
-        let tol = if name == "Neptune" { 3e-3 } else { 1e-3 };
+        out.push((label, name, want, got));
+    }
+    out
+}
+
+/// The `values_arcsec_yr` of a REBOUND reference file in data/peers.
+fn rebound_values(path: &str) -> std::collections::HashMap<&'static str, f64> {
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(repo(path)).unwrap()).unwrap();
+    ["g5", "g6", "g7", "g8", "s6", "s7", "s8"]
+        .into_iter()
+        .map(|k| (k, v["values_arcsec_yr"][k].as_f64().unwrap()))
+        .collect()
+}
+
+/// The bar on the fundamental frequencies, on a span that resolves Neptune's pair of
+/// lines: Sun + 8 planets (DE421, GR), 20 Myr into the past on the SIMD-lane democratic map
+/// (`nbody_map = "democratic_lanes"`, dt = 8 d: ~6 min here, against ~18 min for the Jacobi
+/// map), all seven frequencies within 1e-3 of La2004 and of REBOUND WHFast over the same
+/// 20 Myr (validation/peers/rebound_solar_freqs.py --myr 20).
+#[test]
+#[ignore = "validation suite: ~6 min"]
+fn outer_solar_system_frequencies_20_myr() {
+    let mut case = common::case("mars_past.toml");
+    case.run.years = -2.0e7;
+    case.run.output_years = 1.0e5;
+    case.run.nbody_map = milank::config::NbodyMap::DemocraticLanes;
+    let sys = case.prepare().unwrap();
+    let times = output_times(case.run.years, case.run.output_years);
+    let mut warnings = Vec::new();
+    let t0 = std::time::Instant::now();
+    let nb = run_nbody(&case, &sys, &times, false, &mut warnings).unwrap();
+    eprintln!(
+        "20-Myr N-body run (democratic_lanes): {:.0} s, {} steps, energy error {:.2e}",
+        t0.elapsed().as_secs_f64(),
+        nb.steps,
+        nb.energy_rel_error_max
+    );
+    assert!(nb.stop.is_none());
+    let rebound = rebound_values("data/peers/rebound_solar_20myr_freqs.json");
+    for (label, name, want, got) in outer_frequencies(&case, &sys, &nb) {
         assert!(
-            rel(got, want) < tol,
+            rel(got, want) < 1e-3,
             "{label} ({name}): {got} vs La2004 {want}"
         );
-        let rb = rebound["values_arcsec_yr"][label].as_f64().unwrap();
+        let rb = rebound[label];
+        eprintln!(
+            "  {label}: REBOUND 20 Myr {rb} ({:+.2e})",
+            (got - rb) / rb.abs()
+        );
         assert!(
             rel(got, rb) < 1e-3,
             "{label} ({name}): {got} vs REBOUND {rb}"

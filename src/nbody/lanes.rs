@@ -1,39 +1,50 @@
 //! Eight planets at once: the democratic-heliocentric Wisdom-Holman kernels written across
-//! bodies, so that the compiler maps each planet to one SIMD lane (AVX-512: all 8 in one
-//! register; AVX2: two registers of 4).
+//! bodies, one planet per SIMD lane (AVX-512: all 8 in one register).
 //!
 //! # When to use it
-//! Through [`super::WhOptions::vectorized`], for systems of at most [`LANES`] planets in
-//! democratic heliocentric coordinates, when the cost per step matters (long runs, parameter
-//! grids). It integrates the same map as the scalar democratic-heliocentric path of
-//! [`super::whfast`] (`D(dt/2) J(dt/2) K(dt) J(dt/2) D(dt/2)`, Duncan, Levison & Lee 1998),
-//! so the two agree to rounding; the tests hold them together. No correctors (those need
-//! Jacobi coordinates).
+//! Through [`super::WhOptions::vectorized`] (`[run] nbody_map = "democratic_lanes"` in a
+//! case), for systems of at most [`LANES`] planets, when the cost per step matters (runs of
+//! 10-100 Myr, parameter grids): about 3x faster than the scalar kernels on AVX-512
+//! (Sun + 8 planets at dt = 8 d: 0.26 us/step, on a par with REBOUND's WHFast512; see
+//! `benches/kernels.rs`, `validation/peers/bench_rebound.py`). It integrates the same map as
+//! the scalar democratic-heliocentric path of [`super::whfast`]
+//! (`D(dt/2) J(dt/2) K(dt) J(dt/2) D(dt/2)`, Duncan, Levison & Lee 1998, AJ 116, 2067), so
+//! the two agree to rounding (tests/nbody_lanes.rs). No correctors (those need Jacobi
+//! coordinates): its energy error is the uncorrected O(eps dt^2), 8e-8 at most over 2e5 yr
+//! for the Sun + 8 planets at dt = 8 d, against 5e-11 for Jacobi with corrector 11 (the
+//! mars_past case over 2e5 yr: Mars's obliquity differs by 1.3e-3 deg, e by 4e-6, between
+//! the two maps). For frequencies and obliquity histories that is far below what matters;
+//! for energy bookkeeping use Jacobi. Choose dt as in [`super::whfast`].
 //!
 //! # Method (the idea of WHFast512, Javaheri, Rein & Tamayo 2023, MNRAS 523, 2519; written
 //! here from the equations, not from its code)
 //! - Layout: structure of arrays, `x[k][lane]`, lane `l` = planet `l + 1`. Unused lanes hold
 //!   massless dummies on wide circular orbits (10^4 au apart), so every lane always computes
 //!   and nothing is masked.
-//! - Drift: each lane solves its own universal Kepler equation (see [`super::kepler`] for
-//!   the equations) from the third-order series guess, by the same rearranged Newton step,
-//!   all lanes in lock-step until every lane has converged (at most
-//!   [`LANE_NEWTON_MAX_ITER`]). Stumpff functions by their series (valid for
-//!   `|beta s^2| <= 1`, i.e. steps up to about a sixth of an orbit). A lane that does not
-//!   converge, leaves the series range, or needs the long-step path is redone by the scalar
-//!   staged solver [`super::kepler::kepler_drift`], so robustness is the scalar solver's.
+//! - Drift: each lane solves its own universal Kepler equation (equations in
+//!   [`super::kepler`]) from a fourth-order series guess, by lock-step Newton steps (the
+//!   rearranged, cancellation-free form) with Danby's quartic correction, until every lane's
+//!   Newton change is below [`LANE_ACCEPT`] of s (at most [`LANE_NEWTON_MAX_ITER`] passes;
+//!   about 2 for the Sun + 8 planets at 8 d); the accepted lane's G functions are carried to
+//!   the final s by Taylor series. Stumpff functions by their series (Estrin's scheme; valid
+//!   for `|beta s^2| <= 1`, i.e. steps up to about a sixth of an orbit). A lane that does not
+//!   converge, leaves the series range, or is not finite is redone by the scalar staged
+//!   solver [`super::kepler::kepler_drift`], so robustness is the scalar solver's.
 //! - Kick: `a_i = sum_{j != i} G m_j (x_j - x_i) / |x_j - x_i|^3` (plus the GR term). The 28
 //!   pairs of 8 lanes are four lane shifts `j = i + k (mod 8)`, `k = 1..4`: shifts 1-3 give
-//!   each pair once and add the reaction to lane `i + k` (Newton's third law); shift 4 pairs
-//!   each lane with its opposite, each pair seen from both ends, so no reaction is added.
-//!   32 pair evaluations instead of 56, in 4 vector passes.
+//!   each pair once and add the reaction to lane `i + k` (Newton's third law, rotated back to
+//!   its lane); shift 4 pairs each lane with its opposite, each pair seen from both ends, so
+//!   no reaction is added. 32 pair evaluations instead of 56, in 4 vector passes.
 //! - Jump: `x_i += h sum_j G m_j u_j / (G m_0)` (a horizontal sum).
 //! - Close encounters: each pass keeps the largest `threshold^2 / r^2`; only when it
 //!   reaches 1 is the pair found by a scalar scan.
 //!
-//! The lanes are plain `f64` arrays and plain loops: no intrinsics and no `unsafe` beyond
-//! the run-time choice of the instruction set ([`kernels_for_cpu`]), which compiles the same
-//! source three times (AVX-512F, AVX2+FMA, baseline) and calls the best one the CPU has.
+//! # Code paths
+//! [`kernels_for_cpu`] picks, at run time, the AVX-512 kernels (module `avx512`: intrinsics,
+//! fused multiply-adds, and AVX-512's 14-bit inverse square root refined by two Newton steps
+//! to below half an ulp) or the portable kernels (`drift_body`, `interaction_body`: plain
+//! arrays and loops the compiler vectorises, built for AVX2+FMA or the baseline target).
+//! The portable kernels are the oracle of the AVX-512 ones in the tests.
 
 use super::kepler::kepler_drift;
 
@@ -45,7 +56,7 @@ pub const LANE_NEWTON_MAX_ITER: usize = 8;
 const DUMMY_RADIUS_AU: f64 = 1.0e4;
 /// A lane is accepted when its Newton change is below this fraction of `s`: the quartic
 /// update then leaves an error ~ (2e-5)^4 = 1.6e-19 of `s`, below rounding.
-const LANE_ACCEPT: f64 = 2.0e-5;
+pub const LANE_ACCEPT: f64 = 2.0e-5;
 
 /// 1/n! for the series coefficients.
 const fn inv_fact(n: usize) -> f64 {
@@ -241,22 +252,24 @@ impl Lanes8 {
         }
     }
 
-    /// Interaction kick by `h` (yr): planet-planet forces and the GR term. Returns the
-    /// largest `threshold^2 / r^2` over the pairs (>= 1: a pair is inside its threshold).
-    pub fn kick(&mut self, isa: LaneIsa, h: f64) -> f64 {
+    /// The interaction part of the step: jump by `h_jump`, kick by `h_kick` (planet-planet
+    /// forces and the GR term), jump by `h_jump` again. Returns the largest
+    /// `threshold^2 / r^2` over the pairs (>= 1: a pair is inside its threshold).
+    pub fn interaction(&mut self, isa: LaneIsa, h_jump: f64, h_kick: f64) -> f64 {
         match isa {
             #[cfg(target_arch = "x86_64")]
-            // SAFETY: as in drift.
-            LaneIsa::Avx512 => unsafe { self.kick_avx512(h) },
+            // SAFETY: kernels_for_cpu() found AVX-512F on this CPU.
+            LaneIsa::Avx512 => unsafe { self.interaction_avx512(h_jump, h_kick) },
             #[cfg(target_arch = "x86_64")]
-            // SAFETY: as in drift.
-            LaneIsa::Avx2 => unsafe { self.kick_avx2(h) },
-            _ => self.kick_generic(h),
+            // SAFETY: kernels_for_cpu() found AVX2 and FMA on this CPU.
+            LaneIsa::Avx2 => unsafe { self.interaction_avx2(h_jump, h_kick) },
+            _ => self.interaction_body(h_jump, h_kick),
         }
     }
 
     /// The jump `x_i += h sum_j G m_j u_j / (G m_0)`.
-    pub fn jump(&mut self, h: f64) {
+    #[inline(always)]
+    fn jump(&mut self, h: f64) {
         let f = h / self.mu;
         for k in 0..3 {
             // Pairwise sum: a short dependency chain, in a fixed order (reproducible).
@@ -272,8 +285,16 @@ impl Lanes8 {
         }
     }
 
+    #[inline(always)]
+    fn interaction_body(&mut self, h_jump: f64, h_kick: f64) -> f64 {
+        self.jump(h_jump);
+        let worst = self.kick_body(h_kick);
+        self.jump(h_jump);
+        worst
+    }
+
     /// The pair (body indices, `r^2`) with the largest `threshold^2 / r^2`, if any pair has
-    /// a threshold: the scalar scan run when [`Lanes8::kick`] reports an encounter.
+    /// a threshold: the scalar scan run when [`Lanes8::interaction`] reports an encounter.
     pub fn closest_pair(&self) -> Option<(usize, usize, f64)> {
         let mut best: Option<(usize, usize, f64, f64)> = None;
         for s in 0..4 {
@@ -299,12 +320,13 @@ impl Lanes8 {
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f")]
-    fn drift_avx512(&mut self, h: f64) -> DriftReport {
-        self.drift_body(h)
+    unsafe fn drift_avx512(&mut self, h: f64) -> DriftReport {
+        let ok = avx512::drift(self, h);
+        self.scalar_fallback(&ok, h)
     }
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
-    fn drift_avx2(&mut self, h: f64) -> DriftReport {
+    unsafe fn drift_avx2(&mut self, h: f64) -> DriftReport {
         self.drift_body(h)
     }
     fn drift_generic(&mut self, h: f64) -> DriftReport {
@@ -312,16 +334,13 @@ impl Lanes8 {
     }
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f")]
-    fn kick_avx512(&mut self, h: f64) -> f64 {
-        self.kick_body(h)
+    unsafe fn interaction_avx512(&mut self, h_jump: f64, h_kick: f64) -> f64 {
+        avx512::interaction(self, h_jump, h_kick)
     }
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
-    fn kick_avx2(&mut self, h: f64) -> f64 {
-        self.kick_body(h)
-    }
-    fn kick_generic(&mut self, h: f64) -> f64 {
-        self.kick_body(h)
+    unsafe fn interaction_avx2(&mut self, h_jump: f64, h_kick: f64) -> f64 {
+        self.interaction_body(h_jump, h_kick)
     }
 
     /// The drift, written lane by lane without branches (compiled per instruction set).
@@ -417,14 +436,17 @@ impl Lanes8 {
             let rn = r0[l] * g0 + eta0[l] * g1[l] + mu * g2[l];
             let fm1 = -mu * g2[l] * inv_r0[l];
             let g = r0[l] * g1[l] + eta0[l] * g2[l];
-            let fdot = -mu * g1[l] * inv_r0[l] / rn;
-            // gdot - 1 as in the scalar solver, with one division on selected operands (no
-            // branch, so the loop stays vectorised).
+            // gdot - 1 as in the scalar solver (from the Lagrange identity while f > 0.5),
+            // without a branch, and with the two divisions independent of each other.
             let f = 1.0 + fm1;
-            let use_f = f > 0.5;
-            let num = if use_f { fdot * g - fm1 } else { -mu * g2[l] };
-            let den = if use_f { f } else { rn };
-            let gdm1 = num / den;
+            let inv_rn = 1.0 / rn;
+            let inv_f = 1.0 / f;
+            let fdot = -mu * g1[l] * inv_r0[l] * inv_rn;
+            let gdm1 = if f > 0.5 {
+                (fdot * g - fm1) * inv_f
+            } else {
+                -mu * g2[l] * inv_rn
+            };
             let good = done[l] & (z.abs() <= 1.0) & (fm1 + g + fdot + gdm1).is_finite();
             ok[l] = good;
             let (fm1, g, fdot, gdm1) = if good {
@@ -441,6 +463,12 @@ impl Lanes8 {
             self.u[1].0[l] = v1 + (fdot * x1 + gdm1 * v1);
             self.u[2].0[l] = v2 + (fdot * x2 + gdm1 * v2);
         }
+        self.scalar_fallback(&ok, h)
+    }
+
+    /// Redoes the lanes not marked `ok` (left unchanged by the vector drift) with the scalar
+    /// staged solver.
+    fn scalar_fallback(&mut self, ok: &[bool; LANES], h: f64) -> DriftReport {
         let mut rep = DriftReport::default();
         if ok.iter().all(|&o| o) {
             return rep;
@@ -452,7 +480,7 @@ impl Lanes8 {
             rep.scalar_lanes += 1;
             let mut r = [self.x[0].0[l], self.x[1].0[l], self.x[2].0[l]];
             let mut v = [self.u[0].0[l], self.u[1].0[l], self.u[2].0[l]];
-            let st = kepler_drift(mu, &mut r, &mut v, h);
+            let st = kepler_drift(self.mu, &mut r, &mut v, h);
             if !st.is_ok() && rep.failed_body.is_none() && l < self.n {
                 rep.failed_body = Some(l + 1);
             }
@@ -522,19 +550,25 @@ fn shift_pass<const K: usize>(
         rot_from_ahead::<K>(&x[2]),
     ];
     let gmr = rot_from_ahead::<K>(gm);
+    let mut d = [[0.0; LANES]; 3];
+    let mut r2 = [0.0; LANES];
+    for l in 0..LANES {
+        for c in 0..3 {
+            d[c][l] = xr[c][l] - x[c][l];
+        }
+        r2[l] = d[0][l] * d[0][l] + d[1][l] * d[1][l] + d[2][l] * d[2][l];
+    }
+    let y: [f64; LANES] = core::array::from_fn(|l| 1.0 / r2[l].sqrt());
     let mut t = [[0.0; LANES]; 3];
     for l in 0..LANES {
-        let d0 = xr[0][l] - x[0][l];
-        let d1 = xr[1][l] - x[1][l];
-        let d2 = xr[2][l] - x[2][l];
-        let r2 = d0 * d0 + d1 * d1 + d2 * d2;
-        let r = r2.sqrt();
-        let ir3 = 1.0 / (r2 * r);
+        let (d0, d1, d2) = (d[0][l], d[1][l], d[2][l]);
+        let ir2 = y[l] * y[l];
+        let ir3 = ir2 * y[l];
         let fi = gmr[l] * ir3;
         a[0][l] += fi * d0;
         a[1][l] += fi * d1;
         a[2][l] += fi * d2;
-        worst[l] = worst[l].max(thr2[l] * (ir3 * r));
+        worst[l] = worst[l].max(thr2[l] * ir2);
         let fj = gm[l] * ir3;
         t[0][l] = fj * d0;
         t[1][l] = fj * d1;
@@ -547,5 +581,332 @@ fn shift_pass<const K: usize>(
                 a[c][l] -= back[l];
             }
         }
+    }
+}
+
+/// The drift and the interaction step written with AVX-512 intrinsics: the whole lane group
+/// in one register per coordinate, the lane shifts as register permutations. Same equations
+/// and steps as [`Lanes8::drift_body`] and [`Lanes8::interaction_body`] (the portable
+/// versions used on other CPUs and as the oracle in the tests), with fused multiply-adds,
+/// and with one change in the kick and in the drift's `1/r`: the inverse square root is
+/// AVX-512's 14-bit estimate refined by two Newton steps `y <- y (3 - x y^2) / 2`
+/// (relative error 2^-14 -> 1.5 e^2 = 5.4e-9 -> 4.4e-17, below half an ulp), which
+/// replaces a square root and a division, the two slowest instructions of the kick.
+#[cfg(target_arch = "x86_64")]
+mod avx512 {
+    use super::{Lanes8, C2, C3, LANES, LANE_ACCEPT, LANE_NEWTON_MAX_ITER};
+    use std::arch::x86_64::*;
+
+    /// Lane indices `(l + k) mod 8` for k = 0..8.
+    const fn ahead(k: usize) -> [i64; LANES] {
+        let mut t = [0i64; LANES];
+        let mut l = 0;
+        while l < LANES {
+            t[l] = ((l + k) % LANES) as i64;
+            l += 1;
+        }
+        t
+    }
+    const AHEAD: [[i64; LANES]; 5] = [ahead(0), ahead(1), ahead(2), ahead(3), ahead(4)];
+    /// `(l - k) mod 8`, i.e. `(l + 8 - k) mod 8`.
+    const BEHIND: [[i64; LANES]; 4] = [ahead(0), ahead(7), ahead(6), ahead(5)];
+
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    fn idx(t: &[i64; LANES]) -> __m512i {
+        // SAFETY: 8 i64 = 64 bytes; unaligned load.
+        unsafe { _mm512_loadu_si512(t.as_ptr().cast()) }
+    }
+
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    fn inv_sqrt(x: __m512d) -> __m512d {
+        let half_x = _mm512_mul_pd(_mm512_set1_pd(0.5), x);
+        let three_halves = _mm512_set1_pd(1.5);
+        let mut y = _mm512_rsqrt14_pd(x);
+        for _ in 0..2 {
+            let hy = _mm512_mul_pd(half_x, y);
+            y = _mm512_mul_pd(y, _mm512_fnmadd_pd(hy, y, three_halves));
+        }
+        y
+    }
+
+    /// `x += h / (G m_0) * sum_l G m_l u_l` for the three coordinates.
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    fn jump(x: &mut [__m512d; 3], u: &[__m512d; 3], gm: __m512d, f: f64) {
+        for c in 0..3 {
+            let p = _mm512_reduce_add_pd(_mm512_mul_pd(gm, u[c]));
+            x[c] = _mm512_add_pd(x[c], _mm512_set1_pd(f * p));
+        }
+    }
+
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    fn estrin(
+        c: &[f64; super::TERMS],
+        w: __m512d,
+        w2: __m512d,
+        w4: __m512d,
+        w8: __m512d,
+    ) -> __m512d {
+        let s = |v: f64| _mm512_set1_pd(v);
+        let b0 = _mm512_fmadd_pd(s(c[1]), w, s(c[0]));
+        let b1 = _mm512_fmadd_pd(s(c[3]), w, s(c[2]));
+        let b2 = _mm512_fmadd_pd(s(c[5]), w, s(c[4]));
+        let b3 = _mm512_fmadd_pd(s(c[7]), w, s(c[6]));
+        let b4 = _mm512_fmadd_pd(s(c[9]), w, s(c[8]));
+        let d0 = _mm512_fmadd_pd(b1, w2, b0);
+        let d1 = _mm512_fmadd_pd(b3, w2, b2);
+        _mm512_fmadd_pd(b4, w8, _mm512_fmadd_pd(d1, w4, d0))
+    }
+
+    /// The vector part of [`Lanes8::drift`]: returns which lanes were advanced; the others
+    /// are left unchanged for the scalar fallback.
+    #[target_feature(enable = "avx512f")]
+    pub(super) fn drift(l8: &mut Lanes8, h: f64) -> [bool; LANES] {
+        let s1 = |v: f64| _mm512_set1_pd(v);
+        // SAFETY (loads and stores): `Lane` is 64-byte aligned and holds 8 f64.
+        let (x, u) = unsafe {
+            (
+                [
+                    _mm512_load_pd(l8.x[0].0.as_ptr()),
+                    _mm512_load_pd(l8.x[1].0.as_ptr()),
+                    _mm512_load_pd(l8.x[2].0.as_ptr()),
+                ],
+                [
+                    _mm512_load_pd(l8.u[0].0.as_ptr()),
+                    _mm512_load_pd(l8.u[1].0.as_ptr()),
+                    _mm512_load_pd(l8.u[2].0.as_ptr()),
+                ],
+            )
+        };
+        let dot = |a: &[__m512d; 3], b: &[__m512d; 3]| {
+            _mm512_fmadd_pd(
+                a[2],
+                b[2],
+                _mm512_fmadd_pd(a[1], b[1], _mm512_mul_pd(a[0], b[0])),
+            )
+        };
+        let mu = s1(l8.mu);
+        let hv = s1(h);
+        let one = s1(1.0);
+        // Setup and the fourth-order series guess (as in drift_body).
+        let r2 = dot(&x, &x);
+        let inv_r = inv_sqrt(r2);
+        let r0 = _mm512_mul_pd(r2, inv_r);
+        let vv = dot(&u, &u);
+        let eta = dot(&x, &u);
+        let beta = _mm512_fmsub_pd(_mm512_add_pd(mu, mu), inv_r, vv);
+        let zeta = _mm512_fnmadd_pd(beta, r0, mu);
+        let uu = _mm512_mul_pd(hv, inv_r);
+        let k2 = _mm512_mul_pd(_mm512_mul_pd(s1(0.5), eta), inv_r);
+        let k3 = _mm512_mul_pd(_mm512_mul_pd(zeta, inv_r), s1(1.0 / 6.0));
+        let k4 = _mm512_mul_pd(
+            _mm512_mul_pd(_mm512_mul_pd(beta, eta), inv_r),
+            s1(-1.0 / 24.0),
+        );
+        let k22 = _mm512_mul_pd(k2, k2);
+        let a3 = _mm512_fmsub_pd(s1(2.0), k22, k3);
+        let a4 = _mm512_fmsub_pd(_mm512_mul_pd(s1(5.0), k2), _mm512_sub_pd(k3, k22), k4);
+        let poly = _mm512_fmadd_pd(uu, a4, a3);
+        let poly = _mm512_fmsub_pd(uu, poly, k2);
+        let poly = _mm512_fmadd_pd(uu, poly, one);
+        let mut s = _mm512_mul_pd(uu, poly);
+
+        // Lock-step Newton with Danby's correction and acceptance (as in drift_body).
+        let mut g1 = _mm512_setzero_pd();
+        let mut g2 = _mm512_setzero_pd();
+        let mut done: __mmask8 = 0;
+        for _ in 0..LANE_NEWTON_MAX_ITER {
+            let s2 = _mm512_mul_pd(s, s);
+            let w = _mm512_sub_pd(_mm512_setzero_pd(), _mm512_mul_pd(beta, s2));
+            let w2 = _mm512_mul_pd(w, w);
+            let w4 = _mm512_mul_pd(w2, w2);
+            let w8 = _mm512_mul_pd(w4, w4);
+            let c2 = estrin(&C2, w, w2, w4, w8);
+            let c3 = estrin(&C3, w, w2, w4, w8);
+            let gg2 = _mm512_mul_pd(c2, s2);
+            let gg3 = _mm512_mul_pd(_mm512_mul_pd(c3, s2), s);
+            let gg1 = _mm512_fnmadd_pd(beta, gg3, s);
+            let gg0 = _mm512_fnmadd_pd(beta, gg2, one);
+            let q = _mm512_fmadd_pd(zeta, gg2, _mm512_mul_pd(eta, gg1));
+            let inv_t1 = _mm512_div_pd(one, _mm512_add_pd(r0, q));
+            let num = _mm512_sub_pd(
+                _mm512_fmsub_pd(s, q, _mm512_fmadd_pd(zeta, gg3, _mm512_mul_pd(eta, gg2))),
+                _mm512_sub_pd(_mm512_setzero_pd(), hv),
+            );
+            let dn = _mm512_fmsub_pd(num, inv_t1, s);
+            let t2 = _mm512_fmadd_pd(zeta, gg1, _mm512_mul_pd(eta, gg0));
+            let t3 = _mm512_fmsub_pd(zeta, gg0, _mm512_mul_pd(_mm512_mul_pd(beta, eta), gg1));
+            let d2 = _mm512_mul_pd(
+                dn,
+                _mm512_fnmadd_pd(_mm512_mul_pd(_mm512_mul_pd(s1(0.5), dn), t2), inv_t1, one),
+            );
+            let aa = _mm512_mul_pd(
+                _mm512_fmadd_pd(
+                    _mm512_mul_pd(d2, d2),
+                    _mm512_mul_pd(t3, s1(1.0 / 6.0)),
+                    _mm512_mul_pd(_mm512_mul_pd(s1(0.5), d2), t2),
+                ),
+                inv_t1,
+            );
+            let d = _mm512_mul_pd(dn, _mm512_fmadd_pd(aa, aa, _mm512_sub_pd(one, aa)));
+            let accept = _mm512_cmp_pd_mask::<_CMP_LE_OQ>(
+                _mm512_abs_pd(dn),
+                _mm512_mul_pd(s1(LANE_ACCEPT), _mm512_abs_pd(s)),
+            );
+            let half_d2 = _mm512_mul_pd(_mm512_mul_pd(s1(0.5), d), d);
+            let sixth_d3 = _mm512_mul_pd(_mm512_mul_pd(half_d2, d), s1(1.0 / 3.0));
+            let g1n = _mm512_fnmadd_pd(
+                beta,
+                _mm512_fmadd_pd(half_d2, gg1, _mm512_mul_pd(sixth_d3, gg0)),
+                _mm512_fmadd_pd(d, gg0, gg1),
+            );
+            let g2n = _mm512_fnmadd_pd(
+                _mm512_mul_pd(beta, sixth_d3),
+                gg1,
+                _mm512_fmadd_pd(half_d2, gg0, _mm512_fmadd_pd(d, gg1, gg2)),
+            );
+            let todo = !done;
+            g1 = _mm512_mask_mov_pd(g1, todo, g1n);
+            g2 = _mm512_mask_mov_pd(g2, todo, g2n);
+            s = _mm512_mask_add_pd(s, todo, s, d);
+            done |= accept;
+            if done == 0xff {
+                break;
+            }
+        }
+        // Final update of the accepted lanes in place (as in drift_body).
+        let z = _mm512_mul_pd(beta, _mm512_mul_pd(s, s));
+        let g0 = _mm512_fnmadd_pd(beta, g2, one);
+        let rn = _mm512_fmadd_pd(mu, g2, _mm512_fmadd_pd(eta, g1, _mm512_mul_pd(r0, g0)));
+        let fm1 = _mm512_mul_pd(
+            _mm512_sub_pd(_mm512_setzero_pd(), _mm512_mul_pd(mu, g2)),
+            inv_r,
+        );
+        let g = _mm512_fmadd_pd(eta, g2, _mm512_mul_pd(r0, g1));
+        let f = _mm512_add_pd(one, fm1);
+        let inv_rn = _mm512_div_pd(one, rn);
+        let inv_f = _mm512_div_pd(one, f);
+        let fdot = _mm512_mul_pd(
+            _mm512_sub_pd(
+                _mm512_setzero_pd(),
+                _mm512_mul_pd(_mm512_mul_pd(mu, g1), inv_r),
+            ),
+            inv_rn,
+        );
+        let gd_identity = _mm512_mul_pd(_mm512_fmsub_pd(fdot, g, fm1), inv_f);
+        let gd_direct = _mm512_mul_pd(
+            _mm512_sub_pd(_mm512_setzero_pd(), _mm512_mul_pd(mu, g2)),
+            inv_rn,
+        );
+        let use_f = _mm512_cmp_pd_mask::<_CMP_GT_OQ>(f, s1(0.5));
+        let gdm1 = _mm512_mask_mov_pd(gd_direct, use_f, gd_identity);
+        let sum = _mm512_add_pd(_mm512_add_pd(fm1, g), _mm512_add_pd(fdot, gdm1));
+        // Finite: sum - sum == 0 fails for inf and NaN.
+        let finite = _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(_mm512_sub_pd(sum, sum), _mm512_setzero_pd());
+        let in_range = _mm512_cmp_pd_mask::<_CMP_LE_OQ>(_mm512_abs_pd(z), one);
+        let good = done & finite & in_range;
+        let fm1 = _mm512_maskz_mov_pd(good, fm1);
+        let g = _mm512_maskz_mov_pd(good, g);
+        let fdot = _mm512_maskz_mov_pd(good, fdot);
+        let gdm1 = _mm512_maskz_mov_pd(good, gdm1);
+        // SAFETY: as above.
+        unsafe {
+            for c in 0..3 {
+                let xn = _mm512_add_pd(x[c], _mm512_fmadd_pd(fm1, x[c], _mm512_mul_pd(g, u[c])));
+                let un =
+                    _mm512_add_pd(u[c], _mm512_fmadd_pd(fdot, x[c], _mm512_mul_pd(gdm1, u[c])));
+                _mm512_store_pd(l8.x[c].0.as_mut_ptr(), xn);
+                _mm512_store_pd(l8.u[c].0.as_mut_ptr(), un);
+            }
+        }
+        core::array::from_fn(|l| good & (1 << l) != 0)
+    }
+
+    /// Jump, kick, jump on the lanes (see [`Lanes8::interaction`]).
+    #[target_feature(enable = "avx512f")]
+    pub(super) fn interaction(l8: &mut Lanes8, h_jump: f64, h_kick: f64) -> f64 {
+        // SAFETY (all loads and stores below): `Lane` is 64-byte aligned and holds 8 f64;
+        // gm2 holds 16 f64 (unaligned load of the first 8).
+        let (mut x, mut u, gm) = unsafe {
+            (
+                [
+                    _mm512_load_pd(l8.x[0].0.as_ptr()),
+                    _mm512_load_pd(l8.x[1].0.as_ptr()),
+                    _mm512_load_pd(l8.x[2].0.as_ptr()),
+                ],
+                [
+                    _mm512_load_pd(l8.u[0].0.as_ptr()),
+                    _mm512_load_pd(l8.u[1].0.as_ptr()),
+                    _mm512_load_pd(l8.u[2].0.as_ptr()),
+                ],
+                _mm512_loadu_pd(l8.gm2.as_ptr()),
+            )
+        };
+        let f = h_jump / l8.mu;
+        jump(&mut x, &u, gm, f);
+
+        let zero = _mm512_setzero_pd();
+        let mut a = [zero; 3];
+        let mut worst = zero;
+        for k in 1..=4usize {
+            let ia = idx(&AHEAD[k]);
+            // SAFETY: as above.
+            let thr2 = unsafe { _mm512_load_pd(l8.thr2[k - 1].0.as_ptr()) };
+            let d = [
+                _mm512_sub_pd(_mm512_permutexvar_pd(ia, x[0]), x[0]),
+                _mm512_sub_pd(_mm512_permutexvar_pd(ia, x[1]), x[1]),
+                _mm512_sub_pd(_mm512_permutexvar_pd(ia, x[2]), x[2]),
+            ];
+            let r2 = _mm512_fmadd_pd(
+                d[2],
+                d[2],
+                _mm512_fmadd_pd(d[1], d[1], _mm512_mul_pd(d[0], d[0])),
+            );
+            let y = inv_sqrt(r2);
+            let ir2 = _mm512_mul_pd(y, y);
+            let ir3 = _mm512_mul_pd(ir2, y);
+            let fi = _mm512_mul_pd(_mm512_permutexvar_pd(ia, gm), ir3);
+            for c in 0..3 {
+                a[c] = _mm512_fmadd_pd(fi, d[c], a[c]);
+            }
+            worst = _mm512_max_pd(worst, _mm512_mul_pd(thr2, ir2));
+            if k < 4 {
+                let ib = idx(&BEHIND[k]);
+                let fj = _mm512_mul_pd(gm, ir3);
+                for c in 0..3 {
+                    let t = _mm512_mul_pd(fj, d[c]);
+                    a[c] = _mm512_sub_pd(a[c], _mm512_permutexvar_pd(ib, t));
+                }
+            }
+        }
+        // SAFETY: as above.
+        let kgr = unsafe { _mm512_load_pd(l8.kgr.0.as_ptr()) };
+        if l8.kgr.0.iter().any(|&k| k != 0.0) {
+            let r2 = _mm512_fmadd_pd(
+                x[2],
+                x[2],
+                _mm512_fmadd_pd(x[1], x[1], _mm512_mul_pd(x[0], x[0])),
+            );
+            let fgr = _mm512_div_pd(kgr, _mm512_mul_pd(r2, r2));
+            for c in 0..3 {
+                a[c] = _mm512_fnmadd_pd(fgr, x[c], a[c]);
+            }
+        }
+        let hk = _mm512_set1_pd(h_kick);
+        for c in 0..3 {
+            u[c] = _mm512_fmadd_pd(hk, a[c], u[c]);
+        }
+        jump(&mut x, &u, gm, f);
+        // SAFETY: as above.
+        unsafe {
+            for c in 0..3 {
+                _mm512_store_pd(l8.x[c].0.as_mut_ptr(), x[c]);
+                _mm512_store_pd(l8.u[c].0.as_mut_ptr(), u[c]);
+            }
+        }
+        _mm512_reduce_max_pd(worst)
     }
 }

@@ -849,9 +849,7 @@ impl Simulation {
             self.lanes_stale = false;
         }
         let rep = l8.drift(isa, h);
-        l8.jump(0.5 * dt);
-        let worst = l8.kick(isa, dt);
-        l8.jump(0.5 * dt);
+        let worst = l8.interaction(isa, 0.5 * dt, dt);
         let pair = if worst >= 1.0 {
             l8.closest_pair()
         } else {

@@ -26,7 +26,9 @@ N-body run (`milank run CASE --model nbody --years Y --quiet`; includes the bloc
 the orbits and the spin solve of the case's spin body; CPU time of the child / nbody_steps).
 WHFast512 (AVX512, at most 8 planets, needs G = 1: the systems are rescaled to au, Msun and
 time unit 1/k day) is timed if `sim.integrator = "whfast512"` runs here; its steps are counted
-from sim.t (it concatenates steps).
+from sim.t (it concatenates steps). Beside it: milank's same map (democratic heliocentric, no
+corrector) on SIMD lanes (`WhOptions.vectorized`, criterion ids `<system>_dh_lanes_x100`, 100
+steps per iteration) and on the scalar kernels (`<system>_dh_scalar_x100`).
 
 Writes the JSON (--out) with the command, date, machine (nproc, CPU model, AVX512 flags, load
 averages before/after) and prints a markdown table. Needs rebound (5.2.2), reboundx (5.1.0).
@@ -217,6 +219,18 @@ def criterion_estimate(cdir, bench_id):
                 os.path.getmtime(p), datetime.timezone.utc).isoformat(timespec="seconds")}
 
 
+def criterion_per_step(cdir, bench_id, steps):
+    """A criterion estimate of `steps` steps per iteration, as ns per step."""
+    e = criterion_estimate(cdir, bench_id)
+    if e is None:
+        return None
+    for k in ("cpu_ns_per_step_median", "cpu_ns_per_step_mean"):
+        e[k] = round(e[k] / steps, 2)
+    e["mean_ci95"] = [round(v / steps, 2) for v in e["mean_ci95"]]
+    e["steps_per_iteration"] = steps
+    return e
+
+
 def case_copy(src, dst, drop_gr, run_extra):
     """Copy a case: absolute [states] file path, optional gr removal, extra [run] keys."""
     with open(src) as f:
@@ -330,7 +344,15 @@ def main():
             continue
         print(f"REBOUND WHFast512 {sid} ...", file=sys.stderr, flush=True)
         res, note = time_whfast512(make, 0, a.repeats, a.seconds)
-        w512[sid] = {"corrector": 0, "result": res, "status": note}
+        # milank's counterpart: the same democratic-heliocentric map without corrector on
+        # SIMD lanes (WhOptions.vectorized), 100 steps per criterion iteration through
+        # integrate_to (checks every 10 steps), and the scalar DH kernels for reference.
+        lanes = criterion_per_step(a.criterion, f"{sid}_dh_lanes_x100", 100)
+        scalar = criterion_per_step(a.criterion, f"{sid}_dh_scalar_x100", 100)
+        ratio = (round(lanes["cpu_ns_per_step_median"] / res["cpu_ns_per_step_median"], 3)
+                 if lanes and res else None)
+        w512[sid] = {"corrector": 0, "result": res, "status": note, "milank_lanes": lanes,
+                     "milank_dh_scalar": scalar, "ratio_milank_lanes_over_whfast512_cpu_median": ratio}
 
     cli = {}
     if not a.no_cli and os.path.exists(a.milank):
@@ -380,12 +402,15 @@ def main():
               if mil else
               f"| {r['system']} | {r['dt_days']:.4f} | {r['corrector']} | {r['mode']} | "
               f"{reb['cpu_ns_per_step_best']:.0f} / {reb['cpu_ns_per_step_median']:.0f} | - | - |")
-    print("\n| system | WHFast512 CPU ns/step (best / median) | status |")
-    print("|---|---:|---|")
+    print("\n| system | WHFast512 CPU ns/step (best / median) | milank lanes (vectorized DH) | milank scalar DH | lanes / WHFast512 | status |")
+    print("|---|---:|---:|---:|---:|---|")
     for sid, w in w512.items():
         r = w["result"]
         val = f"{r['cpu_ns_per_step_best']:.0f} / {r['cpu_ns_per_step_median']:.0f}" if r else "-"
-        print(f"| {sid} | {val} | {w['status']} |")
+        ln = f"{w['milank_lanes']['cpu_ns_per_step_median']:.0f}" if w["milank_lanes"] else "-"
+        sc = f"{w['milank_dh_scalar']['cpu_ns_per_step_median']:.0f}" if w["milank_dh_scalar"] else "-"
+        ra = w["ratio_milank_lanes_over_whfast512_cpu_median"]
+        print(f"| {sid} | {val} | {ln} | {sc} | {ra if ra is not None else '-'} | {w['status']} |")
     if cli:
         print("\n| system | milank run --model nbody: CPU ns/step (best / median) | wall ns/step (median) | steps |")
         print("|---|---:|---:|---:|")
