@@ -10,7 +10,7 @@ mod nbody_common;
 
 use milank::constants::{DAYS_PER_YEAR, G_AU3_MSUN_YR2};
 use milank::elements::{norm, sub, Elements, Vec3};
-use milank::nbody::lanes::{kernels_for_cpu, LaneIsa, Lanes8};
+use milank::nbody::lanes::{is_supported, kernels_for_cpu, LaneIsa, Lanes8};
 use milank::nbody::{kepler_drift, Coordinates, ElementFrame, Simulation, WhOptions};
 use milank::Error;
 use rand::{Rng, SeedableRng};
@@ -144,7 +144,7 @@ fn lane_drift_matches_scalar_kepler_on_random_orbits() {
         let pmin = periods.iter().cloned().fold(f64::INFINITY, f64::min);
         let h = pmin * rng.gen_range(-0.5..0.5);
         let mut l8 = Lanes8::new(&x, &u, &gm, &vec![0.0; nb], &vec![0.0; nb * nb]);
-        let rep = l8.drift(kernels_for_cpu(), h);
+        let rep = l8.drift(h);
         assert!(rep.failed_body.is_none());
         fallbacks += rep.scalar_lanes;
         let (mut xl, mut ul) = (x.clone(), u.clone());
@@ -169,32 +169,42 @@ fn lane_drift_matches_scalar_kepler_on_random_orbits() {
 #[test]
 fn instruction_set_versions_agree() {
     let (_, m, x, v) = nbody_common::solar_system();
-    let s =
-        Simulation::from_barycentric(&m, &x, &v, dh_options(8.0 / DAYS_PER_YEAR, false)).unwrap();
-    let _ = s;
     let nb = m.len();
     let gm: Vec<f64> = m.iter().map(|mi| G_AU3_MSUN_YR2 * mi).collect();
     let mut xh = vec![[0.0; 3]; nb];
     let mut uh = vec![[0.0; 3]; nb];
     milank::nbody::coords::inertial_to_democratic(&m, &x, &v, &mut xh, &mut uh);
-    let mk = || Lanes8::new(&xh, &uh, &gm, &vec![0.0; nb], &vec![0.0; nb * nb]);
-    let (mut a, mut b) = (mk(), mk());
     let h = 8.0 / DAYS_PER_YEAR;
-    for _ in 0..100 {
-        a.drift(kernels_for_cpu(), h);
-        a.interaction(kernels_for_cpu(), 0.5 * h, h);
-        b.drift(LaneIsa::Baseline, h);
-        b.interaction(LaneIsa::Baseline, 0.5 * h, h);
+    let run = |isa: LaneIsa| {
+        let mut l8 = Lanes8::new(&xh, &uh, &gm, &vec![0.0; nb], &vec![0.0; nb * nb]);
+        assert!(l8.set_isa(isa));
+        for _ in 0..100 {
+            l8.drift(h);
+            l8.interaction(0.5 * h, h);
+        }
+        let (mut xs, mut us) = (xh.clone(), uh.clone());
+        l8.store_state(&mut xs, &mut us);
+        (xs, us)
+    };
+    let (xb, ub) = run(LaneIsa::Baseline);
+    let mut tested = 0;
+    for isa in [LaneIsa::Avx2, LaneIsa::Avx512] {
+        if !is_supported(isa) {
+            println!("{isa:?}: not on this CPU");
+            continue;
+        }
+        let (xa, ua) = run(isa);
+        let d = max_rel_diff(&xa[1..], &xb[1..]).max(max_rel_diff(&ua[1..], &ub[1..]));
+        println!("{isa:?} vs baseline after 100 steps: {d:.3e}");
+        assert!(d < 1e-12, "{isa:?}: {d:.3e}");
+        tested += 1;
     }
-    let (mut xa, mut ua, mut xb, mut ub) = (xh.clone(), uh.clone(), xh.clone(), uh.clone());
-    a.store_state(&mut xa, &mut ua);
-    b.store_state(&mut xb, &mut ub);
-    let d = max_rel_diff(&xa[1..], &xb[1..]).max(max_rel_diff(&ua[1..], &ub[1..]));
-    println!(
-        "{:?} vs baseline after 100 steps: {d:.3e}",
-        kernels_for_cpu()
-    );
-    assert!(d < 1e-12, "{d:.3e}");
+    // A CPU without the instruction set refuses it instead of faulting.
+    let mut l8 = Lanes8::new(&xh, &uh, &gm, &vec![0.0; nb], &vec![0.0; nb * nb]);
+    for isa in [LaneIsa::Avx2, LaneIsa::Avx512] {
+        assert_eq!(l8.set_isa(isa), is_supported(isa));
+    }
+    println!("{tested} instruction-set versions compared with the baseline");
 }
 
 /// A close encounter is found by the lanes as by the scalar kick: same error, same time.

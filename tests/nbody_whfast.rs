@@ -93,10 +93,15 @@ fn solar_system_sim(corrector: u32) -> Simulation {
 }
 
 fn kepler62_sim(corrector: u32) -> Simulation {
+    kepler62_sim_dt(corrector, 20.0)
+}
+
+/// Kepler-62 A at dt = P_b / `steps_per_pb`.
+fn kepler62_sim_dt(corrector: u32, steps_per_pb: f64) -> Simulation {
     let (ms, planets) = nbody_common::kepler62();
     let pb = std::f64::consts::TAU
         * (planets[0].1.a_au.powi(3) / (G_AU3_MSUN_YR2 * (ms + planets[0].0))).sqrt();
-    let mut o = WhOptions::new(pb / 20.0);
+    let mut o = WhOptions::new(pb / steps_per_pb);
     o.corrector_order = corrector;
     Simulation::from_elements(ms, &planets, ElementFrame::Jacobi, o).unwrap()
 }
@@ -142,6 +147,16 @@ fn kepler62_energy_1e3_yr() {
 /// (falling); REBOUND 5.2.2 WHFast, same set-up (200 outputs): max 1.38e-9, median
 /// 2.9e-10, last 1.3e-9. The target 2e-11 of the issue is not reached by either code at
 /// dt = P_b/20; the bound here is parity with the peer: max <= 1e-9, median <= 5e-10.
+///
+/// Why: the error is not round-off but the map's, and it scales steeply with dt (REBOUND
+/// over 1e4 yr: max 3.4e-7 at P_b/10, 5.2e-10 at P_b/20, 6.4e-12 at P_b/40), as when the
+/// interaction term varies fast: planets c and d sit 2.1% from 3:2 with orbits 0.015-0.02 au
+/// apart at their closest (MOID, 5-6 Hill radii of d), and the error jumps at their
+/// conjunctions. It depends on the initial phases, which the paper does not give: REBOUND
+/// over 1e5 yr with the same elements gives max 9.5e-10 (heliocentric elements), 1.7e-10
+/// (all mean longitudes 0), 2.1e-10, 5.1e-10, 3.5e-10 (three random mean anomalies), never
+/// 2e-11. Its other kernels (corrector 17 + corrector2, lazy/modified-kick/composition) give
+/// 1.1e-10 to 2.9e-10 over 1e4 yr. The bar is met at dt = P_b/40: see the next test.
 #[test]
 #[ignore]
 fn kepler62_energy_1e5_yr() {
@@ -150,6 +165,19 @@ fn kepler62_energy_1e5_yr() {
     report("Kepler-62, 1e5 yr", &r);
     assert!(r.median <= 5e-10 && r.max <= 1e-9);
     assert_no_secular_growth(&r, 1e-9);
+}
+
+/// The issue's Kepler-62 bar (max |dE/E| <= 2e-11 over 1e5 yr, corrector 11) at half the
+/// step, dt = P_b/40 (twice the cost): measured max 7.3e-12, median 2.3e-13 (400 outputs);
+/// REBOUND 5.2.2 WHFast in the same set-up: see validation/peers/README.md.
+#[test]
+#[ignore]
+fn kepler62_energy_1e5_yr_half_step() {
+    let mut sim = kepler62_sim_dt(11, 40.0);
+    let r = energy_run(&mut sim, 1e5, 400);
+    report("Kepler-62, dt = P_b/40, 1e5 yr", &r);
+    assert!(r.max <= 2e-11, "{:.3e}", r.max);
+    assert_no_secular_growth(&r, 2e-11);
 }
 
 /// The correctors do what they claim: at dt = 8 d the error falls with the order (the

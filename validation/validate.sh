@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The full-length validation suite (opt-in; not run by CI): every #[ignore]d test, i.e.
 # - Mars's obliquity over the past 10 Myr (N-body and RD4) against La2004 and the outer
-#   solar-system fundamental frequencies (tests/validation_mars.rs, ~10-15 min);
+#   solar-system fundamental frequencies (tests/validation_mars.rs, ~10-15 min), and the
+#   frequencies again over 20 Myr on the SIMD-lane map (~6 min);
 # - Kepler-62 at e, i / 10: all N-body frequencies against LL2 (~4 min);
 # - Kepler-62 A with GR on every planet, 330 kyr: N-body vs REBOUND WHFast (~10 min);
 # - the 1e5-yr N-body energy tests (Sun + 8 planets, Kepler-62; ~2 min).
@@ -26,7 +27,7 @@ end=$(date +%s)
   echo '## Measured'
   echo
   echo '```'
-  grep -vE '^(test |running |$|\s+Running|\s+Compiling|\s+Finished|test result)' "$log" | grep -E 'Mars|La2004|RMS|energy|mode|of (Jupiter|Saturn|Uranus|Neptune)|max' || true
+  grep -vE '^(test |running |$|\s+Running|\s+Compiling|\s+Finished|test result)' "$log" | grep -E 'Mars|La2004|REBOUND|RMS|energy|mode|of (Jupiter|Saturn|Uranus|Neptune)|max' || true
   echo '```'
 } > target/validation/report.md
 echo "report: target/validation/report.md ($((end - start)) s)"

@@ -131,6 +131,8 @@ pub struct Lanes8 {
     kgr: Lane,
     /// Encounter threshold^2 (au^2) of the pair (lane, lane + shift), shifts 1..=4 (0 = none).
     thr2: [Lane; 4],
+    /// The kernels in use (supported by this CPU: checked when set).
+    isa: LaneIsa,
 }
 
 /// Which compiled version of the kernels runs.
@@ -142,6 +144,21 @@ pub enum LaneIsa {
     Avx2,
     /// Whatever the build target has (SSE2 on x86-64): two lanes per register.
     Baseline,
+}
+
+/// Whether this CPU can run the kernels built for `isa` (checked at run time).
+pub fn is_supported(isa: LaneIsa) -> bool {
+    match isa {
+        LaneIsa::Baseline => true,
+        #[cfg(target_arch = "x86_64")]
+        LaneIsa::Avx512 => std::is_x86_feature_detected!("avx512f"),
+        #[cfg(target_arch = "x86_64")]
+        LaneIsa::Avx2 => {
+            std::is_x86_feature_detected!("avx2") && std::is_x86_feature_detected!("fma")
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        _ => false,
+    }
 }
 
 /// The best instruction set of this CPU for the lane kernels (checked at run time).
@@ -185,6 +202,7 @@ impl Lanes8 {
             gm2: [0.0; 2 * LANES],
             kgr: Lane::default(),
             thr2: [Lane::default(); 4],
+            isa: kernels_for_cpu(),
         };
         for l in 0..LANES {
             if l < n {
@@ -202,6 +220,21 @@ impl Lanes8 {
         l8.load_state(x, u);
         l8.load_thresholds(thr2, nb);
         l8
+    }
+
+    /// The kernels in use (by default [`kernels_for_cpu`]).
+    pub fn isa(&self) -> LaneIsa {
+        self.isa
+    }
+
+    /// Selects the kernels (e.g. the portable ones, to compare); refused (false, nothing
+    /// changed) when this CPU cannot run them.
+    pub fn set_isa(&mut self, isa: LaneIsa) -> bool {
+        let ok = is_supported(isa);
+        if ok {
+            self.isa = isa;
+        }
+        ok
     }
 
     /// Copies planets `1..=n` of `x`, `u` into the lanes.
@@ -240,13 +273,13 @@ impl Lanes8 {
     }
 
     /// Kepler drift of every lane by `h` (yr) about `G m_0`.
-    pub fn drift(&mut self, isa: LaneIsa, h: f64) -> DriftReport {
-        match isa {
+    pub fn drift(&mut self, h: f64) -> DriftReport {
+        match self.isa {
             #[cfg(target_arch = "x86_64")]
-            // SAFETY: kernels_for_cpu() found AVX-512F on this CPU.
+            // SAFETY: `isa` is only ever set to a supported instruction set (new, set_isa).
             LaneIsa::Avx512 => unsafe { self.drift_avx512(h) },
             #[cfg(target_arch = "x86_64")]
-            // SAFETY: kernels_for_cpu() found AVX2 and FMA on this CPU.
+            // SAFETY: as above.
             LaneIsa::Avx2 => unsafe { self.drift_avx2(h) },
             _ => self.drift_generic(h),
         }
@@ -255,13 +288,13 @@ impl Lanes8 {
     /// The interaction part of the step: jump by `h_jump`, kick by `h_kick` (planet-planet
     /// forces and the GR term), jump by `h_jump` again. Returns the largest
     /// `threshold^2 / r^2` over the pairs (>= 1: a pair is inside its threshold).
-    pub fn interaction(&mut self, isa: LaneIsa, h_jump: f64, h_kick: f64) -> f64 {
-        match isa {
+    pub fn interaction(&mut self, h_jump: f64, h_kick: f64) -> f64 {
+        match self.isa {
             #[cfg(target_arch = "x86_64")]
-            // SAFETY: kernels_for_cpu() found AVX-512F on this CPU.
+            // SAFETY: `isa` is only ever set to a supported instruction set (new, set_isa).
             LaneIsa::Avx512 => unsafe { self.interaction_avx512(h_jump, h_kick) },
             #[cfg(target_arch = "x86_64")]
-            // SAFETY: kernels_for_cpu() found AVX2 and FMA on this CPU.
+            // SAFETY: as above.
             LaneIsa::Avx2 => unsafe { self.interaction_avx2(h_jump, h_kick) },
             _ => self.interaction_body(h_jump, h_kick),
         }
@@ -594,7 +627,7 @@ fn shift_pass<const K: usize>(
 /// replaces a square root and a division, the two slowest instructions of the kick.
 #[cfg(target_arch = "x86_64")]
 mod avx512 {
-    use super::{Lanes8, C2, C3, LANES, LANE_ACCEPT, LANE_NEWTON_MAX_ITER};
+    use super::{Lane, Lanes8, C2, C3, LANES, LANE_ACCEPT, LANE_NEWTON_MAX_ITER};
     use std::arch::x86_64::*;
 
     /// Lane indices `(l + k) mod 8` for k = 0..8.
@@ -616,6 +649,35 @@ mod avx512 {
     fn idx(t: &[i64; LANES]) -> __m512i {
         // SAFETY: 8 i64 = 64 bytes; unaligned load.
         unsafe { _mm512_loadu_si512(t.as_ptr().cast()) }
+    }
+
+    /// The three coordinates of a lane group into registers.
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    fn load3(v: &[Lane; 3]) -> [__m512d; 3] {
+        // SAFETY: `Lane` is 64-byte aligned and holds 8 f64.
+        unsafe { [0, 1, 2].map(|c| _mm512_load_pd(v[c].0.as_ptr())) }
+    }
+
+    /// Registers back into a lane group.
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    fn store3(v: &mut [Lane; 3], r: &[__m512d; 3]) {
+        for c in 0..3 {
+            // SAFETY: as in load3.
+            unsafe { _mm512_store_pd(v[c].0.as_mut_ptr(), r[c]) }
+        }
+    }
+
+    /// `a . b` lane by lane.
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    fn dot3(a: &[__m512d; 3], b: &[__m512d; 3]) -> __m512d {
+        _mm512_fmadd_pd(
+            a[2],
+            b[2],
+            _mm512_fmadd_pd(a[1], b[1], _mm512_mul_pd(a[0], b[0])),
+        )
     }
 
     #[inline]
@@ -666,37 +728,16 @@ mod avx512 {
     #[target_feature(enable = "avx512f")]
     pub(super) fn drift(l8: &mut Lanes8, h: f64) -> [bool; LANES] {
         let s1 = |v: f64| _mm512_set1_pd(v);
-        // SAFETY (loads and stores): `Lane` is 64-byte aligned and holds 8 f64.
-        let (x, u) = unsafe {
-            (
-                [
-                    _mm512_load_pd(l8.x[0].0.as_ptr()),
-                    _mm512_load_pd(l8.x[1].0.as_ptr()),
-                    _mm512_load_pd(l8.x[2].0.as_ptr()),
-                ],
-                [
-                    _mm512_load_pd(l8.u[0].0.as_ptr()),
-                    _mm512_load_pd(l8.u[1].0.as_ptr()),
-                    _mm512_load_pd(l8.u[2].0.as_ptr()),
-                ],
-            )
-        };
-        let dot = |a: &[__m512d; 3], b: &[__m512d; 3]| {
-            _mm512_fmadd_pd(
-                a[2],
-                b[2],
-                _mm512_fmadd_pd(a[1], b[1], _mm512_mul_pd(a[0], b[0])),
-            )
-        };
+        let (x, u) = (load3(&l8.x), load3(&l8.u));
         let mu = s1(l8.mu);
         let hv = s1(h);
         let one = s1(1.0);
         // Setup and the fourth-order series guess (as in drift_body).
-        let r2 = dot(&x, &x);
+        let r2 = dot3(&x, &x);
         let inv_r = inv_sqrt(r2);
         let r0 = _mm512_mul_pd(r2, inv_r);
-        let vv = dot(&u, &u);
-        let eta = dot(&x, &u);
+        let vv = dot3(&u, &u);
+        let eta = dot3(&x, &u);
         let beta = _mm512_fmsub_pd(_mm512_add_pd(mu, mu), inv_r, vv);
         let zeta = _mm512_fnmadd_pd(beta, r0, mu);
         let uu = _mm512_mul_pd(hv, inv_r);
@@ -812,39 +853,23 @@ mod avx512 {
         let g = _mm512_maskz_mov_pd(good, g);
         let fdot = _mm512_maskz_mov_pd(good, fdot);
         let gdm1 = _mm512_maskz_mov_pd(good, gdm1);
-        // SAFETY: as above.
-        unsafe {
-            for c in 0..3 {
-                let xn = _mm512_add_pd(x[c], _mm512_fmadd_pd(fm1, x[c], _mm512_mul_pd(g, u[c])));
-                let un =
-                    _mm512_add_pd(u[c], _mm512_fmadd_pd(fdot, x[c], _mm512_mul_pd(gdm1, u[c])));
-                _mm512_store_pd(l8.x[c].0.as_mut_ptr(), xn);
-                _mm512_store_pd(l8.u[c].0.as_mut_ptr(), un);
-            }
+        let mut xn = x;
+        let mut un = u;
+        for c in 0..3 {
+            xn[c] = _mm512_add_pd(x[c], _mm512_fmadd_pd(fm1, x[c], _mm512_mul_pd(g, u[c])));
+            un[c] = _mm512_add_pd(u[c], _mm512_fmadd_pd(fdot, x[c], _mm512_mul_pd(gdm1, u[c])));
         }
+        store3(&mut l8.x, &xn);
+        store3(&mut l8.u, &un);
         core::array::from_fn(|l| good & (1 << l) != 0)
     }
 
     /// Jump, kick, jump on the lanes (see [`Lanes8::interaction`]).
     #[target_feature(enable = "avx512f")]
     pub(super) fn interaction(l8: &mut Lanes8, h_jump: f64, h_kick: f64) -> f64 {
-        // SAFETY (all loads and stores below): `Lane` is 64-byte aligned and holds 8 f64;
-        // gm2 holds 16 f64 (unaligned load of the first 8).
-        let (mut x, mut u, gm) = unsafe {
-            (
-                [
-                    _mm512_load_pd(l8.x[0].0.as_ptr()),
-                    _mm512_load_pd(l8.x[1].0.as_ptr()),
-                    _mm512_load_pd(l8.x[2].0.as_ptr()),
-                ],
-                [
-                    _mm512_load_pd(l8.u[0].0.as_ptr()),
-                    _mm512_load_pd(l8.u[1].0.as_ptr()),
-                    _mm512_load_pd(l8.u[2].0.as_ptr()),
-                ],
-                _mm512_loadu_pd(l8.gm2.as_ptr()),
-            )
-        };
+        let (mut x, mut u) = (load3(&l8.x), load3(&l8.u));
+        // SAFETY: gm2 holds 16 f64; unaligned load of the first 8.
+        let gm = unsafe { _mm512_loadu_pd(l8.gm2.as_ptr()) };
         let f = h_jump / l8.mu;
         jump(&mut x, &u, gm, f);
 
@@ -853,18 +878,14 @@ mod avx512 {
         let mut worst = zero;
         for k in 1..=4usize {
             let ia = idx(&AHEAD[k]);
-            // SAFETY: as above.
+            // SAFETY: `Lane` is 64-byte aligned and holds 8 f64.
             let thr2 = unsafe { _mm512_load_pd(l8.thr2[k - 1].0.as_ptr()) };
             let d = [
                 _mm512_sub_pd(_mm512_permutexvar_pd(ia, x[0]), x[0]),
                 _mm512_sub_pd(_mm512_permutexvar_pd(ia, x[1]), x[1]),
                 _mm512_sub_pd(_mm512_permutexvar_pd(ia, x[2]), x[2]),
             ];
-            let r2 = _mm512_fmadd_pd(
-                d[2],
-                d[2],
-                _mm512_fmadd_pd(d[1], d[1], _mm512_mul_pd(d[0], d[0])),
-            );
+            let r2 = dot3(&d, &d);
             let y = inv_sqrt(r2);
             let ir2 = _mm512_mul_pd(y, y);
             let ir3 = _mm512_mul_pd(ir2, y);
@@ -882,14 +903,10 @@ mod avx512 {
                 }
             }
         }
-        // SAFETY: as above.
+        // SAFETY: `Lane` is 64-byte aligned and holds 8 f64.
         let kgr = unsafe { _mm512_load_pd(l8.kgr.0.as_ptr()) };
         if l8.kgr.0.iter().any(|&k| k != 0.0) {
-            let r2 = _mm512_fmadd_pd(
-                x[2],
-                x[2],
-                _mm512_fmadd_pd(x[1], x[1], _mm512_mul_pd(x[0], x[0])),
-            );
+            let r2 = dot3(&x, &x);
             let fgr = _mm512_div_pd(kgr, _mm512_mul_pd(r2, r2));
             for c in 0..3 {
                 a[c] = _mm512_fnmadd_pd(fgr, x[c], a[c]);
@@ -900,13 +917,8 @@ mod avx512 {
             u[c] = _mm512_fmadd_pd(hk, a[c], u[c]);
         }
         jump(&mut x, &u, gm, f);
-        // SAFETY: as above.
-        unsafe {
-            for c in 0..3 {
-                _mm512_store_pd(l8.x[c].0.as_mut_ptr(), x[c]);
-                _mm512_store_pd(l8.u[c].0.as_mut_ptr(), u[c]);
-            }
-        }
+        store3(&mut l8.x, &x);
+        store3(&mut l8.u, &u);
         _mm512_reduce_max_pd(worst)
     }
 }

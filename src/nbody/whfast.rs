@@ -84,7 +84,7 @@ use super::coords::{
 use super::diagnostics::{angular_momentum, mutual_hill_radius, total_energy};
 use super::gr::gr_acc_prefactor;
 use super::kepler::kepler_drift;
-use super::lanes::{kernels_for_cpu, LaneIsa, Lanes8, LANES};
+use super::lanes::{Lanes8, LANES};
 
 /// `alpha = sqrt(7/40)`: the corrector drifts are multiples `k alpha dt` (Wisdom et al. 1996).
 pub const CORRECTOR_ALPHA: f64 =
@@ -313,9 +313,8 @@ pub struct Simulation {
     /// First body whose Kepler drift failed.
     kepler_failure: Option<usize>,
     names: Vec<String>,
-    /// The SIMD lanes ([`WhOptions::vectorized`]) and the instruction set they run on.
+    /// The SIMD lanes ([`WhOptions::vectorized`]).
     lanes: Option<Box<Lanes8>>,
-    isa: LaneIsa,
     /// The lanes hold a newer state than `x`, `v` (planets 1..): copy back before reading.
     aos_stale: bool,
     /// `x`, `v` (or the thresholds) changed outside the lanes: reload before the next step.
@@ -493,7 +492,6 @@ impl Simulation {
             names: Vec::new(),
             masses,
             lanes: None,
-            isa: kernels_for_cpu(),
             aos_stale: false,
             lanes_stale: true,
         };
@@ -839,7 +837,6 @@ impl Simulation {
         let dt = self.dt;
         let first = self.synchronized;
         let h = if first { 0.5 * dt } else { dt };
-        let isa = self.isa;
         let Some(l8) = self.lanes.as_deref_mut() else {
             return;
         };
@@ -848,8 +845,8 @@ impl Simulation {
             l8.load_thresholds(&self.thr2, self.masses.len());
             self.lanes_stale = false;
         }
-        let rep = l8.drift(isa, h);
-        let worst = l8.interaction(isa, 0.5 * dt, dt);
+        let rep = l8.drift(h);
+        let worst = l8.interaction(0.5 * dt, dt);
         let pair = if worst >= 1.0 {
             l8.closest_pair()
         } else {
