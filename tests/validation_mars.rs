@@ -167,6 +167,11 @@ fn rebound_values(path: &str) -> std::collections::HashMap<&'static str, f64> {
 /// (`nbody_map = "democratic_lanes"`, dt = 8 d: ~6 min here, against ~18 min for the Jacobi
 /// map), all seven frequencies within 1e-3 of La2004 and of REBOUND WHFast over the same
 /// 20 Myr (validation/peers/rebound_solar_freqs.py --myr 20).
+///
+/// Measured (359 s, 9.13e8 steps, energy error 8.9e-8): g5 4.25744, g6 28.24512, g7 3.08800,
+/// g8 0.67301, s6 -26.34784, s7 -2.99242, s8 -0.69177: all within 1.1e-4 of La2004 (g8
+/// +7.8e-6); against REBOUND's 20-Myr values within 4e-4 (g8 -3.9e-4, s8 -2.1e-4: the two
+/// analyses differ, filtered here, osculating every kyr there).
 #[test]
 #[ignore = "validation suite: ~6 min"]
 fn outer_solar_system_frequencies_20_myr() {

@@ -58,10 +58,11 @@ C_AU_YR = 299792458.0 * DAYS_PER_YEAR * 86400.0 / AU_M
 REPO = os.path.abspath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
 DEG = math.pi / 180.0
 
-K62 = dict(star=0.69, m=[2.72, 0.136, 14.0, 6.324, 3.648], a=[0.0553, 0.0929, 0.12, 0.427, 0.718],
-           e=[0.071, 0.187, 0.095, 0.13, 0.094], inc=[0.6138, 0.1138, 0.1138, 0.1662, 0.08615],
-           varpi=[268.175, 228.074, 241.127, 42.615, 6.277],
-           longa=[270.002, 270.011, 270.012, 89.992, 89.984])
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import rebound_whfast_bench as _rwb  # noqa: E402  (the one copy of Kepler-62 A's elements)
+
+K62 = dict(star=_rwb.K62_STAR, m=_rwb.K62_M, a=_rwb.K62_A, e=_rwb.K62_E, inc=_rwb.K62_INC,
+           varpi=_rwb.K62_VARPI, longa=_rwb.K62_LONGA)
 TSYS = dict(star=1.0, m=[18.75, 1.0, 487.81], a=[0.1292, 1.0031, 3.973], e=[0.237, 0.2, 0.313],
             inc=[1.9894, 20.0, 0.02126], varpi=[353.23, 100.22, 181.13],
             longa=[347.70, 88.22, 227.95])

@@ -47,21 +47,26 @@ def solar_system():
     return sim
 
 
+# Kepler-62 A, Deitrick et al. (2018) Table 1: masses (Earth masses), a (au), e, i, varpi,
+# Omega (deg); star 0.69 Msun.
+K62_STAR = 0.69
+K62_M = [2.72, 0.136, 14.0, 6.324, 3.648]
+K62_A = [0.0553, 0.0929, 0.12, 0.427, 0.718]
+K62_E = [0.071, 0.187, 0.095, 0.13, 0.094]
+K62_INC = [0.6138, 0.1138, 0.1138, 0.1662, 0.08615]
+K62_VARPI = [268.175, 228.074, 241.127, 42.615, 6.277]
+K62_LONGA = [270.002, 270.011, 270.012, 89.992, 89.984]
+
+
 def kepler62():
     sim = rebound.Simulation()
     sim.G = G
-    sim.add(m=0.69)
-    m = [2.72, 0.136, 14.0, 6.324, 3.648]
-    a = [0.0553, 0.0929, 0.12, 0.427, 0.718]
-    e = [0.071, 0.187, 0.095, 0.13, 0.094]
-    inc = [0.6138, 0.1138, 0.1138, 0.1662, 0.08615]
-    varpi = [268.175, 228.074, 241.127, 42.615, 6.277]
-    longa = [270.002, 270.011, 270.012, 89.992, 89.984]
+    sim.add(m=K62_STAR)
     d = math.pi / 180.0
     for k in range(5):
         # primary=None: Jacobi elements (about the centre of mass of the interior bodies).
-        sim.add(m=m[k] * MEARTH_MSUN, a=a[k], e=e[k], inc=inc[k] * d, Omega=longa[k] * d,
-                pomega=varpi[k] * d, M=0.0)
+        sim.add(m=K62_M[k] * MEARTH_MSUN, a=K62_A[k], e=K62_E[k], inc=K62_INC[k] * d,
+                Omega=K62_LONGA[k] * d, pomega=K62_VARPI[k] * d, M=0.0)
     sim.move_to_com()
     sim.dt = sim.particles[1].P / 20.0
     return sim
