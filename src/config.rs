@@ -162,6 +162,17 @@ pub enum NbodyMap {
     DemocraticLanes,
 }
 
+impl NbodyMap {
+    /// The case-file spelling.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            NbodyMap::Jacobi => "jacobi",
+            NbodyMap::Democratic => "democratic",
+            NbodyMap::DemocraticLanes => "democratic_lanes",
+        }
+    }
+}
+
 /// Which elements an N-body run writes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum NbodyOutput {

@@ -555,6 +555,12 @@ pub fn summary_json(case: &Case, res: &RunResult) -> Value {
         "energy_rel_error_max": res.energy_rel_error_max,
         "nbody_filter_years": res.nbody_block_yr,
         "nbody_steps": res.nbody_steps,
+        "nbody_map": (res.model == Model::Nbody).then(|| case.run.nbody_map.as_str()),
+        // Which compiled kernels ran the lanes: runs on different instruction sets agree to
+        // rounding, which chaos amplifies over Myr.
+        "nbody_lane_kernels": (res.model == Model::Nbody
+            && case.run.nbody_map == crate::config::NbodyMap::DemocraticLanes)
+            .then(|| format!("{:?}", crate::nbody::lanes::kernels_for_cpu())),
         "stopped_at_yr": res.stopped_at_yr,
     })
 }

@@ -42,7 +42,7 @@
 //! # Code paths
 //! [`kernels_for_cpu`] picks, at run time, the AVX-512 kernels (module `avx512`: intrinsics,
 //! fused multiply-adds, and AVX-512's 14-bit inverse square root refined by two Newton steps
-//! to below half an ulp) or the portable kernels (`drift_body`, `interaction_body`: plain
+//! to about an ulp) or the portable kernels (`drift_body`, `interaction_body`: plain
 //! arrays and loops the compiler vectorises, built for AVX2+FMA or the baseline target).
 //! The portable kernels are the oracle of the AVX-512 ones in the tests.
 
@@ -194,6 +194,10 @@ impl Lanes8 {
         let n = nb - 1;
         assert!(n <= LANES, "Lanes8 holds at most {LANES} planets, got {n}");
         let mu = gm[0];
+        assert!(
+            mu > 0.0 && mu.is_finite(),
+            "Lanes8 needs G m_0 > 0 (the dummy lanes orbit it), got {mu}"
+        );
         let mut l8 = Lanes8 {
             n,
             mu,
@@ -287,7 +291,7 @@ impl Lanes8 {
 
     /// The interaction part of the step: jump by `h_jump`, kick by `h_kick` (planet-planet
     /// forces and the GR term), jump by `h_jump` again. Returns the largest
-    /// `threshold^2 / r^2` over the pairs (>= 1: a pair is inside its threshold).
+    /// `threshold^2 / r^2` over the pairs (> 1: a pair is inside its threshold).
     pub fn interaction(&mut self, h_jump: f64, h_kick: f64) -> f64 {
         match self.isa {
             #[cfg(target_arch = "x86_64")]
@@ -623,7 +627,8 @@ fn shift_pass<const K: usize>(
 /// versions used on other CPUs and as the oracle in the tests), with fused multiply-adds,
 /// and with one change in the kick and in the drift's `1/r`: the inverse square root is
 /// AVX-512's 14-bit estimate refined by two Newton steps `y <- y (3 - x y^2) / 2`
-/// (relative error 2^-14 -> 1.5 e^2 = 5.4e-9 -> 4.4e-17, below half an ulp), which
+/// (relative error 2^-14 -> 1.5 e^2 = 5.4e-9 -> 4.4e-17, then the rounding of the last
+/// multiply: about an ulp, like sqrt and division), which
 /// replaces a square root and a division, the two slowest instructions of the kick.
 #[cfg(target_arch = "x86_64")]
 mod avx512 {
@@ -886,14 +891,18 @@ mod avx512 {
                 _mm512_sub_pd(_mm512_permutexvar_pd(ia, x[2]), x[2]),
             ];
             let r2 = dot3(&d, &d);
-            let y = inv_sqrt(r2);
+            // r^2 = 0 (a degenerate state): 1/r = inf, as the portable sqrt and division
+            // give, so the pair is flagged (rsqrt14 would lead to NaN via 0 * inf).
+            let coincident = _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(r2, _mm512_setzero_pd());
+            let y = _mm512_mask_mov_pd(inv_sqrt(r2), coincident, _mm512_set1_pd(f64::INFINITY));
             let ir2 = _mm512_mul_pd(y, y);
             let ir3 = _mm512_mul_pd(ir2, y);
             let fi = _mm512_mul_pd(_mm512_permutexvar_pd(ia, gm), ir3);
             for c in 0..3 {
                 a[c] = _mm512_fmadd_pd(fi, d[c], a[c]);
             }
-            worst = _mm512_max_pd(worst, _mm512_mul_pd(thr2, ir2));
+            // max(new, old): a NaN ratio (0 * inf, dummy pairs) returns old, never hides it.
+            worst = _mm512_max_pd(_mm512_mul_pd(thr2, ir2), worst);
             if k < 4 {
                 let ib = idx(&BEHIND[k]);
                 let fj = _mm512_mul_pd(gm, ir3);

@@ -847,11 +847,7 @@ impl Simulation {
         }
         let rep = l8.drift(h);
         let worst = l8.interaction(0.5 * dt, dt);
-        let pair = if worst >= 1.0 {
-            l8.closest_pair()
-        } else {
-            None
-        };
+        let pair = if worst > 1.0 { l8.closest_pair() } else { None };
         for k in 0..3 {
             self.x[0][k] += h * self.v[0][k];
         }
@@ -1085,6 +1081,11 @@ impl Simulation {
     /// Jacobi osculating elements of the synchronised state.
     pub fn jacobi_elements(&self) -> Result<Vec<Elements>> {
         self.synchronized().jacobi_elements()
+    }
+
+    /// The SIMD-lane kernels in use ([`WhOptions::vectorized`]), if any.
+    pub fn lane_kernels(&self) -> Option<super::lanes::LaneIsa> {
+        self.lanes.as_deref().map(|l| l.isa())
     }
 
     /// Inertial positions (au) and velocities (au/yr) of the stored, possibly unsynchronised
