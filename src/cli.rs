@@ -68,26 +68,42 @@ pub fn eigen_text(sys: &System, body: Option<&str>, as_json: bool, case: &Path) 
     Ok(out)
 }
 
-/// Parses `LO:HI:N` (log-spaced periods in days).
-pub fn parse_periods(spec: &str) -> Result<Vec<f64>> {
-    let bad = || {
-        Error::Usage(format!(
-            "--periods {spec}: expected LO:HI:N with 0 < LO < HI (days) and 2 <= N <= 100000"
-        ))
-    };
+/// `LO:HI:N` as numbers (None when malformed).
+fn parse_range(spec: &str) -> Option<(f64, f64, usize)> {
     let parts: Vec<&str> = spec.split(':').collect();
     if parts.len() != 3 {
-        return Err(bad());
+        return None;
     }
-    let lo: f64 = parts[0].trim().parse().map_err(|_| bad())?;
-    let hi: f64 = parts[1].trim().parse().map_err(|_| bad())?;
-    let n: usize = parts[2].trim().parse().map_err(|_| bad())?;
-    if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && hi > lo && (2..=100_000).contains(&n)) {
-        return Err(bad());
+    let lo: f64 = parts[0].trim().parse().ok()?;
+    let hi: f64 = parts[1].trim().parse().ok()?;
+    let n: usize = parts[2].trim().parse().ok()?;
+    (lo.is_finite() && hi.is_finite() && (1..=100_000).contains(&n)).then_some((lo, hi, n))
+}
+
+/// Parses `LO:HI:N` (log-spaced periods in days).
+pub fn parse_periods(spec: &str) -> Result<Vec<f64>> {
+    match parse_range(spec) {
+        Some((lo, hi, n)) if lo > 0.0 && hi > lo && n >= 2 => Ok((0..n)
+            .map(|i| lo * (hi / lo).powf(i as f64 / (n - 1) as f64))
+            .collect()),
+        _ => Err(Error::Usage(format!(
+            "--periods {spec}: expected LO:HI:N with 0 < LO < HI (days) and 2 <= N <= 100000"
+        ))),
     }
-    Ok((0..n)
-        .map(|i| lo * (hi / lo).powf(i as f64 / (n - 1) as f64))
-        .collect())
+}
+
+/// Parses `LO:HI:N` (linearly spaced values, e.g. initial obliquities in degrees) for the
+/// option `flag`; `LO == HI` needs `N = 1`.
+pub fn parse_linear(flag: &str, spec: &str) -> Result<Vec<f64>> {
+    match parse_range(spec) {
+        Some((lo, hi, 1)) if lo == hi => Ok(vec![lo]),
+        Some((lo, hi, n)) if lo < hi && n >= 2 => Ok((0..n)
+            .map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64)
+            .collect()),
+        _ => Err(Error::Usage(format!(
+            "{flag} {spec}: expected LO:HI:N with LO <= HI and 1 <= N <= 100000 (N = 1 only when LO = HI)"
+        ))),
+    }
 }
 
 /// The `cassini` command: CSV `rot_period_days,mode,theta1_deg,theta2_deg,theta3_deg,theta4_deg`
@@ -98,22 +114,7 @@ pub fn parse_periods(spec: &str) -> Result<Vec<f64>> {
 /// Hamilton (2004) approximations (Eqs. 30-31).
 pub fn cassini_text(sys: &System, name: &str, periods: &[f64], approx: bool) -> Result<String> {
     use crate::analysis::cassini::{cassini_states, cassini_states_approx};
-    let j = sys.index_of(name).ok_or_else(|| {
-        Error::Usage(format!(
-            "--body {name}: no such body (bodies: {})",
-            sys.bodies
-                .iter()
-                .map(|b| b.name.as_str())
-                .collect::<Vec<_>>()
-                .join(", ")
-        ))
-    })?;
-    if sys.bodies[j].spin.is_none() {
-        return Err(Error::Usage(format!(
-            "--body {name}: this body has no [body.spin] (its radius, mass and C/MR^2 set the \
-             precession constant)"
-        )));
-    }
+    let j = sys.spin_body(name)?;
     let (base, _) = crate::run::spin_setup(sys, j)?;
     let ll = LaplaceLagrange::from_system(sys)?;
     let el = &sys.bodies[j].elements;

@@ -314,6 +314,28 @@ impl System {
     pub fn index_of(&self, name: &str) -> Option<usize> {
         self.bodies.iter().position(|b| b.name == name)
     }
+
+    /// The index of body `name`, which must have a `[body.spin]` (its radius, mass and
+    /// C/MR^2 set the precession constant): for the commands' `--body`.
+    pub fn spin_body(&self, name: &str) -> Result<usize> {
+        let j = self.index_of(name).ok_or_else(|| {
+            Error::Usage(format!(
+                "--body {name}: no such body (bodies: {})",
+                self.bodies
+                    .iter()
+                    .map(|b| b.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ))
+        })?;
+        if self.bodies[j].spin.is_none() {
+            return Err(Error::Usage(format!(
+                "--body {name}: this body has no [body.spin] (its radius, mass and C/MR^2 set \
+                 the precession constant)"
+            )));
+        }
+        Ok(j)
+    }
 }
 
 // ---------------------------------------------------------------------------------------

@@ -88,6 +88,39 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Obliquity-amplitude map of a body over rotation periods and initial obliquities
+    /// (seed paper Figs. 5, 6, 10): DIR/map.csv, cassini.csv, map.svg, map.json.
+    Map {
+        /// Case file (TOML).
+        case: PathBuf,
+        /// The body (needs a [body.spin]).
+        #[arg(long)]
+        body: String,
+        /// Output directory (written atomically: created or replaced when complete).
+        #[arg(long)]
+        out: PathBuf,
+        /// Rotation periods LO:HI:N in days, log-spaced.
+        #[arg(long, default_value = "0.3:3:40")]
+        periods: String,
+        /// Initial obliquities LO:HI:N in degrees, linearly spaced.
+        #[arg(long, default_value = "0:45:19")]
+        obliquities: String,
+        /// Initial psi + Omega, deg (0: near Cassini state 2; 180: near state 4).
+        #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+        psi_plus_longa: f64,
+        /// Orbit model: ll2 | rd4 (overrides [run] model; nbody is refused).
+        #[arg(long)]
+        model: Option<String>,
+        /// Length of each run in years, negative into the past (overrides [run] years).
+        #[arg(long, allow_hyphen_values = true)]
+        years: Option<f64>,
+        /// Obliquity sampling in years (overrides [run] output_years).
+        #[arg(long)]
+        output_years: Option<f64>,
+        /// No summary line.
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Leading spectral lines of zeta + i xi and q + i p of a body in a `run` output
     /// directory, and R(eps) at the obliquity's min and max. CSV on standard output.
     Spectrum {
@@ -217,6 +250,39 @@ fn real_main() -> Result<()> {
             }
             if let Some(e) = milank::compare::tolerance_error(&cmp) {
                 return Err(e);
+            }
+        }
+        Command::Map {
+            case,
+            body,
+            out,
+            periods,
+            obliquities,
+            psi_plus_longa,
+            model,
+            years,
+            output_years,
+            quiet,
+        } => {
+            let c = Case::from_file(&case, &overrides(model, years, output_years)?)?;
+            let sys = c.prepare()?;
+            let grid = milank::analysis::obliquity_map::MapGrid {
+                rot_periods_days: milank::cli::parse_periods(&periods)?,
+                obliquities_deg: milank::cli::parse_linear("--obliquities", &obliquities)?,
+                psi_plus_longa_deg: psi_plus_longa,
+            };
+            let map = milank::analysis::obliquity_map::obliquity_map(&c, &sys, &body, &grid)?;
+            let dir = milank::analysis::obliquity_map::write_map(&out, &c, &map)?;
+            if !quiet {
+                eprintln!(
+                    "milank: map of {} ({} points, {} model, {} yr) written to {} in {:.1} s",
+                    body,
+                    map.cells.len(),
+                    map.model.as_str(),
+                    map.years,
+                    dir.display(),
+                    map.run_time_s
+                );
             }
         }
         Command::Spectrum { dir, body, peaks } => {

@@ -4,41 +4,16 @@
 mod common;
 use common::*;
 
-use milank::config::Case;
 use milank::run::{run_orbits, RunResult};
 
 fn run_point(obliquity_deg: f64, rot_period_days: f64, years: f64) -> RunResult {
-    let text = std::fs::read_to_string(repo("validation/cases/kepler62_A.toml"))
-        .unwrap()
-        .replace(
-            "obliquity_deg = 15.0",
-            &format!("obliquity_deg = {obliquity_deg}"),
-        )
-        .replace(
-            "rot_period_days = 1.091",
-            &format!("rot_period_days = {rot_period_days}"),
-        )
-        .replace("years = 1.0e6", &format!("years = {years}"));
-    let case = Case::from_str(
-        &text,
-        &repo("validation/cases/kepler62_A.toml"),
-        &Default::default(),
-    )
-    .unwrap();
+    let case = kepler62_f_case(obliquity_deg, rot_period_days, years, None, false);
     let sys = case.prepare().unwrap();
     run_orbits(&case, &sys, false).unwrap()
 }
 
 fn obliquity_range(r: &RunResult) -> (f64, f64) {
-    let f = r.bodies.iter().find(|b| b.name == "f").unwrap();
-    f.spin
-        .as_ref()
-        .unwrap()
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), s| {
-            let o = s.obliquity_rad.to_degrees();
-            (a.min(o), b.max(o))
-        })
+    obliquity_range_deg(r, "f")
 }
 
 fn libration(r: &RunResult) -> milank::analysis::libration::Libration {

@@ -7,4 +7,5 @@
 
 pub mod cassini;
 pub mod libration;
+pub mod obliquity_map;
 pub mod spectrum;

@@ -13,5 +13,6 @@ pub mod history;
 pub mod laplace;
 pub mod ll2;
 pub mod rd4;
+pub mod sampled;
 
 pub use history::{OrbitHistory, OrbitSample};

@@ -10,6 +10,8 @@
 //! legend sample), so the number of series can be read back from the SVG
 //! (`tests/compare.rs` does); axes and grid are grey.
 
+pub mod map;
+
 use plotters::prelude::*;
 
 use crate::config::Model;
@@ -55,7 +57,7 @@ fn style(model: Model) -> (RGBColor, bool) {
     }
 }
 
-const FONT: &str = "sans-serif";
+pub(crate) const FONT: &str = "sans-serif";
 
 /// Drawing (and legend) order: N-body first, LL2's dashes last, on top.
 fn draw_rank(m: Model) -> u8 {
@@ -68,7 +70,7 @@ fn draw_rank(m: Model) -> u8 {
 /// Height of the title and legend bar, px.
 const HEADER: u32 = 80;
 
-fn plot_err(what: &str, e: impl std::fmt::Display) -> Error {
+pub(crate) fn plot_err(what: &str, e: impl std::fmt::Display) -> Error {
     Error::Io {
         path: std::path::PathBuf::from(what),
         source: std::io::Error::other(format!("drawing the figure failed: {e}")),

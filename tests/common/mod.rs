@@ -100,3 +100,50 @@ pub fn k62f(rot_period_days: f64) -> milank::spin::SpinParams {
         gr: false,
     }
 }
+
+/// The shipped Kepler-62 A case (validation/cases/kepler62_A.toml) with f's spin at
+/// (eps0, P), the run's length `years`, and optionally `model` and `plane = "input"`.
+pub fn kepler62_f_case(
+    obliquity_deg: f64,
+    rot_period_days: f64,
+    years: f64,
+    model: Option<&str>,
+    plane_input: bool,
+) -> Case {
+    let mut text = std::fs::read_to_string(repo("validation/cases/kepler62_A.toml"))
+        .unwrap()
+        .replace(
+            "obliquity_deg = 15.0",
+            &format!("obliquity_deg = {obliquity_deg}"),
+        )
+        .replace(
+            "rot_period_days = 1.091",
+            &format!("rot_period_days = {rot_period_days}"),
+        )
+        .replace("years = 1.0e6", &format!("years = {years}"));
+    if let Some(m) = model {
+        text = text.replace("model = \"rd4\"", &format!("model = \"{m}\""));
+    }
+    if plane_input {
+        text = text.replace("[run]\n", "[run]\nplane = \"input\"\n");
+    }
+    Case::from_str(
+        &text,
+        &repo("validation/cases/kepler62_A.toml"),
+        &Default::default(),
+    )
+    .unwrap()
+}
+
+/// (min, max) of body `name`'s obliquity over a run, deg.
+pub fn obliquity_range_deg(r: &RunResult, name: &str) -> (f64, f64) {
+    let b = r.bodies.iter().find(|b| b.name == name).unwrap();
+    b.spin
+        .as_ref()
+        .unwrap()
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, c), s| {
+            let o = s.obliquity_rad.to_degrees();
+            (a.min(o), c.max(o))
+        })
+}
