@@ -57,6 +57,9 @@
 //! - `max_drift_deg` (default 360): the accumulated phase drift of the dominant obliquity
 //!   frequency, LL2 and RD4 against N-body (when the run resolves that frequency; a secular
 //!   model whose spectrum has no line near N-body's dominant one fails this check).
+//! - `[compare.ll2]`, `[compare.rd4]`: that model's own `obliquity_amplitude_tol_deg` and
+//!   `max_drift_deg` (each optional), for a model whose known limits the case file explains
+//!   (e.g. LL2's few-% frequency error moving a spin-orbit resonance).
 //!
 //! [`Comparison::failures`] lists every exceeded tolerance; [`tolerance_error`] turns them
 //! into one [`Error::Tolerance`] (exit status 6) after the report is written.
@@ -598,7 +601,7 @@ pub fn analyse(case: &Case, ll: &LaplaceLagrange, runs: Vec<RunResult>) -> Resul
                 tolerance: "obliquity_amplitude_tol_deg",
                 what: format!("{}: |obliquity amplitude {name} - N-body| (deg)", r.body),
                 value: (r.amplitude_deg - body.amplitude_deg).abs(),
-                limit: tol.obliquity_amplitude_tol_deg,
+                limit: tol.obliquity_amplitude_tol_for(r.model),
             });
             let measurable = body
                 .obliquity_freq
@@ -613,7 +616,7 @@ pub fn analyse(case: &Case, ll: &LaplaceLagrange, runs: Vec<RunResult>) -> Resul
                     ),
                     // No matched line: the model lacks N-body's dominant obliquity line.
                     value: r.obliquity_freq.drift_deg.map_or(f64::INFINITY, f64::abs),
-                    limit: tol.max_drift_deg,
+                    limit: tol.max_drift_for(r.model),
                 });
             }
         }
@@ -972,6 +975,14 @@ pub fn report_json(cmp: &Comparison) -> Value {
             "obliquity_amplitude_tol_deg": cmp.tolerances.obliquity_amplitude_tol_deg,
             "max_drift_deg": cmp.tolerances.max_drift_deg,
             "mode_frequency_rel_tol": cmp.tolerances.mode_frequency_rel_tol.iter().map(|(k, x)| (k.clone(), json!(x))).collect::<serde_json::Map<String, Value>>(),
+            "ll2": {
+                "obliquity_amplitude_tol_deg": cmp.tolerances.obliquity_amplitude_tol_for(Model::Ll2),
+                "max_drift_deg": cmp.tolerances.max_drift_for(Model::Ll2),
+            },
+            "rd4": {
+                "obliquity_amplitude_tol_deg": cmp.tolerances.obliquity_amplitude_tol_for(Model::Rd4),
+                "max_drift_deg": cmp.tolerances.max_drift_for(Model::Rd4),
+            },
         },
         "passed": cmp.failures().is_empty(),
         "failures": cmp.failures().iter().map(|c| format!("{}: {} = {} > {}", c.tolerance, c.what, fmt_num(c.value), c.limit)).collect::<Vec<_>>(),
@@ -1050,6 +1061,19 @@ pub fn report_md(cmp: &Comparison) -> String {
         cmp.tolerances.obliquity_amplitude_tol_deg,
         cmp.tolerances.max_drift_deg
     ));
+    for m in [Model::Ll2, Model::Rd4] {
+        let (a, d) = (
+            cmp.tolerances.obliquity_amplitude_tol_for(m),
+            cmp.tolerances.max_drift_for(m),
+        );
+        if a != cmp.tolerances.obliquity_amplitude_tol_deg || d != cmp.tolerances.max_drift_deg {
+            s.push_str(&format!(
+                "- {} vs N-body (its own [compare.{}], see the case file for why): obliquity_amplitude_tol_deg = {a}, max_drift_deg = {d}\n\n",
+                model_name(m),
+                m.as_str()
+            ));
+        }
+    }
     if !cmp.tolerances.mode_frequency_rel_tol.is_empty() {
         let m: Vec<String> = cmp
             .tolerances

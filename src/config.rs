@@ -215,6 +215,18 @@ pub struct CompareConfig {
     /// keyed "g2", "s5" (milank's mode numbering), for modes whose physics the case file
     /// documents (e.g. a near mean-motion resonance the secular models lack).
     pub mode_frequency_rel_tol: Vec<(String, f64)>,
+    /// `[compare.ll2]`: replacements of the obliquity tolerances for LL2 alone (e.g. a
+    /// second-order model whose few-% frequency error moves a spin-orbit resonance).
+    pub ll2: ModelTolerances,
+    /// `[compare.rd4]`: the same for RD4.
+    pub rd4: ModelTolerances,
+}
+
+/// Per-model replacements of the obliquity tolerances (`None`: the `[compare]` value).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ModelTolerances {
+    pub obliquity_amplitude_tol_deg: Option<f64>,
+    pub max_drift_deg: Option<f64>,
 }
 
 impl Default for CompareConfig {
@@ -224,12 +236,36 @@ impl Default for CompareConfig {
             obliquity_amplitude_tol_deg: 1.0,
             max_drift_deg: 360.0,
             mode_frequency_rel_tol: Vec::new(),
+            ll2: ModelTolerances::default(),
+            rd4: ModelTolerances::default(),
         }
     }
 }
 
+impl CompareConfig {
+    fn model(&self, m: Model) -> ModelTolerances {
+        match m {
+            Model::Ll2 => self.ll2,
+            Model::Rd4 => self.rd4,
+            Model::Nbody => ModelTolerances::default(),
+        }
+    }
+
+    /// The obliquity-amplitude limit (deg) for model `m` against N-body.
+    pub fn obliquity_amplitude_tol_for(&self, m: Model) -> f64 {
+        self.model(m)
+            .obliquity_amplitude_tol_deg
+            .unwrap_or(self.obliquity_amplitude_tol_deg)
+    }
+
+    /// The phase-drift limit (deg) for model `m` against N-body.
+    pub fn max_drift_for(&self, m: Model) -> f64 {
+        self.model(m).max_drift_deg.unwrap_or(self.max_drift_deg)
+    }
+}
+
 const COMPARE_KEYS: &str =
-    "frequency_rel_tol, obliquity_amplitude_tol_deg, max_drift_deg, mode_frequency_rel_tol";
+    "frequency_rel_tol, obliquity_amplitude_tol_deg, max_drift_deg, mode_frequency_rel_tol, ll2, rd4";
 
 fn parse_compare(ctx: &Ctx, ct: &toml::Table) -> Result<CompareConfig> {
     let mut t = Table::new(ctx, "compare", ct);
@@ -263,6 +299,24 @@ fn parse_compare(ctx: &Ctx, ct: &toml::Table) -> Result<CompareConfig> {
             c.mode_frequency_rel_tol.push((k.clone(), x));
         }
         m.finish("g1, s1, g2, ... (mode labels)")?;
+    }
+    for (name, slot) in [("ll2", &mut c.ll2), ("rd4", &mut c.rd4)] {
+        if let Some(mt) = t.opt_table(name)? {
+            let path = format!("compare.{name}");
+            let mut m = Table::new(ctx, &path, mt);
+            for (k, v) in [
+                (
+                    "obliquity_amplitude_tol_deg",
+                    &mut slot.obliquity_amplitude_tol_deg,
+                ),
+                ("max_drift_deg", &mut slot.max_drift_deg),
+            ] {
+                if let Some(x) = m.opt_f64(k)? {
+                    *v = Some(check_range(&m, k, x, x > 0.0, "> 0")?);
+                }
+            }
+            m.finish("obliquity_amplitude_tol_deg, max_drift_deg")?;
+        }
     }
     t.finish(COMPARE_KEYS)?;
     Ok(c)

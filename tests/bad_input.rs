@@ -253,3 +253,13 @@ fn bad_nbody_map() {
     );
     assert!(!o.out_dir.exists());
 }
+
+/// `[compare.ll2]` / `[compare.rd4]`: unknown keys and non-positive limits are refused with
+/// the table's path.
+#[test]
+fn bad_per_model_compare_tolerances() {
+    let t = base_case() + "\n[compare]\n[compare.ll2]\nobliquity_amplitude_tol_deg = -1\n";
+    assert_refused(&t, &["compare.ll2", "obliquity_amplitude_tol_deg", "> 0"]);
+    let t = base_case() + "\n[compare]\n[compare.rd4]\nfrequency_rel_tol = 0.1\n";
+    assert_refused(&t, &["compare.rd4", "frequency_rel_tol", "max_drift_deg"]);
+}

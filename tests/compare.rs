@@ -393,3 +393,50 @@ fn kepler62_gr_all_nbody_matches_rebound_within_half_a_percent() {
         );
     }
 }
+
+/// `[compare.ll2]` replaces the obliquity limits for LL2 alone: the small-e,i Kepler-62 case
+/// with LL2's amplitude limit set to 1e-9 deg fails on that check only (exit 6), RD4 keeps
+/// the case's limit, and the report lists both models' limits.
+#[test]
+fn per_model_obliquity_tolerance() {
+    let src = common::repo("validation/cases/kepler62_A_small.toml");
+    let tmp = tempfile::tempdir().unwrap();
+    let case = tmp.path().join("k62_small_ll2_tol.toml");
+    let text = std::fs::read_to_string(&src).unwrap()
+        + "\n[compare.ll2]\nobliquity_amplitude_tol_deg = 1e-9\n";
+    std::fs::write(&case, text).unwrap();
+    let dir = tmp.path().join("out");
+    let out = Command::new(env!("CARGO_BIN_EXE_milank"))
+        .arg("compare")
+        .arg(&case)
+        .arg("--out")
+        .arg(&dir)
+        .args(["--years", "30000", "--output-years", "50", "--quiet"])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(6), "{stderr}");
+    let report: serde_json::Value = serde_json::from_str(&read(&dir, "report.json")).unwrap();
+    let tol = &report["tolerances"];
+    assert_eq!(
+        tol["ll2"]["obliquity_amplitude_tol_deg"],
+        serde_json::json!(1e-9)
+    );
+    assert_eq!(
+        tol["rd4"]["obliquity_amplitude_tol_deg"],
+        tol["obliquity_amplitude_tol_deg"]
+    );
+    let failures: Vec<String> = report["failures"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f.as_str().unwrap().to_string())
+        .collect();
+    assert!(!failures.is_empty());
+    assert!(
+        failures
+            .iter()
+            .all(|f| f.starts_with("obliquity_amplitude_tol_deg") && f.contains("LL2")),
+        "{failures:?}"
+    );
+}
