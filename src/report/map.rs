@@ -1,6 +1,7 @@
 //! The figure of an obliquity-amplitude map (`milank map`): the amplitude as coloured cells
 //! over rotation period (log axis) and initial obliquity, with the Cassini state 2 (solid)
-//! and state 4 (dashed) curves of each main inclination mode in white, as the seed paper's
+//! and state 4 (dashed) curves of each main inclination mode in white, on the side of the
+//! map's (psi + Omega)_0 (|theta| of the states with that sign), as the seed paper's
 //! Figs. 5, 6 and 10. Colour scale: a perceptually ordered ramp (dark blue = 0 to yellow =
 //! the map's largest amplitude), with its bar and numbers at the right.
 
@@ -107,13 +108,23 @@ pub fn render_map(map: &ObliquityMap) -> Result<String> {
                     .map_err(|e| plot_err(&title, e))?;
             }
         }
+        // Cassini obliquities are signed (positive toward the mode's pole, psi + Omega = 0;
+        // negative on the far side, psi + Omega = 180 deg): draw the states on the side of
+        // the map's (psi + Omega)_0, at |theta|.
+        let side = if map.grid.psi_plus_longa_deg.to_radians().cos() >= 0.0 {
+            1.0
+        } else {
+            -1.0
+        };
         for curve in &map.cassini {
-            // Contiguous runs where the state exists.
+            // Contiguous runs where the state exists on this side.
             let mut run: Vec<(f64, f64)> = Vec::new();
             let mut runs = Vec::new();
             for (p, t) in periods.iter().zip(&curve.theta_deg) {
                 match t {
-                    Some(t) if *t >= oe[0] && *t <= oe[oe.len() - 1] => run.push((p.ln(), *t)),
+                    Some(t) if t * side > 0.0 && (oe[0]..=oe[oe.len() - 1]).contains(&t.abs()) => {
+                        run.push((p.ln(), t.abs()))
+                    }
                     _ => {
                         if run.len() > 1 {
                             runs.push(std::mem::take(&mut run));
