@@ -5,7 +5,7 @@
 //! Through [`super::WhOptions::vectorized`] (`[run] nbody_map = "democratic_lanes"` in a
 //! case), for systems of at most [`LANES`] planets, when the cost per step matters (runs of
 //! 10-100 Myr, parameter grids): about 3x faster than the scalar kernels on AVX-512
-//! (Sun + 8 planets at dt = 8 d: 0.26 us/step, on a par with REBOUND's WHFast512; see
+//! (Sun + 8 planets at dt = 8 d: 0.26 us/step, 1.3x WHFast512; 3-5 planets: at parity; see
 //! `benches/kernels.rs`, `validation/peers/bench_rebound.py`). It integrates the same map as
 //! the scalar democratic-heliocentric path of [`super::whfast`]
 //! (`D(dt/2) J(dt/2) K(dt) J(dt/2) D(dt/2)`, Duncan, Levison & Lee 1998, AJ 116, 2067), so
