@@ -272,6 +272,9 @@ fn real_main() -> Result<()> {
                 psi_plus_longa_deg: psi_plus_longa,
             };
             let map = milank::analysis::obliquity_map::obliquity_map(&c, &sys, &body, &grid)?;
+            for w in &map.warnings {
+                eprintln!("warning: {w}");
+            }
             let dir = milank::analysis::obliquity_map::write_map(&out, &c, &map)?;
             if !quiet {
                 eprintln!(

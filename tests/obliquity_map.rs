@@ -190,6 +190,9 @@ fn map_command_writes_its_files() {
     for f in ["map.csv", "cassini.csv", "map.svg", "map.json"] {
         assert!(out.join(f).exists(), "{f}");
     }
+    // The orbit model's validity warnings, as `run` prints them (c and d near 3:2).
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(stderr.contains("3:2 mean-motion resonance"), "{stderr}");
     let csv = std::fs::read_to_string(out.join("map.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + 15);
     let svg = std::fs::read_to_string(out.join("map.svg")).unwrap();

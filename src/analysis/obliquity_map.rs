@@ -85,6 +85,8 @@ pub struct ObliquityMap {
     /// Cassini states 2 and 4 of the modes in which the body's inclination amplitude is at
     /// least 10% of its largest.
     pub cassini: Vec<CassiniCurve>,
+    /// The case's warnings and the orbit model's validity warnings (as `run` gives them).
+    pub warnings: Vec<String>,
     pub run_time_s: f64,
 }
 
@@ -132,6 +134,16 @@ pub fn obliquity_map(
     enum Orbit {
         Ll2(Box<LaplaceLagrange>),
         Sampled(SampledHistory),
+    }
+    let mut warnings = case.warnings.clone();
+    let validity = crate::orbit::rd4::validity_warnings(sys);
+    match case.run.model {
+        Model::Ll2 => warnings.extend(
+            validity
+                .into_iter()
+                .filter(|w| w.contains("mean-motion resonance")),
+        ),
+        _ => warnings.extend(validity),
     }
     let orbit = match case.run.model {
         Model::Ll2 => Orbit::Ll2(Box::new(ll.clone())),
@@ -236,6 +248,7 @@ pub fn obliquity_map(
         grid: grid.clone(),
         cells,
         cassini,
+        warnings,
         run_time_s: start.elapsed().as_secs_f64(),
     })
 }
@@ -332,6 +345,7 @@ pub fn write_map(
         "cassini_modes": map.cassini.iter().map(|c| serde_json::json!({
             "mode": c.mode, "s_arcsec_yr": c.s_arcsec_yr, "state": c.state,
         })).collect::<Vec<_>>(),
+        "warnings": map.warnings,
         "run_time_s": map.run_time_s,
         "milank_version": env!("CARGO_PKG_VERSION"),
     });
