@@ -56,13 +56,11 @@ ARCSEC_PER_CYCLE = 1296000.0
 REPO = os.path.abspath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
 NAMES = ["b", "c", "d", "e", "f"]
 
-STAR = 0.69
-MASS_ME = [2.72, 0.136, 14.0, 6.324, 3.648]
-A_AU = [0.0553, 0.0929, 0.12, 0.427, 0.718]
-ECC = [0.071, 0.187, 0.095, 0.13, 0.094]
-INC_DEG = [0.6138, 0.1138, 0.1138, 0.1662, 0.08615]
-VARPI_DEG = [268.175, 228.074, 241.127, 42.615, 6.277]
-LONGA_DEG = [270.002, 270.011, 270.012, 89.992, 89.984]
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+# Kepler-62 A's elements: the one copy, in rebound_whfast_bench.py.
+from rebound_whfast_bench import (  # noqa: E402
+    K62_A as A_AU, K62_E as ECC, K62_INC as INC_DEG, K62_LONGA as LONGA_DEG, K62_M as MASS_ME,
+    K62_STAR as STAR, K62_VARPI as VARPI_DEG)
 
 
 # ---------------------------------------------------------------- integration
