@@ -49,17 +49,13 @@ import time
 
 import rebound
 
-K_GAUSS = 0.01720209895
-DAYS_PER_YEAR = 365.25
-G_YR = (K_GAUSS * DAYS_PER_YEAR) ** 2
-MEARTH_MSUN = 3.0034893e-6
-AU_M = 1.495978707e11
-C_AU_YR = 299792458.0 * DAYS_PER_YEAR * 86400.0 / AU_M
-REPO = os.path.abspath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
-DEG = math.pi / 180.0
-
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import rebound_whfast_bench as _rwb  # noqa: E402  (the one copy of Kepler-62 A's elements)
+import rebound_whfast_bench as _rwb  # noqa: E402  (the one copy of the units and Kepler-62 A)
+from rebound_whfast_bench import C_AU_YR, DAYS_PER_YEAR, MEARTH_MSUN  # noqa: E402
+
+G_YR = _rwb.G
+REPO = _rwb.ROOT
+DEG = math.pi / 180.0
 
 K62 = dict(star=_rwb.K62_STAR, m=_rwb.K62_M, a=_rwb.K62_A, e=_rwb.K62_E, inc=_rwb.K62_INC,
            varpi=_rwb.K62_VARPI, longa=_rwb.K62_LONGA)
@@ -71,19 +67,7 @@ TSYS = dict(star=1.0, m=[18.75, 1.0, 487.81], a=[0.1292, 1.0031, 3.973], e=[0.23
 # ------------------------------------------------------------------ systems (yr units)
 
 def sun8():
-    sim = rebound.Simulation()
-    sim.G = G_YR
-    with open(os.path.join(REPO, "data", "solar_system_j2000_de421.csv")) as f:
-        for line in f:
-            line = line.strip()
-            if not line or line.startswith("#") or line.startswith("name,"):
-                continue
-            c = line.split(",")
-            m, x, y, z, vx, vy, vz = (float(v) for v in c[2:9])
-            sim.add(m=m, x=x, y=y, z=z, vx=vx * DAYS_PER_YEAR, vy=vy * DAYS_PER_YEAR,
-                    vz=vz * DAYS_PER_YEAR)
-    sim.dt = 8.0 / DAYS_PER_YEAR
-    return sim
+    return _rwb.solar_system()
 
 
 def from_table(t):

@@ -46,21 +46,16 @@ import time
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-K_GAUSS = 0.01720209895
-DAYS_PER_YEAR = 365.25
-G = (K_GAUSS * DAYS_PER_YEAR) ** 2
-MEARTH_MSUN = 3.0034893e-6
-AU_M = 1.495978707e11
-C_AU_YR = 299792458.0 * DAYS_PER_YEAR * 86400.0 / AU_M
 ARCSEC_PER_CYCLE = 1296000.0
-REPO = os.path.abspath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
 NAMES = ["b", "c", "d", "e", "f"]
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-# Kepler-62 A's elements: the one copy, in rebound_whfast_bench.py.
+# Units and Kepler-62 A's elements: the one copy, in rebound_whfast_bench.py (importable
+# without rebound, so --analyze-only still needs only numpy and scipy).
 from rebound_whfast_bench import (  # noqa: E402
-    K62_A as A_AU, K62_E as ECC, K62_INC as INC_DEG, K62_LONGA as LONGA_DEG, K62_M as MASS_ME,
-    K62_STAR as STAR, K62_VARPI as VARPI_DEG)
+    C_AU_YR, DAYS_PER_YEAR, G, K62_A as A_AU, K62_E as ECC, K62_INC as INC_DEG,
+    K62_LONGA as LONGA_DEG, K62_M as MASS_ME, K62_STAR as STAR, K62_VARPI as VARPI_DEG,
+    MEARTH_MSUN, ROOT as REPO)
 
 
 # ---------------------------------------------------------------- integration

@@ -22,12 +22,16 @@ import time
 try:
     import rebound
 except ImportError:  # pragma: no cover
-    sys.exit("rebound is not installed: pip install rebound")
+    rebound = None  # the other peer scripts import the constants below without it
 
+# Shared by the peer scripts (the one copy): units au, Msun, yr with G = (k * 365.25)^2, k the
+# Gaussian constant (as milank::constants::G_AU3_MSUN_YR2).
 K_GAUSS = 0.01720209895
 DAYS_PER_YEAR = 365.25
 G = (K_GAUSS * DAYS_PER_YEAR) ** 2
 MEARTH_MSUN = 3.0034893e-6
+AU_M = 1.495978707e11
+C_AU_YR = 299792458.0 * DAYS_PER_YEAR * 86400.0 / AU_M
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 
@@ -103,6 +107,8 @@ def energy_error(make, corrector, years, n_out=1000):
 
 
 def main():
+    if rebound is None:
+        sys.exit("rebound is not installed: pip install rebound")
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--steps", type=int, default=200000, help="steps per timing (default 200000)")
     ap.add_argument("--energy-years", type=float, default=100.0,
