@@ -1083,11 +1083,6 @@ impl Simulation {
         self.synchronized().jacobi_elements()
     }
 
-    /// The SIMD-lane kernels in use ([`WhOptions::vectorized`]), if any.
-    pub fn lane_kernels(&self) -> Option<super::lanes::LaneIsa> {
-        self.lanes.as_deref().map(|l| l.isa())
-    }
-
     /// Inertial positions (au) and velocities (au/yr) of the stored, possibly unsynchronised
     /// state, without allocating: cheap enough to call every step (used to average orbits
     /// over short periods; off by half a drift and the corrector, which are periodic terms
