@@ -1,40 +1,155 @@
 //! Library errors: concrete, with the context a user needs to fix the input.
 //!
 //! Every variant's `Display` is written for the person running the program: it names the
-//! file, the key (with the body) and the allowed range where that applies.
+//! file, the key (with the body) and the allowed range where that applies. No variant names
+//! a command-line flag: the command layer ([`crate::app`]) adds those words. The process exit
+//! status of each kind is [`Error::exit_code`] (documented in README.md).
 
 use std::fmt;
 use std::path::PathBuf;
+
+/// Why an N-body run stopped early on purpose (its output up to then is kept).
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum StopReason {
+    /// Two planets came closer than `hill_factor` mutual Hill radii.
+    CloseEncounter {
+        /// First body.
+        a: String,
+        /// Second body.
+        b: String,
+        /// Their separation, au.
+        separation_au: f64,
+        /// The threshold in mutual Hill radii.
+        hill_factor: f64,
+        /// The threshold, au.
+        threshold_au: f64,
+    },
+    /// A planet's orbit became unbound (e >= 1).
+    Unbound {
+        /// The body.
+        body: String,
+        /// "Jacobi" or "heliocentric".
+        frame: &'static str,
+        /// Its eccentricity.
+        e: f64,
+        /// Its distance, au.
+        r_au: f64,
+    },
+}
+
+impl fmt::Display for StopReason {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            StopReason::CloseEncounter {
+                a,
+                b,
+                separation_au,
+                hill_factor,
+                threshold_au,
+            } => write!(
+                f,
+                "close encounter between {a} and {b}: separation {separation_au:.6e} au < \
+                 {hill_factor} mutual Hill radii ({threshold_au:.6e} au)"
+            ),
+            StopReason::Unbound { body, frame, e, r_au } => write!(
+                f,
+                "{body} is unbound: {frame} orbit has e = {e:.6} >= 1 (r = {r_au:.6e} au)"
+            ),
+        }
+    }
+}
 
 /// Errors of the milank library.
 #[derive(Debug)]
 #[non_exhaustive]
 pub enum Error {
     /// A case file (or a file it names) could not be parsed as TOML / CSV.
-    Parse { file: PathBuf, message: String },
+    Parse {
+        /// The file.
+        file: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
     /// A key in a case file is unknown, missing, of the wrong type, or out of range.
     Config {
+        /// The case file.
         file: PathBuf,
         /// Dotted key path, e.g. `body "f".spin.obliquity_deg`.
         key: String,
+        /// What is wrong, with the allowed range.
         message: String,
     },
+    /// A value set in code (not from a file) is out of range; `key` is the case-file key
+    /// it corresponds to. The case reader turns it into [`Error::Config`] with the file.
+    Invalid {
+        /// Dotted key path, e.g. `body "f".spin.rot_period_days`.
+        key: String,
+        /// What is wrong, with the allowed range.
+        message: String,
+    },
+    /// A named body does not exist.
+    NoSuchBody {
+        /// The name asked for.
+        name: String,
+        /// The bodies there are, comma separated.
+        known: String,
+        /// The body was asked for as one with a spin.
+        need_spin: bool,
+    },
+    /// A body has no spin where one is needed.
+    NoSpin {
+        /// The body.
+        name: String,
+    },
+    /// An argument of an analysis is out of range (an empty grid, too few samples, ...).
+    Argument(String),
     /// A physically invalid setup found after parsing (crossing orbits, unbound orbit, ...).
-    Physics { context: String, message: String },
+    Physics {
+        /// Where (body, model).
+        context: String,
+        /// What.
+        message: String,
+    },
     /// The integrator could not continue (step size underflow, non-finite state, ...).
-    Integration { t_yr: f64, message: String },
+    Integration {
+        /// Time of the failure, yr.
+        t_yr: f64,
+        /// What failed.
+        message: String,
+    },
     /// An N-body run stopped early (close encounter, ejection); output so far is kept.
-    Stopped { t_yr: f64, message: String },
+    Stopped {
+        /// Time of the stop, yr.
+        t_yr: f64,
+        /// Why.
+        reason: StopReason,
+    },
     /// Reading or writing a file failed.
     Io {
+        /// The file.
         path: PathBuf,
+        /// The system's error.
         source: std::io::Error,
     },
-    /// A command-line argument is invalid.
+    /// A command-line argument is invalid (used by the command layer only).
     Usage(String),
     /// A comparison (`compare`) exceeded a tolerance of its case: `name` is the tolerance
     /// key(s) of `[compare]`, `message` the values and limits.
-    Tolerance { name: String, message: String },
+    Tolerance {
+        /// The tolerance keys.
+        name: String,
+        /// Values and limits.
+        message: String,
+    },
+    /// A run stopped early or failed after its partial output was written (`where_` says
+    /// where); the exit status is that of `cause`.
+    Partial {
+        /// The stop or failure.
+        cause: Box<Error>,
+        /// Where the output up to then is.
+        where_: String,
+    },
 }
 
 impl fmt::Display for Error {
@@ -46,18 +161,37 @@ impl fmt::Display for Error {
             Error::Config { file, key, message } => {
                 write!(f, "{}: {}: {}", file.display(), key, message)
             }
+            Error::Invalid { key, message } => write!(f, "{key}: {message}"),
+            Error::NoSuchBody {
+                name,
+                known,
+                need_spin,
+            } => {
+                write!(f, "no body named \"{name}\" (bodies: {known})")?;
+                if *need_spin {
+                    write!(f, "; the body needs a [body.spin]")?;
+                }
+                Ok(())
+            }
+            Error::NoSpin { name } => write!(
+                f,
+                "body \"{name}\" has no [body.spin] (its radius, mass and C/MR^2 set the \
+                 precession constant)"
+            ),
+            Error::Argument(m) => write!(f, "{m}"),
             Error::Physics { context, message } => write!(f, "{context}: {message}"),
             Error::Integration { t_yr, message } => {
                 write!(f, "integration failed at t = {t_yr:.6e} yr: {message}")
             }
-            Error::Stopped { t_yr, message } => {
-                write!(f, "run stopped at t = {t_yr:.6e} yr: {message}")
+            Error::Stopped { t_yr, reason } => {
+                write!(f, "run stopped at t = {t_yr:.6e} yr: {reason}")
             }
             Error::Io { path, source } => write!(f, "{}: {}", path.display(), source),
             Error::Usage(m) => write!(f, "{m}"),
             Error::Tolerance { name, message } => {
                 write!(f, "comparison outside its tolerance ({name}): {message}")
             }
+            Error::Partial { cause, where_ } => write!(f, "{cause}; {where_}"),
         }
     }
 }
@@ -66,23 +200,95 @@ impl std::error::Error for Error {
     fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
         match self {
             Error::Io { source, .. } => Some(source),
+            Error::Partial { cause, .. } => Some(cause.as_ref()),
             _ => None,
         }
     }
 }
 
+/// The kinds of error, each with its exit status.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ErrorKind {
+    /// Bad input: a case file, an argument, a value out of range (exit 2).
+    BadInput,
+    /// Physics or integration failure (exit 3).
+    Failure,
+    /// I/O failure (exit 4).
+    Io,
+    /// A run stopped early on purpose; partial output kept (exit 5).
+    Stopped,
+    /// A comparison outside its tolerances; report written (exit 6).
+    Tolerance,
+}
+
+impl ErrorKind {
+    /// Process exit status (README.md, "Commands").
+    pub fn exit_code(self) -> u8 {
+        match self {
+            ErrorKind::BadInput => 2,
+            ErrorKind::Failure => 3,
+            ErrorKind::Io => 4,
+            ErrorKind::Stopped => 5,
+            ErrorKind::Tolerance => 6,
+        }
+    }
+}
+
 impl Error {
+    /// The kind of this error.
+    pub fn kind(&self) -> ErrorKind {
+        match self {
+            Error::Parse { .. }
+            | Error::Config { .. }
+            | Error::Invalid { .. }
+            | Error::NoSuchBody { .. }
+            | Error::NoSpin { .. }
+            | Error::Argument(_)
+            | Error::Usage(_) => ErrorKind::BadInput,
+            Error::Physics { .. } | Error::Integration { .. } => ErrorKind::Failure,
+            Error::Io { .. } => ErrorKind::Io,
+            Error::Stopped { .. } => ErrorKind::Stopped,
+            Error::Tolerance { .. } => ErrorKind::Tolerance,
+            Error::Partial { cause, .. } => cause.kind(),
+        }
+    }
+
     /// Process exit status for this error (documented in README.md):
     /// 2 bad input (case file, arguments), 3 physics or integration failure,
     /// 4 I/O failure, 5 a run stopped early (its partial output is kept), 6 a comparison
     /// outside its tolerance (its report is written).
     pub fn exit_code(&self) -> i32 {
+        self.kind().exit_code() as i32
+    }
+
+    /// An [`Error::Invalid`] (a value set in code) as an [`Error::Config`] of `file`; other
+    /// errors unchanged.
+    pub fn in_file(self, file: &std::path::Path) -> Error {
         match self {
-            Error::Parse { .. } | Error::Config { .. } | Error::Usage(_) => 2,
-            Error::Physics { .. } | Error::Integration { .. } => 3,
-            Error::Io { .. } => 4,
-            Error::Stopped { .. } => 5,
-            Error::Tolerance { .. } => 6,
+            Error::Invalid { key, message } => Error::Config {
+                file: file.to_path_buf(),
+                key,
+                message,
+            },
+            other => other,
+        }
+    }
+
+    /// The time of a stop or an integration failure, yr.
+    pub fn time_yr(&self) -> Option<f64> {
+        match self {
+            Error::Stopped { t_yr, .. } | Error::Integration { t_yr, .. } => Some(*t_yr),
+            Error::Partial { cause, .. } => cause.time_yr(),
+            _ => None,
+        }
+    }
+
+    /// The reason of a stop or failure without its time (as `summary.json` records it).
+    pub fn reason_text(&self) -> String {
+        match self {
+            Error::Stopped { reason, .. } => reason.to_string(),
+            Error::Integration { message, .. } => message.clone(),
+            other => other.to_string(),
         }
     }
 }

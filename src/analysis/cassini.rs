@@ -300,7 +300,7 @@ pub fn critical_ratio_numeric(inc_rad: f64) -> Result<f64> {
 }
 
 /// Rotation period (days) at which Cassini states 1 and 4 merge, for a precession constant
-/// `alpha_of_period(P_rot_days)` (rad/yr; e.g. `|p| SpinParams { rot_period_days: p, ..x }
+/// `alpha_of_period(P_rot_days)` (rad/yr; e.g. `|p| SpinParams { physics: x.physics.with_rot_period(p), ..x }
 /// .precession_constant_rad_yr(a, e)`), mode `s` (rad/yr) and amplitude `inc` (rad).
 /// Bisection in log P on the exact root count inside `[p_lo_days, p_hi_days]`, which must
 /// contain exactly one change of the count (an error otherwise), to relative 1e-12.
@@ -335,4 +335,43 @@ pub fn merge_rotation_period_days(
         }
     }
     Ok((0.5 * (lo + hi)).exp())
+}
+
+/// An inclination mode that forces a body's spin axis: Laplace-Lagrange mode `mode`
+/// (0-based, milank's numbering) with frequency `s_rad_yr` and the body's amplitude
+/// `inc_rad` in it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ForcingMode {
+    /// Mode index (0-based; mode i is dominated by body i).
+    pub mode: usize,
+    /// s_i, rad/yr.
+    pub s_rad_yr: f64,
+    /// The body's inclination amplitude in the mode, rad (`2 asin` of its sin(i/2) amplitude).
+    pub inc_rad: f64,
+}
+
+/// The inclination modes of `ll` that force body `j`: every mode with s_i != 0 (more than
+/// 1e-6 arcsec/yr: the zero mode is the invariable plane) in which the body's amplitude is
+/// positive and at least `min_fraction` of its largest amplitude over the modes
+/// (0 keeps every mode with an amplitude).
+pub fn forcing_modes(
+    ll: &crate::orbit::ll2::LaplaceLagrange,
+    j: usize,
+    min_fraction: f64,
+) -> Vec<ForcingMode> {
+    let amps: Vec<f64> = (0..ll.len()).map(|m| ll.inc_amplitude_rad(j, m)).collect();
+    let amax = amps.iter().cloned().fold(0.0, f64::max);
+    (0..ll.len())
+        .filter_map(|m| {
+            let s = ll.inc.freq_rad_yr[m];
+            let keep = crate::constants::rad_yr_to_arcsec_yr(s).abs() >= 1e-6
+                && amps[m] > 0.0
+                && amps[m] >= min_fraction * amax;
+            keep.then_some(ForcingMode {
+                mode: m,
+                s_rad_yr: s,
+                inc_rad: amps[m],
+            })
+        })
+        .collect()
 }

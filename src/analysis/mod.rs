@@ -7,5 +7,6 @@
 
 pub mod cassini;
 pub mod libration;
+pub mod compare;
 pub mod obliquity_map;
 pub mod spectrum;

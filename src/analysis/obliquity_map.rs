@@ -22,18 +22,16 @@
 
 use rayon::prelude::*;
 
-use crate::analysis::cassini::cassini_states;
-use crate::config::{Case, Model, System};
+use crate::analysis::cassini::{cassini_states, forcing_modes};
 use crate::constants::DEG_PER_RAD;
 use crate::error::{Error, Result};
-use crate::orbit::history::OrbitHistory;
 use crate::orbit::ll2::LaplaceLagrange;
-use crate::orbit::sampled::SampledHistory;
-use crate::run::{output_times, spin_options, spin_setup};
+use crate::simulate::{spin_options, Model, OrbitSource, Reuse, RunSettings};
 use crate::spin::{integrate_spin, SpinState};
+use crate::system::System;
+use crate::warning::Warning;
 
-/// Stored 4th-order orbit: nodes per period of the fastest mode of the body.
-pub const NODES_PER_PERIOD: f64 = 50.0;
+pub use crate::simulate::source::NODES_PER_PERIOD;
 
 /// The grid of a map.
 #[derive(Debug, Clone, PartialEq)]
@@ -52,9 +50,13 @@ pub struct MapGrid {
 /// One grid point.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MapCell {
+    /// Rotation period, days.
     pub rot_period_days: f64,
+    /// Initial obliquity, deg.
     pub obliquity0_deg: f64,
+    /// Smallest obliquity over the run, deg.
     pub obliquity_min_deg: f64,
+    /// Largest obliquity over the run, deg.
     pub obliquity_max_deg: f64,
     /// `max - min`, deg.
     pub amplitude_deg: f64,
@@ -66,111 +68,69 @@ pub struct MapCell {
 pub struct CassiniCurve {
     /// Mode number (milank's numbering: mode i dominated by body i).
     pub mode: usize,
+    /// The mode's frequency s, arcsec/yr.
     pub s_arcsec_yr: f64,
     /// Cassini state label (2 or 4).
     pub state: u8,
+    /// The state's obliquity at each period of the grid, deg (signed as in
+    /// [`crate::analysis::cassini`]).
     pub theta_deg: Vec<Option<f64>>,
 }
 
 /// A computed map.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ObliquityMap {
+    /// The body mapped.
     pub body: String,
+    /// The orbit model.
     pub model: Model,
+    /// Length of each run, yr.
     pub years: f64,
+    /// Obliquity sampling, yr.
     pub output_years: f64,
+    /// The grid.
     pub grid: MapGrid,
     /// Row-major: obliquity index outer, period index inner.
     pub cells: Vec<MapCell>,
     /// Cassini states 2 and 4 of the modes in which the body's inclination amplitude is at
     /// least 10% of its largest.
     pub cassini: Vec<CassiniCurve>,
-    /// The case's warnings and the orbit model's validity warnings (as `run` gives them).
-    pub warnings: Vec<String>,
+    /// The orbit model's validity warnings (the command puts the case's first).
+    pub warnings: Vec<Warning>,
+    /// Wall-clock seconds.
     pub run_time_s: f64,
 }
 
-fn usage(m: String) -> Error {
-    Error::Usage(m)
+fn argument(m: String) -> Error {
+    Error::Argument(m)
 }
 
-/// Computes the map of body `name` of a prepared case under `case.run.model` (ll2 or rd4),
-/// over `case.run.years` with samples every `case.run.output_years`.
+/// Computes the map of body `name` of a prepared system under `settings.model` (LL2, RD4 or
+/// N-body; the orbit is computed once, [`Reuse::Shared`]), over `settings.years` with samples
+/// every `settings.output_years`.
 pub fn obliquity_map(
-    case: &Case,
     sys: &System,
+    settings: &RunSettings,
     name: &str,
     grid: &MapGrid,
 ) -> Result<ObliquityMap> {
     let start = std::time::Instant::now();
     let j = sys.spin_body(name)?;
-    if grid.rot_periods_days.is_empty() || grid.obliquities_deg.is_empty() {
-        return Err(usage("the map grid is empty".into()));
-    }
-    if let Some(p) = grid
-        .rot_periods_days
-        .iter()
-        .find(|p| !(p.is_finite() && **p > 0.0))
-    {
-        return Err(usage(format!("rotation period {p} d: must be > 0")));
-    }
-    if let Some(o) = grid
-        .obliquities_deg
-        .iter()
-        .find(|o| !(o.is_finite() && (0.0..=180.0).contains(*o)))
-    {
-        return Err(usage(format!(
-            "initial obliquity {o} deg: must be in [0, 180]"
-        )));
-    }
-    if !grid.psi_plus_longa_deg.is_finite() {
-        return Err(usage("--psi-plus-longa must be finite".into()));
-    }
-    let (base, _) = spin_setup(sys, j)?;
+    check_grid(grid)?;
     let ll = LaplaceLagrange::from_system(sys)?;
-    let times = output_times(case.run.years, case.run.output_years);
-    let opts = spin_options(case.run.tolerance);
-    let longa0 = sys.bodies[j].elements.longa;
-    enum Orbit {
-        Ll2(Box<LaplaceLagrange>),
-        Sampled(SampledHistory),
+    let times = settings.output_times();
+    let opts = spin_options(settings.tolerance);
+    let warnings = OrbitSource::validity_warnings(settings.model, sys);
+    let source = OrbitSource::new(sys, settings, Reuse::Shared, &mut |_| {})?;
+    if let Some(stop) = match &source {
+        OrbitSource::Nbody(nb) => nb.stop.as_ref(),
+        _ => None,
+    } {
+        return Err(stop.to_error());
     }
-    let mut warnings = case.warnings.clone();
-    let validity = crate::orbit::rd4::validity_warnings(sys);
-    match case.run.model {
-        Model::Ll2 => warnings.extend(
-            validity
-                .into_iter()
-                .filter(|w| w.contains("mean-motion resonance")),
-        ),
-        _ => warnings.extend(validity),
-    }
-    let orbit = match case.run.model {
-        Model::Ll2 => Orbit::Ll2(Box::new(ll.clone())),
-        Model::Rd4 => {
-            let fastest = ll
-                .ecc
-                .freq_rad_yr
-                .iter()
-                .chain(&ll.inc.freq_rad_yr)
-                .fold(0.0f64, |m, w| m.max(w.abs()));
-            let period = std::f64::consts::TAU / fastest.max(1e-30);
-            let dt = (period / NODES_PER_PERIOD).min(case.run.output_years);
-            Orbit::Sampled(SampledHistory::from_rd4(
-                sys,
-                case.run.years,
-                dt,
-                case.run.tolerance,
-            )?)
-        }
-        Model::Nbody => {
-            return Err(usage(
-                "map: the orbit model must be ll2 or rd4 (an N-body run per map is `milank \
-                 run` per point; use --model rd4 or ll2)"
-                    .into(),
-            ))
-        }
-    };
+    let (base, _) = source.spin_start(sys, j)?;
+    // (psi + Omega)_0 is given in the orbit's frame: Omega of the body at t = 0 there.
+    let longa0 = source.initial_longa(sys, j)?;
     let points: Vec<(f64, f64)> = grid
         .obliquities_deg
         .iter()
@@ -181,16 +141,11 @@ pub fn obliquity_map(
         .par_iter()
         .map(|&(p, o)| {
             let mut par = base;
-            par.rot_period_days = p;
+            par.physics = par.physics.with_rot_period(p);
             let eps0 = o / DEG_PER_RAD;
-            if par.forced_precession_ref_obliquity_rad.is_some() {
-                par.forced_precession_ref_obliquity_rad = Some(eps0);
-            }
+            par.obliquity0_rad = eps0;
             let init = SpinState::from_angles(eps0, psi_plus - longa0);
-            let mut hist: Box<dyn OrbitHistory> = match &orbit {
-                Orbit::Ll2(l) => Box::new(l.as_ref().clone()),
-                Orbit::Sampled(s) => Box::new(s.clone()),
-            };
+            let mut hist = source.shared_history()?;
             let s = integrate_spin(hist.as_mut(), j, &par, init, 0.0, &times, opts)?;
             let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
             for x in &s {
@@ -207,44 +162,12 @@ pub fn obliquity_map(
         })
         .collect();
     let cells = cells.into_iter().collect::<Result<Vec<_>>>()?;
-
-    // Cassini states 2 and 4 of the body's main inclination modes.
-    let el = &sys.bodies[j].elements;
-    let amps: Vec<f64> = (0..ll.len()).map(|m| ll.inc_amplitude_rad(j, m)).collect();
-    let amax = amps.iter().cloned().fold(0.0, f64::max);
-    let mut cassini = Vec::new();
-    for m in 0..ll.len() {
-        let s = ll.inc.freq_rad_yr[m];
-        if amps[m] < 0.1 * amax || crate::constants::rad_yr_to_arcsec_yr(s).abs() < 1e-6 {
-            continue;
-        }
-        for state in [2u8, 4] {
-            let mut theta = Vec::with_capacity(grid.rot_periods_days.len());
-            for &p in &grid.rot_periods_days {
-                let mut par = base;
-                par.rot_period_days = p;
-                par.forced_precession_arcsec_yr = None;
-                let alpha = par.precession_constant_rad_yr(el.a_au, el.e);
-                let st = cassini_states(alpha, s, amps[m])?;
-                theta.push(
-                    st.iter()
-                        .find(|c| c.label == state)
-                        .map(|c| c.theta_rad * DEG_PER_RAD),
-                );
-            }
-            cassini.push(CassiniCurve {
-                mode: m + 1,
-                s_arcsec_yr: crate::constants::rad_yr_to_arcsec_yr(s),
-                state,
-                theta_deg: theta,
-            });
-        }
-    }
+    let cassini = cassini_curves(sys, j, &ll, &base, &grid.rot_periods_days)?;
     Ok(ObliquityMap {
         body: name.to_string(),
-        model: case.run.model,
-        years: case.run.years,
-        output_years: case.run.output_years,
+        model: settings.model,
+        years: settings.years,
+        output_years: settings.output_years,
         grid: grid.clone(),
         cells,
         cassini,
@@ -253,105 +176,71 @@ pub fn obliquity_map(
     })
 }
 
+fn check_grid(grid: &MapGrid) -> Result<()> {
+    if grid.rot_periods_days.is_empty() || grid.obliquities_deg.is_empty() {
+        return Err(argument("the map grid is empty".into()));
+    }
+    if let Some(p) = grid
+        .rot_periods_days
+        .iter()
+        .find(|p| !(p.is_finite() && **p > 0.0))
+    {
+        return Err(argument(format!("rotation period {p} d: must be > 0")));
+    }
+    if let Some(o) = grid
+        .obliquities_deg
+        .iter()
+        .find(|o| !(o.is_finite() && (0.0..=180.0).contains(*o)))
+    {
+        return Err(argument(format!(
+            "initial obliquity {o} deg: must be in [0, 180]"
+        )));
+    }
+    if !grid.psi_plus_longa_deg.is_finite() {
+        return Err(argument("the initial psi + Omega must be finite".into()));
+    }
+    Ok(())
+}
+
+/// Cassini states 2 and 4 of the body's main inclination modes (amplitude at least 10% of its
+/// largest) at each period, from the natural precession constant at the body's initial a, e.
+fn cassini_curves(
+    sys: &System,
+    j: usize,
+    ll: &LaplaceLagrange,
+    base: &crate::spin::SpinParams,
+    periods: &[f64],
+) -> Result<Vec<CassiniCurve>> {
+    let el = &sys.bodies[j].elements;
+    let mut cassini = Vec::new();
+    for fm in forcing_modes(ll, j, 0.1) {
+        for state in [2u8, 4] {
+            let mut theta = Vec::with_capacity(periods.len());
+            for &p in periods {
+                let mut par = *base;
+                par.physics = par.physics.with_rot_period(p).natural();
+                let alpha = par.precession_constant_rad_yr(el.a_au, el.e);
+                let st = cassini_states(alpha, fm.s_rad_yr, fm.inc_rad)?;
+                theta.push(
+                    st.iter()
+                        .find(|c| c.label == state)
+                        .map(|c| c.theta_rad * DEG_PER_RAD),
+                );
+            }
+            cassini.push(CassiniCurve {
+                mode: fm.mode + 1,
+                s_arcsec_yr: crate::constants::rad_yr_to_arcsec_yr(fm.s_rad_yr),
+                state,
+                theta_deg: theta,
+            });
+        }
+    }
+    Ok(cassini)
+}
+
 impl ObliquityMap {
     /// The cell at period index `ip`, obliquity index `io`.
     pub fn cell(&self, ip: usize, io: usize) -> &MapCell {
         &self.cells[io * self.grid.rot_periods_days.len() + ip]
     }
-
-    /// CSV `rot_period_days,obliquity0_deg,obliquity_min_deg,obliquity_max_deg,amplitude_deg`.
-    pub fn csv(&self) -> String {
-        use crate::io::fmt_f64;
-        let mut s = String::from(
-            "rot_period_days,obliquity0_deg,obliquity_min_deg,obliquity_max_deg,amplitude_deg\n",
-        );
-        for c in &self.cells {
-            s.push_str(&format!(
-                "{},{},{},{},{}\n",
-                fmt_f64(c.rot_period_days),
-                fmt_f64(c.obliquity0_deg),
-                fmt_f64(c.obliquity_min_deg),
-                fmt_f64(c.obliquity_max_deg),
-                fmt_f64(c.amplitude_deg)
-            ));
-        }
-        s
-    }
-
-    /// The CSV of the Cassini curves: `rot_period_days,mode,s_arcsec_yr,state,theta_deg`.
-    pub fn cassini_csv(&self) -> String {
-        use crate::io::fmt_f64;
-        let mut s = String::from("rot_period_days,mode,s_arcsec_yr,state,theta_deg\n");
-        for c in &self.cassini {
-            for (p, t) in self.grid.rot_periods_days.iter().zip(&c.theta_deg) {
-                if let Some(t) = t {
-                    s.push_str(&format!(
-                        "{},{},{},{},{}\n",
-                        fmt_f64(*p),
-                        c.mode,
-                        fmt_f64(c.s_arcsec_yr),
-                        c.state,
-                        fmt_f64(*t)
-                    ));
-                }
-            }
-        }
-        s
-    }
-}
-
-/// Writes `dir/map.csv`, `dir/cassini.csv`, `dir/map.svg` and `dir/map.json` (atomically:
-/// the directory appears complete or not at all). Returns the directory.
-pub fn write_map(
-    dir: &std::path::Path,
-    case: &Case,
-    map: &ObliquityMap,
-) -> Result<std::path::PathBuf> {
-    let out = crate::io::OutputDir::create(dir)?;
-    out.write("map.csv", map.csv().as_bytes())?;
-    out.write("cassini.csv", map.cassini_csv().as_bytes())?;
-    out.write("map.svg", crate::report::map::render_map(map)?.as_bytes())?;
-    let (mut best, mut worst) = (map.cells[0], map.cells[0]);
-    for c in &map.cells {
-        if c.amplitude_deg > best.amplitude_deg {
-            best = *c;
-        }
-        if c.amplitude_deg < worst.amplitude_deg {
-            worst = *c;
-        }
-    }
-    let cell = |c: &MapCell| {
-        serde_json::json!({
-            "rot_period_days": c.rot_period_days,
-            "obliquity0_deg": c.obliquity0_deg,
-            "amplitude_deg": c.amplitude_deg,
-            "obliquity_min_deg": c.obliquity_min_deg,
-            "obliquity_max_deg": c.obliquity_max_deg,
-        })
-    };
-    let v = serde_json::json!({
-        "case": case.name,
-        "case_file": case.path.display().to_string(),
-        "body": map.body,
-        "model": map.model.as_str(),
-        "years": map.years,
-        "output_years": map.output_years,
-        "psi_plus_longa_deg": map.grid.psi_plus_longa_deg,
-        "rot_periods_days": map.grid.rot_periods_days,
-        "obliquities_deg": map.grid.obliquities_deg,
-        "points": map.cells.len(),
-        "largest_amplitude": cell(&best),
-        "smallest_amplitude": cell(&worst),
-        "cassini_modes": map.cassini.iter().map(|c| serde_json::json!({
-            "mode": c.mode, "s_arcsec_yr": c.s_arcsec_yr, "state": c.state,
-        })).collect::<Vec<_>>(),
-        "warnings": map.warnings,
-        "run_time_s": map.run_time_s,
-        "milank_version": env!("CARGO_PKG_VERSION"),
-    });
-    out.write(
-        "map.json",
-        (serde_json::to_string_pretty(&v).expect("json") + "\n").as_bytes(),
-    )?;
-    out.commit()
 }

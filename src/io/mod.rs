@@ -1,9 +1,18 @@
-//! Output: run directories written atomically, per-body CSV tables, `summary.json`.
+//! Input and output files: run directories written atomically ([`OutputDir`]), the number
+//! format of every CSV ([`fmt_f64`]), a run's tables and summary ([`run_output`]), a map's
+//! files ([`map_output`]), reading a run's tables back ([`run_table`]), peers files
+//! ([`peers`]) and provenance ([`provenance`]).
 //!
 //! A run writes into a temporary sibling directory and renames it onto `DIR` only when
 //! every file is complete, so an interrupted or failed run never leaves a half-written `DIR`.
 //! A run that stops early on purpose (an N-body close encounter) commits what it has with
 //! `"complete": false` in `summary.json`.
+
+pub mod map_output;
+pub mod peers;
+pub mod provenance;
+pub mod run_output;
+pub mod run_table;
 
 use std::fs;
 use std::io::Write;
@@ -31,7 +40,12 @@ impl OutputDir {
     pub fn create(dir: &Path) -> Result<OutputDir> {
         let name = dir
             .file_name()
-            .ok_or_else(|| Error::Usage(format!("--out {}: not a directory name", dir.display())))?
+            .ok_or_else(|| {
+                Error::Argument(format!(
+                    "output directory {}: not a directory name",
+                    dir.display()
+                ))
+            })?
             .to_string_lossy()
             .to_string();
         let parent = match dir.parent() {
@@ -42,8 +56,8 @@ impl OutputDir {
             fs::create_dir_all(&parent).map_err(|e| io_err(&parent, e))?;
         }
         if dir.exists() && !dir.is_dir() {
-            return Err(Error::Usage(format!(
-                "--out {}: exists and is not a directory",
+            return Err(Error::Argument(format!(
+                "output directory {}: exists and is not a directory",
                 dir.display()
             )));
         }

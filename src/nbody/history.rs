@@ -388,6 +388,14 @@ impl OrbitHistory for NBodyHistory {
     }
 
     fn sample(&mut self, body: usize, t_yr: f64) -> Result<OrbitSample> {
+        self.sample_at(body, t_yr)
+    }
+}
+
+impl NBodyHistory {
+    /// The mean orbit of `body` at `t_yr` (what [`OrbitHistory::sample`] returns, without
+    /// needing `&mut`).
+    pub fn sample_at(&self, body: usize, t_yr: f64) -> Result<OrbitSample> {
         let (a, _) = self.interp(body, A, t_yr)?;
         let (h, _) = self.interp(body, H, t_yr)?;
         let (k, _) = self.interp(body, K, t_yr)?;

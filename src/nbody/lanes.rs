@@ -2,7 +2,7 @@
 //! bodies, one planet per SIMD lane (AVX-512: all 8 in one register).
 //!
 //! # When to use it
-//! Through [`super::WhOptions::vectorized`] (`[run] nbody_map = "democratic_lanes"` in a
+//! Through [`super::NbodyMap::DemocraticLanes`] (`[run] nbody_map = "democratic_lanes"` in a
 //! case), for systems of at most [`LANES`] planets, when the cost per step matters (runs of
 //! 10-100 Myr, parameter grids): about 3x faster than the scalar kernels on AVX-512
 //! (Sun + 8 planets at dt = 8 d: 0.26 us/step, 1.3x WHFast512; 3-5 planets: at parity; see

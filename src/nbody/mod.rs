@@ -37,4 +37,4 @@ pub mod whfast;
 pub use coords::Coordinates;
 pub use history::{default_block_yr, NBodyHistory, NBodyRunInfo};
 pub use kepler::{kepler_drift, KeplerStatus};
-pub use whfast::{ElementFrame, Simulation, State, WhOptions};
+pub use whfast::{Corrector, ElementFrame, NbodyMap, Simulation, State, WhOptions};

@@ -49,7 +49,7 @@
 //! of `Z(a, b) = D(a) K(-b) D(-2a) K(b) D(a)` with `a = k alpha dt`, `alpha = sqrt(7/40)`
 //! and the coefficients `b` of Wisdom et al. 1996 (orders 3-7), Wisdom 2006 (order 11) and
 //! Rein, Tamayo & Brown 2019 (order 17), in the order used by REBOUND's WHFast (the literature
-//! values are reproduced in [`CORRECTOR_B_3`] etc.). Correctors need Jacobi coordinates. The
+//! values are reproduced in [`CORRECTOR_B_3`] etc.). Correctors need Jacobi coordinates ([`NbodyMap`] allows no other pairing). The
 //! approximate corrector is not exactly even in dt, so reversing a corrected run returns
 //! to the start only to the corrector's truncation error (the uncorrected map is exact).
 //!
@@ -75,7 +75,7 @@
 
 use crate::constants::G_AU3_MSUN_YR2;
 use crate::elements::{from_state, to_state, Elements, Vec3};
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, StopReason};
 
 use super::coords::{
     democratic_to_inertial, democratic_to_inertial_pos, heliocentric_to_barycentric,
@@ -123,8 +123,118 @@ pub const CORRECTOR_B_17: [f64; 8] = [
     0.093_056_103_771_425_958_591_541_059_067_553_547_100_903_397_724_386,
 ];
 
-/// Corrector orders accepted by [`WhOptions::corrector_order`] (0 = none).
-pub const CORRECTOR_ORDERS: [u32; 6] = [0, 3, 5, 7, 11, 17];
+/// The symplectic corrector of the Jacobi map: its order p removes the `O(eps dt^2)` error
+/// up to `O(eps dt^p)` (Wisdom et al. 1996; Wisdom 2006; Rein, Tamayo & Brown 2019).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Corrector {
+    /// No corrector.
+    None,
+    /// Third order.
+    Order3,
+    /// Fifth order.
+    Order5,
+    /// Seventh order.
+    Order7,
+    /// Eleventh order (default: energy error ~1e-11 for the Sun + 8 planets at dt = 8 d).
+    #[default]
+    Order11,
+    /// Seventeenth order.
+    Order17,
+}
+
+impl Corrector {
+    /// The order p (0 for none).
+    pub fn order(self) -> u32 {
+        match self {
+            Corrector::None => 0,
+            Corrector::Order3 => 3,
+            Corrector::Order5 => 5,
+            Corrector::Order7 => 7,
+            Corrector::Order11 => 11,
+            Corrector::Order17 => 17,
+        }
+    }
+
+    /// The corrector of order `p` (0, 3, 5, 7, 11 or 17).
+    pub fn of_order(p: u32) -> Option<Corrector> {
+        [
+            Corrector::None,
+            Corrector::Order3,
+            Corrector::Order5,
+            Corrector::Order7,
+            Corrector::Order11,
+            Corrector::Order17,
+        ]
+        .into_iter()
+        .find(|c| c.order() == p)
+    }
+}
+
+/// The Wisdom-Holman map of a run: every valid combination of coordinates, corrector and
+/// kernels, and no invalid one (correctors need Jacobi coordinates; the SIMD lanes run the
+/// democratic map). `[run] nbody_map` in a case file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum NbodyMap {
+    /// Jacobi coordinates (Wisdom & Holman 1991) with a symplectic corrector
+    /// (`"jacobi"`: corrector 11, energy error ~1e-11 for the Sun + 8 planets at 8 d).
+    Jacobi {
+        /// The corrector.
+        corrector: Corrector,
+    },
+    /// Democratic heliocentric coordinates (Duncan, Levison & Lee 1998), no corrector
+    /// (`"democratic"`: energy error ~1e-7 for the Sun + 8 planets at 8 d).
+    Democratic,
+    /// The democratic map on SIMD lanes, one planet per lane, at most [`LANES`] planets
+    /// ([`super::lanes`]; `"democratic_lanes"`): the same orbits as `Democratic` to rounding.
+    DemocraticLanes,
+}
+
+impl Default for NbodyMap {
+    fn default() -> Self {
+        NbodyMap::Jacobi {
+            corrector: Corrector::default(),
+        }
+    }
+}
+
+impl NbodyMap {
+    /// The case-file spelling (`"jacobi"` for any corrector).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            NbodyMap::Jacobi { .. } => "jacobi",
+            NbodyMap::Democratic => "democratic",
+            NbodyMap::DemocraticLanes => "democratic_lanes",
+        }
+    }
+
+    /// The canonical coordinates of the map.
+    pub fn coordinates(self) -> Coordinates {
+        match self {
+            NbodyMap::Jacobi { .. } => Coordinates::Jacobi,
+            NbodyMap::Democratic | NbodyMap::DemocraticLanes => {
+                Coordinates::DemocraticHeliocentric
+            }
+        }
+    }
+
+    /// The corrector order (0 for the democratic maps).
+    pub fn corrector_order(self) -> u32 {
+        match self {
+            NbodyMap::Jacobi { corrector } => corrector.order(),
+            _ => 0,
+        }
+    }
+
+    /// Whether the map runs on SIMD lanes.
+    pub fn vectorized(self) -> bool {
+        self == NbodyMap::DemocraticLanes
+    }
+
+    /// Most planets the map holds (`None`: any number).
+    pub fn max_planets(self) -> Option<usize> {
+        self.vectorized().then_some(LANES)
+    }
+}
 
 /// The sequence of `Z(a, b)` stages of the corrector `C` of a given order, as
 /// `(a / dt, b / dt)`; the inverse `C^-1` is the same sequence with `b -> -b`.
@@ -156,22 +266,15 @@ fn corrector_stages(order: u32) -> Vec<(f64, f64)> {
 pub struct WhOptions {
     /// Time step, yr (negative integrates into the past). See the module docs for the choice.
     pub dt_yr: f64,
-    /// Symplectic corrector order: 0 (none), 3, 5, 7, 11 or 17. Costs only at outputs.
-    pub corrector_order: u32,
+    /// The map: coordinates, corrector, kernels ([`NbodyMap`]; default Jacobi + corrector 11).
+    pub map: NbodyMap,
     /// GR potential of the star, per planet (index 0 = first planet); empty = none.
     pub gr: Vec<bool>,
-    /// Jacobi (default) or democratic heliocentric coordinates.
-    pub coordinates: Coordinates,
     /// Stop when two planets come closer than this many mutual Hill radii (0 disables).
     pub encounter_hill_factor: f64,
     /// Steps between checks for unbound orbits / non-finite values and refreshes of the Hill
     /// radii (>= 1).
     pub check_interval_steps: u32,
-    /// Run the drift, kick and jump eight planets at a time in SIMD lanes
-    /// ([`super::lanes`]; AVX-512 or AVX2 chosen at run time). Needs democratic
-    /// heliocentric coordinates, no corrector and at most 8 planets. Same map as the scalar
-    /// democratic path, to rounding. Default false.
-    pub vectorized: bool,
 }
 
 impl WhOptions {
@@ -180,13 +283,17 @@ impl WhOptions {
     pub fn new(dt_yr: f64) -> Self {
         WhOptions {
             dt_yr,
-            corrector_order: 11,
+            map: NbodyMap::default(),
             gr: Vec::new(),
-            coordinates: Coordinates::Jacobi,
             encounter_hill_factor: 1.0,
             check_interval_steps: 10,
-            vectorized: false,
         }
+    }
+
+    /// The same options with another map.
+    pub fn with_map(mut self, map: NbodyMap) -> Self {
+        self.map = map;
+        self
     }
 }
 
@@ -313,7 +420,7 @@ pub struct Simulation {
     /// First body whose Kepler drift failed.
     kepler_failure: Option<usize>,
     names: Vec<String>,
-    /// The SIMD lanes ([`WhOptions::vectorized`]).
+    /// The SIMD lanes ([`NbodyMap::DemocraticLanes`]).
     lanes: Option<Box<Lanes8>>,
     /// The lanes hold a newer state than `x`, `v` (planets 1..): copy back before reading.
     aos_stale: bool,
@@ -381,27 +488,11 @@ impl Simulation {
             }
         }
         validate_dt(opts.dt_yr)?;
-        if !CORRECTOR_ORDERS.contains(&opts.corrector_order) {
-            return Err(ctx(format!(
-                "corrector_order = {} must be one of {:?}",
-                opts.corrector_order, CORRECTOR_ORDERS
-            )));
-        }
-        if opts.corrector_order != 0 && opts.coordinates != Coordinates::Jacobi {
-            return Err(ctx(format!(
-                "corrector_order = {} needs Jacobi coordinates (use 0 with democratic heliocentric)",
-                opts.corrector_order
-            )));
-        }
-        if opts.vectorized {
-            if opts.coordinates != Coordinates::DemocraticHeliocentric {
-                return Err(ctx(
-                    "vectorized = true needs democratic heliocentric coordinates".into(),
-                ));
-            }
-            if n - 1 > LANES {
+        if let Some(max) = opts.map.max_planets() {
+            if n - 1 > max {
                 return Err(ctx(format!(
-                    "vectorized = true holds at most {LANES} planets, got {}",
+                    "the \"{}\" map holds at most {max} planets, got {}",
+                    opts.map.as_str(),
                     n - 1
                 )));
             }
@@ -426,7 +517,7 @@ impl Simulation {
         let masses = masses_msun.to_vec();
         let eta = interior_masses(&masses);
         let gm: Vec<f64> = masses.iter().map(|m| G_AU3_MSUN_YR2 * m).collect();
-        let mu_kep: Vec<f64> = match opts.coordinates {
+        let mu_kep: Vec<f64> = match opts.map.coordinates() {
             Coordinates::Jacobi => eta.iter().map(|e| G_AU3_MSUN_YR2 * e).collect(),
             Coordinates::DemocraticHeliocentric => vec![gm[0]; n],
         };
@@ -443,7 +534,7 @@ impl Simulation {
         }
         let mut x = vec![[0.0; 3]; n];
         let mut v = vec![[0.0; 3]; n];
-        match opts.coordinates {
+        match opts.map.coordinates() {
             Coordinates::Jacobi => {
                 inertial_to_jacobi(&masses, pos_au, &mut x);
                 inertial_to_jacobi(&masses, vel_au_yr, &mut v);
@@ -458,9 +549,9 @@ impl Simulation {
             mu_kep,
             gr_flags,
             gr_k,
-            coordinates: opts.coordinates,
-            corrector_order: opts.corrector_order,
-            corrector: corrector_stages(opts.corrector_order),
+            coordinates: opts.map.coordinates(),
+            corrector_order: opts.map.corrector_order(),
+            corrector: corrector_stages(opts.map.corrector_order()),
             x,
             v,
             pos: vec![[0.0; 3]; n],
@@ -496,10 +587,10 @@ impl Simulation {
             lanes_stale: true,
         };
         sim.check().map_err(|e| match e {
-            Error::Stopped { message, .. } => ctx(format!("initial state: {message}")),
+            Error::Stopped { reason, .. } => ctx(format!("initial state: {reason}")),
             other => other,
         })?;
-        if opts.vectorized {
+        if opts.map.vectorized() {
             sim.lanes = Some(Box::new(Lanes8::new(
                 &sim.x, &sim.v, &sim.gm, &sim.gr_k, &sim.thr2,
             )));
@@ -963,14 +1054,13 @@ impl Simulation {
             let thr = self.thr2[i * n + j].sqrt();
             return Err(Error::Stopped {
                 t_yr: t,
-                message: format!(
-                    "close encounter between {} and {}: separation {:.6e} au < {} mutual Hill radii ({:.6e} au)",
-                    self.body(i),
-                    self.body(j),
-                    r2.sqrt(),
-                    self.hill_factor,
-                    thr
-                ),
+                reason: StopReason::CloseEncounter {
+                    a: self.body(i),
+                    b: self.body(j),
+                    separation_au: r2.sqrt(),
+                    hill_factor: self.hill_factor,
+                    threshold_au: thr,
+                },
             });
         }
         // Unbound orbits and semi-major axes for the Hill radii (no allocation).
@@ -1013,10 +1103,12 @@ impl Simulation {
                 let e = (1.0 + 2.0 * energy * h2 / (mu * mu)).max(0.0).sqrt();
                 return Err(Error::Stopped {
                     t_yr: t,
-                    message: format!(
-                        "{} is unbound: {frame} orbit has e = {e:.6} >= 1 (r = {r:.6e} au)",
-                        self.body(i)
-                    ),
+                    reason: StopReason::Unbound {
+                        body: self.body(i),
+                        frame,
+                        e,
+                        r_au: r,
+                    },
                 });
             }
             self.a_scratch[i] = -0.5 * mu / energy;

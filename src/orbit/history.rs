@@ -63,3 +63,17 @@ pub trait OrbitHistory {
     /// again, so stored data older than it may be dropped. Default: no-op.
     fn release_before(&mut self, _t_yr: f64) {}
 }
+
+/// A borrowed history is a history (the run engine lends its recording integration to the
+/// first spin).
+impl<H: OrbitHistory + ?Sized> OrbitHistory for &mut H {
+    fn n_bodies(&self) -> usize {
+        (**self).n_bodies()
+    }
+    fn sample(&mut self, body: usize, t_yr: f64) -> Result<OrbitSample> {
+        (**self).sample(body, t_yr)
+    }
+    fn release_before(&mut self, t_yr: f64) {
+        (**self).release_before(t_yr)
+    }
+}

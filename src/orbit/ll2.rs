@@ -28,7 +28,7 @@ use nalgebra::{DMatrix, DVector};
 
 use super::history::{OrbitHistory, OrbitSample};
 use super::laplace::laplace_coefficient;
-use crate::config::System;
+use crate::system::System;
 use crate::constants::{C_AU_YR, G_AU3_MSUN_YR2};
 use crate::error::{Error, Result};
 

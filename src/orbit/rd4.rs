@@ -25,7 +25,7 @@ use std::collections::VecDeque;
 use super::disturbing::{rd_gradient, Hkpq, SemiMajorAxisFunctions};
 use super::history::{OrbitHistory, OrbitSample};
 use super::ll2::{gr_apsidal_rate_rad_yr, mean_motion_rad_yr};
-use crate::config::System;
+use crate::system::System;
 use crate::constants::G_AU3_MSUN_YR2;
 use crate::error::{Error, Result};
 use crate::integrate::{DenseSegment, Dopri5, OdeSystem, Options};
@@ -197,7 +197,7 @@ pub fn validity_warnings(sys: &System) -> Vec<String> {
     const MMR_CLOSENESS: f64 = 0.03;
     let mut w = Vec::new();
     for pair in sys.bodies.windows(2) {
-        let period = |b: &crate::config::Body| {
+        let period = |b: &crate::system::Body| {
             b.elements.a_au.powf(1.5) / (sys.star_mass_msun + b.mass_msun).sqrt()
         };
         let ratio = period(&pair[1]) / period(&pair[0]);

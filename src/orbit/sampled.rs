@@ -77,7 +77,7 @@ impl SampledHistory {
     /// Runs the 4th-order secular model of `sys` once to `t_end_yr` and stores nodes every
     /// `dt_yr` (sign taken from `t_end_yr`), with the model's exact derivatives.
     pub fn from_rd4(
-        sys: &crate::config::System,
+        sys: &crate::system::System,
         t_end_yr: f64,
         dt_yr: f64,
         tolerance: f64,

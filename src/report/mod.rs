@@ -10,11 +10,12 @@
 //! legend sample), so the number of series can be read back from the SVG
 //! (`tests/compare.rs` does); axes and grid are grey.
 
+pub mod compare;
 pub mod map;
 
 use plotters::prelude::*;
 
-use crate::config::Model;
+use crate::simulate::Model;
 use crate::error::{Error, Result};
 
 /// One curve of a panel.

@@ -6,6 +6,7 @@ use crate::constants::{
 };
 use crate::error::{Error, Result};
 use crate::orbit::OrbitSample;
+use crate::system::SpinPhysics;
 use std::f64::consts::TAU;
 
 /// Physical parameters of a spinning planet and its star.
@@ -17,26 +18,21 @@ pub struct SpinParams {
     pub body_mass_msun: f64,
     /// Mean radius of the planet, au.
     pub radius_au: f64,
-    /// Sidereal rotation period, days (> 0; the rotation is prograde about the spin axis).
-    pub rot_period_days: f64,
-    /// Specific polar moment of inertia C/(M R^2) (Earth: 0.33, [`crate::constants::MOI_DEFAULT`]).
-    pub moi: f64,
-    /// Explicit J2; `None` uses the hydrostatic scaling of seed paper Eq. 25 floored at Venus's J2.
-    pub j2: Option<f64>,
-    /// Forced axial precession rate, arcsec/yr: when `Some`, it replaces `R(eps)` by this
-    /// constant (independent of obliquity) for every orbit model.
-    pub forced_precession_arcsec_yr: Option<f64>,
-    /// With a forced rate: `None` keeps it constant (the seed paper's Moon mimic); `Some(eps0)`
-    /// scales it as `F cos(eps) / cos(eps0)`, the obliquity dependence of any torque on the
-    /// equatorial bulge (luni-solar precession, Laskar 1986), so that the rate is `F` at
-    /// obliquity `eps0` (rad; the initial obliquity in a case).
-    pub forced_precession_ref_obliquity_rad: Option<f64>,
+    /// The planet's spin physics as the case gave it (rotation period, C/MR^2, J2 rule,
+    /// forced precession): the same struct from the case file to these equations.
+    pub physics: SpinPhysics,
+    /// The initial obliquity, rad: the reference `eps0` of a forced rate that scales as
+    /// `F cos(eps) / cos(eps0)` ([`SpinPhysics::forced_precession_cos_scaling`], the
+    /// obliquity dependence of any torque on the equatorial bulge, Laskar 1986), so that the
+    /// rate is `F` at `eps0`. Unused otherwise.
+    pub obliquity0_rad: f64,
     /// Include the relativistic (geodetic) spin precession `p_g = delta_R / 2`.
     pub gr: bool,
 }
 
 impl SpinParams {
-    /// Checks that every parameter is finite and in range; the solver calls it first.
+    /// Checks that every parameter is finite and in range (the spin physics against
+    /// [`crate::system::limits`]); the solver calls it first.
     pub fn validate(&self) -> Result<()> {
         let bad = |what: &str, v: f64| Error::Physics {
             context: "spin parameters".into(),
@@ -51,32 +47,18 @@ impl SpinParams {
         };
         pos("star mass (Msun)", self.star_mass_msun)?;
         pos("planet radius (au)", self.radius_au)?;
-        pos("rotation period (days)", self.rot_period_days)?;
+        self.physics.validate("spin")?;
         if !(self.body_mass_msun.is_finite() && self.body_mass_msun >= 0.0) {
             return Err(bad("planet mass (Msun)", self.body_mass_msun));
         }
-        if !(self.moi.is_finite() && self.moi > 0.0 && self.moi <= 1.0) {
-            return Err(bad(
-                "moment of inertia C/(M R^2) (must be in (0, 1])",
-                self.moi,
-            ));
-        }
-        if let Some(j2) = self.j2 {
-            if !(j2.is_finite() && j2 >= 0.0) {
-                return Err(bad("J2", j2));
-            }
-        } else if self.body_mass_msun <= 0.0 {
+        if self.physics.j2.is_none() && self.body_mass_msun <= 0.0 {
             return Err(bad(
                 "planet mass (Msun) (the hydrostatic J2 scaling needs a mass > 0)",
                 self.body_mass_msun,
             ));
         }
-        if let Some(f) = self.forced_precession_arcsec_yr {
-            if !f.is_finite() {
-                return Err(bad("forced precession rate (arcsec/yr)", f));
-            }
-        }
-        if let Some(e0) = self.forced_precession_ref_obliquity_rad {
+        if self.physics.forced_precession_cos_scaling {
+            let e0 = self.obliquity0_rad;
             if !(e0.is_finite() && e0.cos().abs() > 1e-6) {
                 return Err(bad(
                     "reference obliquity of the forced precession (rad; cos must not vanish)",
@@ -89,14 +71,14 @@ impl SpinParams {
 
     /// Rotation rate nu, rad/day.
     pub fn rotation_rate_rad_day(&self) -> f64 {
-        TAU / self.rot_period_days
+        TAU / self.physics.rot_period_days
     }
 
     /// J2 actually used: the explicit value, or the hydrostatic scaling (seed paper Eq. 25;
     /// Brasser et al. 2014) `J2_E (nu/nu_E)^2 (R/R_E)^3 (M/M_E)^-1` floored at Venus's J2
     /// (Yoder 1995).
     pub fn j2_effective(&self) -> f64 {
-        if let Some(j2) = self.j2 {
+        if let Some(j2) = self.physics.j2 {
             return j2;
         }
         let nu_rad_s = self.rotation_rate_rad_day() / 86_400.0;
@@ -114,7 +96,7 @@ impl SpinParams {
         // k^2 M*/a^3 in day^-2 over nu in rad/day: rad/day.
         let per_day = 3.0 * K_GAUSS * K_GAUSS * self.star_mass_msun
             / (a_au * a_au * a_au * self.rotation_rate_rad_day())
-            * (self.j2_effective() / self.moi)
+            * (self.j2_effective() / self.physics.moi)
             * s0;
         per_day * DAYS_PER_YEAR
     }
@@ -126,13 +108,12 @@ impl SpinParams {
     }
 
     fn rate_from_cos(&self, a_au: f64, e: f64, cos_eps: f64) -> f64 {
-        match (
-            self.forced_precession_arcsec_yr,
-            self.forced_precession_ref_obliquity_rad,
-        ) {
-            (Some(f), None) => arcsec_yr_to_rad_yr(f),
-            (Some(f), Some(eps0)) => arcsec_yr_to_rad_yr(f) * cos_eps / eps0.cos(),
-            (None, _) => self.precession_constant_rad_yr(a_au, e) * cos_eps,
+        match self.physics.forced_precession_arcsec_yr {
+            Some(f) if self.physics.forced_precession_cos_scaling => {
+                arcsec_yr_to_rad_yr(f) * cos_eps / self.obliquity0_rad.cos()
+            }
+            Some(f) => arcsec_yr_to_rad_yr(f),
+            None => self.precession_constant_rad_yr(a_au, e) * cos_eps,
         }
     }
 

@@ -1,0 +1,70 @@
+//! The tolerances of a comparison (`[compare]` of a case file), with their defaults.
+
+use crate::simulate::Model;
+
+/// `[compare]`: tolerances of the `compare` command ([`super`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Tolerances {
+    /// Per-mode max |relative difference| of RD4 and N-body frequencies vs LL2, and of RD4
+    /// vs N-body (default 0.05).
+    pub frequency_rel_tol: f64,
+    /// Max |obliquity amplitude(model) - amplitude(N-body)|, deg, for LL2 and RD4 (default 1).
+    pub obliquity_amplitude_tol_deg: f64,
+    /// Max accumulated phase drift of the dominant obliquity frequency, LL2 and RD4 vs
+    /// N-body, deg (default 360).
+    pub max_drift_deg: f64,
+    /// `[compare.mode_frequency_rel_tol]`: per-mode replacements of `frequency_rel_tol`,
+    /// keyed "g2", "s5" (milank's mode numbering), for modes whose physics the case file
+    /// documents (e.g. a near mean-motion resonance the secular models lack).
+    pub mode_frequency_rel_tol: Vec<(String, f64)>,
+    /// `[compare.ll2]`: replacements of the obliquity tolerances for LL2 alone (e.g. a
+    /// second-order model whose few-% frequency error moves a spin-orbit resonance).
+    pub ll2: ModelTolerances,
+    /// `[compare.rd4]`: the same for RD4.
+    pub rd4: ModelTolerances,
+}
+
+/// Per-model replacements of the obliquity tolerances (`None`: the `[compare]` value).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ModelTolerances {
+    /// Replaces `obliquity_amplitude_tol_deg`.
+    pub obliquity_amplitude_tol_deg: Option<f64>,
+    /// Replaces `max_drift_deg`.
+    pub max_drift_deg: Option<f64>,
+}
+
+impl Default for Tolerances {
+    fn default() -> Self {
+        Tolerances {
+            frequency_rel_tol: 0.05,
+            obliquity_amplitude_tol_deg: 1.0,
+            max_drift_deg: 360.0,
+            mode_frequency_rel_tol: Vec::new(),
+            ll2: ModelTolerances::default(),
+            rd4: ModelTolerances::default(),
+        }
+    }
+}
+
+impl Tolerances {
+    fn model(&self, m: Model) -> ModelTolerances {
+        match m {
+            Model::Ll2 => self.ll2,
+            Model::Rd4 => self.rd4,
+            Model::Nbody => ModelTolerances::default(),
+        }
+    }
+
+    /// The obliquity-amplitude limit (deg) for model `m` against N-body.
+    pub fn obliquity_amplitude_tol_for(&self, m: Model) -> f64 {
+        self.model(m)
+            .obliquity_amplitude_tol_deg
+            .unwrap_or(self.obliquity_amplitude_tol_deg)
+    }
+
+    /// The phase-drift limit (deg) for model `m` against N-body.
+    pub fn max_drift_for(&self, m: Model) -> f64 {
+        self.model(m).max_drift_deg.unwrap_or(self.max_drift_deg)
+    }
+}
+

@@ -1,0 +1,181 @@
+//! The application layer: one module per command of the `milank` program, each with its
+//! arguments (clap) and its work, on top of the library. `src/main.rs` only parses the
+//! command line, calls [`Command::execute`] and maps the error to its exit status
+//! ([`crate::Error::exit_code`]).
+//!
+//! Words of the command line (`--out`, `--body`) appear in messages here and nowhere below.
+
+pub mod cassini;
+pub mod compare;
+pub mod eigen;
+pub mod map;
+pub mod run;
+pub mod spectrum;
+
+use std::path::{Path, PathBuf};
+
+use crate::case::{Case, RunOverrides};
+use crate::error::{Error, Result};
+use crate::io::OutputDir;
+use crate::simulate::Model;
+use crate::warning::Warning;
+
+/// The commands.
+#[derive(clap::Subcommand, Debug)]
+pub enum Command {
+    /// The Laplace-Lagrange eigen-solution of a case: g_i, s_i (arcsec/yr), and with --body
+    /// that body's amplitude in each mode. CSV on standard output.
+    Eigen(eigen::Args),
+    /// Runs a case and writes DIR/<body>.csv and DIR/summary.json.
+    Run(run::Args),
+    /// Cassini states of a body's spin axis for each inclination mode, over a range of
+    /// rotation periods. CSV rot_period_days,mode,theta1_deg..theta4_deg on standard output.
+    Cassini(cassini::Args),
+    /// Runs a case under LL2, RD4 and N-body and compares them: frequencies, obliquity
+    /// amplitudes and drift, figures; checks the case's [compare] tolerances (exit 6 if
+    /// exceeded, after writing DIR).
+    Compare(compare::Args),
+    /// Obliquity-amplitude map of a body over rotation periods and initial obliquities
+    /// (seed paper Figs. 5, 6, 10): DIR/map.csv, cassini.csv, map.svg, map.json.
+    Map(map::Args),
+    /// Leading spectral lines of zeta + i xi and q + i p of a body in a `run` output
+    /// directory, and R(eps) at the obliquity's min and max. CSV on standard output.
+    Spectrum(spectrum::Args),
+}
+
+impl Command {
+    /// Runs the command.
+    pub fn execute(self) -> Result<()> {
+        match self {
+            Command::Eigen(a) => eigen::execute(a),
+            Command::Run(a) => run::execute(a),
+            Command::Cassini(a) => cassini::execute(a),
+            Command::Compare(a) => compare::execute(a),
+            Command::Map(a) => map::execute(a),
+            Command::Spectrum(a) => spectrum::execute(a),
+        }
+    }
+}
+
+/// The `[run]` overrides shared by `run`, `map` and `compare`.
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct SpanArgs {
+    /// Length of the run in years, negative into the past (overrides [run] years).
+    #[arg(long, allow_hyphen_values = true)]
+    pub years: Option<f64>,
+    /// Output cadence in years (overrides [run] output_years).
+    #[arg(long)]
+    pub output_years: Option<f64>,
+}
+
+/// Parses `--model`.
+pub fn parse_model(m: Option<&str>) -> Result<Option<Model>> {
+    match m {
+        None => Ok(None),
+        Some(m) => Model::parse(m)
+            .map(Some)
+            .ok_or_else(|| Error::Usage(format!("--model {m}: not one of ll2, rd4, nbody"))),
+    }
+}
+
+/// Reads a case with the command line's overrides; an override refused by the reader is
+/// named by its flag.
+pub fn load_case(path: &Path, model: Option<Model>, span: &SpanArgs) -> Result<Case> {
+    let overrides = RunOverrides {
+        model,
+        years: span.years,
+        output_years: span.output_years,
+    };
+    Case::from_file(path, &overrides).map_err(|e| match e {
+        Error::Config { key, message, .. } if key.ends_with(" (override)") => {
+            let flag = key
+                .trim_end_matches(" (override)")
+                .trim_start_matches("run.")
+                .replace('_', "-");
+            Error::Usage(format!("--{flag}: {message}"))
+        }
+        other => other,
+    })
+}
+
+/// Prints warnings on standard error.
+pub fn print_warnings(warnings: &[Warning]) {
+    for w in warnings {
+        eprintln!("warning: {w}");
+    }
+}
+
+/// A `--body` lookup error in the command's words.
+pub fn body_error(e: Error) -> Error {
+    match e {
+        Error::NoSuchBody { name, known, .. } => {
+            Error::Usage(format!("--body {name}: no such body (bodies: {known})"))
+        }
+        Error::NoSpin { name } => Error::Usage(format!(
+            "--body {name}: this body has no [body.spin] (its radius, mass and C/MR^2 set \
+             the precession constant)"
+        )),
+        other => other,
+    }
+}
+
+/// Writes `files` into `dir` atomically (a temporary sibling renamed onto `dir`).
+pub fn write_dir(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<PathBuf> {
+    let out = OutputDir::create(dir)?;
+    for (name, bytes) in files {
+        out.write(name, bytes)?;
+    }
+    out.commit()
+}
+
+/// `LO:HI:N` as numbers (None when malformed).
+fn parse_range(spec: &str) -> Option<(f64, f64, usize)> {
+    let parts: Vec<&str> = spec.split(':').collect();
+    if parts.len() != 3 {
+        return None;
+    }
+    let lo: f64 = parts[0].trim().parse().ok()?;
+    let hi: f64 = parts[1].trim().parse().ok()?;
+    let n: usize = parts[2].trim().parse().ok()?;
+    (lo.is_finite() && hi.is_finite() && (1..=100_000).contains(&n)).then_some((lo, hi, n))
+}
+
+/// Parses `LO:HI:N` (log-spaced periods in days).
+pub fn parse_periods(spec: &str) -> Result<Vec<f64>> {
+    match parse_range(spec) {
+        Some((lo, hi, n)) if lo > 0.0 && hi > lo && n >= 2 => Ok((0..n)
+            .map(|i| lo * (hi / lo).powf(i as f64 / (n - 1) as f64))
+            .collect()),
+        _ => Err(Error::Usage(format!(
+            "--periods {spec}: expected LO:HI:N with 0 < LO < HI (days) and 2 <= N <= 100000"
+        ))),
+    }
+}
+
+/// Parses `LO:HI:N` (linearly spaced values, e.g. initial obliquities in degrees) for the
+/// option `flag`; `LO == HI` needs `N = 1`.
+pub fn parse_linear(flag: &str, spec: &str) -> Result<Vec<f64>> {
+    match parse_range(spec) {
+        Some((lo, hi, 1)) if lo == hi => Ok(vec![lo]),
+        Some((lo, hi, n)) if lo < hi && n >= 2 => Ok((0..n)
+            .map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64)
+            .collect()),
+        _ => Err(Error::Usage(format!(
+            "{flag} {spec}: expected LO:HI:N with LO <= HI and 1 <= N <= 100000 (N = 1 only when LO = HI)"
+        ))),
+    }
+}
+
+/// Prints a command's text on standard output; a closed pipe ends quietly.
+pub fn print_stdout(text: &str) -> Result<()> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        Err(e) => Err(Error::Io {
+            path: PathBuf::from("<standard output>"),
+            source: e,
+        }),
+    }
+}

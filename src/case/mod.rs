@@ -1,0 +1,174 @@
+//! Case files (TOML): the contract between users, scripts and the library.
+//!
+//! A case names a star and its bodies, either by orbital elements (`[[body]]` tables,
+//! [`body`]) or from a state-vector CSV (`[states]`, [`states`]), an optional spin per
+//! body, and how to run it (`[run]`, [`run`]); `[compare]` holds the tolerances of the
+//! `compare` command ([`compare`]). The format is documented key by key in README.md ("Case
+//! files"). This module reads it into a [`Case`]: the domain types of [`crate::system`] and
+//! [`crate::simulate::RunSettings`], each key checked once, as it is read, against its range
+//! in [`crate::system::limits`]; defaults come from the domain types' `Default` impls.
+//!
+//! Every problem is an [`Error::Config`] naming the file, the key (with the body's name)
+//! and the allowed range; unknown keys are errors too, so a typo never passes silently.
+
+pub mod body;
+pub mod compare;
+mod reader;
+pub mod run;
+pub mod states;
+
+use std::path::{Path, PathBuf};
+
+use crate::analysis::compare::Tolerances;
+use crate::error::{Error, Result};
+use crate::simulate::{RunResult, RunSettings};
+use crate::system::{limits, System, SystemSpec};
+use crate::warning::Warning;
+
+use reader::{type_name, Ctx, Table};
+pub use run::RunOverrides;
+pub use states::{read_state_csv, StateRow};
+
+/// A parsed case file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Case {
+    /// `name`.
+    pub name: String,
+    /// The file it came from (for messages and relative paths).
+    pub path: PathBuf,
+    /// The star and bodies as given (input frame).
+    pub system: SystemSpec,
+    /// `[run]`, with any overrides applied.
+    pub run: RunSettings,
+    /// Warnings found while reading (the layout of the orbits).
+    pub warnings: Vec<Warning>,
+    /// `[compare]`: tolerances of the `compare` command (absent: its defaults).
+    pub compare: Option<Tolerances>,
+}
+
+/// The top-level keys of a case.
+const ROOT_KEYS: &str = "name, star, body, states, run, compare";
+
+impl Case {
+    /// Reads and checks a case file.
+    pub fn from_file(path: &Path, overrides: &RunOverrides) -> Result<Case> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
+            path: path.to_path_buf(),
+            source: e,
+        })?;
+        Case::from_str(&text, path, overrides)
+    }
+
+    /// Parses case text; `path` is used for messages and to resolve a `[states] file`.
+    pub fn from_str(text: &str, path: &Path, overrides: &RunOverrides) -> Result<Case> {
+        let root: toml::Table = toml::from_str(text).map_err(|e| Error::Parse {
+            file: path.to_path_buf(),
+            message: e.to_string().trim_end().replace('\n', " "),
+        })?;
+        let ctx = Ctx { file: path };
+        let mut r = Table::new(&ctx, "", &root);
+        let name = r.req_str("name")?.to_string();
+        let run = run::parse_run(&ctx, &mut r, overrides)?;
+        let states = r.opt_table("states")?;
+        let star_t = r.opt_table("star")?;
+        let body_arr = match r.get("body") {
+            None => None,
+            Some(toml::Value::Array(a)) => Some(a),
+            Some(v) => {
+                return Err(ctx.err(
+                    "body",
+                    format!("expected [[body]] tables, found {}", type_name(v)),
+                ))
+            }
+        };
+        let compare = match r.opt_table("compare")? {
+            Some(ct) => Some(compare::parse_compare(&ctx, ct)?),
+            None => None,
+        };
+        r.finish(ROOT_KEYS)?;
+        let system = if let Some(st) = states {
+            if star_t.is_some() {
+                return Err(ctx.err(
+                    "star",
+                    "a state-vector case takes the star from [states] (central row); remove [star]",
+                ));
+            }
+            let (m, ss, mut bodies) = states::read_states_case(&ctx, st, body_arr)?;
+            bodies.sort_by(|a, b| a.elements.a_au.total_cmp(&b.elements.a_au));
+            SystemSpec {
+                star_mass_msun: m,
+                star_state: Some(ss),
+                bodies,
+            }
+        } else {
+            let Some(st) = star_t else {
+                return Err(ctx.err("star", "missing table [star] with mass_msun (> 0)"));
+            };
+            let mut s = Table::new(&ctx, "star", st);
+            let m = s.req_f64("mass_msun", "> 0, solar masses")?;
+            s.check("mass_msun", m, &limits::STAR_MASS_MSUN)?;
+            s.finish("mass_msun")?;
+            let Some(arr) = body_arr else {
+                return Err(ctx.err("body", "no bodies: give at least one [[body]] table"));
+            };
+            let mut bodies = Vec::new();
+            for (i, v) in arr.iter().enumerate() {
+                let toml::Value::Table(bt) = v else {
+                    return Err(ctx.err(&format!("body[{i}]"), "expected a table"));
+                };
+                bodies.push(body::read_element_body(&ctx, i, bt)?);
+            }
+            SystemSpec {
+                star_mass_msun: m,
+                star_state: None,
+                bodies,
+            }
+        };
+        let warnings = system.check_layout().map_err(|e| e.in_file(path))?;
+        Ok(Case {
+            name,
+            path: path.to_path_buf(),
+            system,
+            run,
+            warnings,
+            compare,
+        })
+    }
+
+    /// The system in the frame the run uses (`[run] plane`), spins converted to
+    /// (obliquity, psi) there.
+    pub fn prepare(&self) -> Result<System> {
+        self.system
+            .prepare_unchecked(self.run.plane)
+            .map_err(|e| match e {
+                Error::Physics { context, message } => Error::Physics {
+                    context: format!("{}: {context}", self.path.display()),
+                    message,
+                },
+                other => other.in_file(&self.path),
+            })
+    }
+
+    /// Prepares and runs the case as `[run]` says; the case's own warnings come first in
+    /// [`RunResult::warnings`].
+    pub fn run(&self, progress: bool) -> Result<RunResult> {
+        let sys = self.prepare()?;
+        self.run_prepared(&sys, progress)
+    }
+
+    /// Runs the prepared system `sys` of this case (see [`Case::run`]).
+    pub fn run_prepared(&self, sys: &System, progress: bool) -> Result<RunResult> {
+        let mut res = crate::simulate::run(sys, &self.run, progress).map_err(|e| e.in_file(&self.path))?;
+        let mut w = self.warnings.clone();
+        w.append(&mut res.warnings);
+        res.warnings = w;
+        Ok(res)
+    }
+
+    /// The file name of the case without its extension (names peers files).
+    pub fn stem(&self) -> Option<String> {
+        self.path
+            .file_stem()
+            .map(|s| s.to_string_lossy().to_string())
+    }
+}

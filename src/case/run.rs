@@ -1,0 +1,140 @@
+//! `[run]`: how the case is run ([`RunSettings`]), with overrides from the caller (the
+//! command line's `--model`, `--years`, `--output-years`).
+
+use super::reader::{Ctx, Table};
+use crate::error::{Error, Result};
+use crate::nbody::{ElementFrame, NbodyMap};
+use crate::simulate::{Model, NbodyOutput, RunSettings};
+use crate::system::{limits, Plane};
+
+/// Overrides of `[run]` values (from the command line or a script).
+#[derive(Debug, Clone, Default)]
+pub struct RunOverrides {
+    /// Replaces `[run] model`.
+    pub model: Option<Model>,
+    /// Replaces `[run] years`.
+    pub years: Option<f64>,
+    /// Replaces `[run] output_years`.
+    pub output_years: Option<f64>,
+}
+
+/// One of the spellings `options` (case-file string -> value) or an error listing them.
+fn choice<T: Copy>(t: &Table, key: &str, s: &str, options: &[(&str, T)]) -> Result<T> {
+    options
+        .iter()
+        .find(|(name, _)| *name == s)
+        .map(|(_, v)| *v)
+        .ok_or_else(|| {
+            let list: Vec<String> = options.iter().map(|(n, _)| format!("\"{n}\"")).collect();
+            t.err(key, format!("\"{s}\" is not one of {}", list.join(", ")))
+        })
+}
+
+pub(crate) fn parse_run(
+    ctx: &Ctx,
+    root: &mut Table,
+    overrides: &RunOverrides,
+) -> Result<RunSettings> {
+    let Some(rt) = root.opt_table("run")? else {
+        return Err(ctx.err("run", "missing table [run] (needs years and output_years)"));
+    };
+    let mut t = Table::new(ctx, "run", rt);
+    let years = t.req_f64("years", "years, non-zero; negative runs into the past")?;
+    let output_years = t.req_f64("output_years", "years, > 0")?;
+    let mut run = RunSettings::new(years, output_years);
+    if let Some(s) = t.opt_str("model")? {
+        run.model = choice(
+            &t,
+            "model",
+            s,
+            &[("ll2", Model::Ll2), ("rd4", Model::Rd4), ("nbody", Model::Nbody)],
+        )?;
+    }
+    if let Some(s) = t.opt_str("plane")? {
+        run.plane = choice(
+            &t,
+            "plane",
+            s,
+            &[("invariable", Plane::Invariable), ("input", Plane::Input)],
+        )?;
+    }
+    if let Some(x) = t.opt_f64("tolerance")? {
+        run.tolerance = t.check("tolerance", x, &limits::TOLERANCE)?;
+    }
+    if let Some(d) = t.opt_f64("dt_days")? {
+        run.nbody.dt_days = Some(t.check("dt_days", d, &limits::DT_DAYS)?);
+    }
+    if let Some(s) = t.opt_str("elements")? {
+        run.nbody.elements = choice(
+            &t,
+            "elements",
+            s,
+            &[
+                ("jacobi", ElementFrame::Jacobi),
+                ("heliocentric", ElementFrame::Heliocentric),
+            ],
+        )?;
+    }
+    if let Some(f) = t.opt_f64("filter_years")? {
+        run.nbody.filter_years = Some(t.check("filter_years", f, &limits::FILTER_YEARS)?);
+    }
+    if let Some(s) = t.opt_str("nbody_output")? {
+        run.nbody.output = choice(
+            &t,
+            "nbody_output",
+            s,
+            &[
+                ("filtered", NbodyOutput::Filtered),
+                ("osculating", NbodyOutput::Osculating),
+            ],
+        )?;
+    }
+    if let Some(s) = t.opt_str("nbody_map")? {
+        run.nbody.map = choice(
+            &t,
+            "nbody_map",
+            s,
+            &[
+                ("jacobi", NbodyMap::default()),
+                ("democratic", NbodyMap::Democratic),
+                ("democratic_lanes", NbodyMap::DemocraticLanes),
+            ],
+        )?;
+    }
+    t.finish(super::body::RUN_KEYS)?;
+    apply_overrides(ctx, run, overrides)
+}
+
+/// Applies `overrides` and checks the span and cadence (once, after the overrides): an
+/// error names the key, with "(override)" when the value came from `overrides`.
+fn apply_overrides(ctx: &Ctx, mut run: RunSettings, o: &RunOverrides) -> Result<RunSettings> {
+    if let Some(m) = o.model {
+        run.model = m;
+    }
+    if let Some(y) = o.years {
+        run.years = y;
+    }
+    if let Some(x) = o.output_years {
+        run.output_years = x;
+    }
+    let key = |overridden: bool, k: &str| {
+        if overridden {
+            format!("run.{k} (override)")
+        } else {
+            format!("run.{k}")
+        }
+    };
+    let named = |e: Error, overridden: bool, k: &str| match e {
+        Error::Invalid { message, .. } => ctx.err(&key(overridden, k), message),
+        other => other,
+    };
+    limits::YEARS
+        .check("run", "years", run.years)
+        .map_err(|e| named(e, o.years.is_some(), "years"))?;
+    limits::OUTPUT_YEARS
+        .check("run", "output_years", run.output_years)
+        .map_err(|e| named(e, o.output_years.is_some(), "output_years"))?;
+    run.check_span()
+        .map_err(|e| named(e, o.output_years.is_some(), "output_years"))?;
+    Ok(run)
+}

@@ -1,0 +1,126 @@
+//! The outputs of a run: one CSV table per body and `summary.json` (README.md, "Commands,
+//! `milank run`").
+
+use std::path::Path;
+
+use serde_json::{json, Map, Value};
+
+use super::fmt_f64;
+use crate::constants::{ARCSEC_PER_RAD, DEG_PER_RAD};
+use crate::elements::wrap_pi;
+use crate::simulate::{BodySeries, RunResult};
+
+fn minmax(it: impl Iterator<Item = f64>) -> (f64, f64) {
+    it.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+        (a.min(x), b.max(x))
+    })
+}
+
+/// Builds `summary.json`.
+pub fn summary_json(case_name: &str, case_file: &Path, res: &RunResult) -> Value {
+    let nb = res.nbody.as_ref();
+    let mut bodies = Map::new();
+    for b in &res.bodies {
+        let (e_min, e_max) = minmax(b.orbit.iter().map(|r| r.elements().0));
+        let (i_min, i_max) = minmax(b.orbit.iter().map(|r| r.elements().1 * DEG_PER_RAD));
+        let mut v = json!({
+            "e_min": e_min, "e_max": e_max,
+            "inc_min_deg": i_min, "inc_max_deg": i_max,
+        });
+        if let Some(sp) = &b.spin {
+            let (o_min, o_max) = minmax(sp.iter().map(|s| s.obliquity_rad * DEG_PER_RAD));
+            v["obliquity_min_deg"] = json!(o_min);
+            v["obliquity_max_deg"] = json!(o_max);
+            v["obliquity_amplitude_deg"] = json!(o_max - o_min);
+            let (r_min, r_max) =
+                minmax(sp.iter().map(|s| s.precession_rate_rad_yr * ARCSEC_PER_RAD));
+            v["precession_rate_min_arcsec_yr"] = json!(r_min);
+            v["precession_rate_max_arcsec_yr"] = json!(r_max);
+            let angle: Vec<f64> = b
+                .orbit
+                .iter()
+                .zip(sp)
+                .map(|(o, s)| s.psi_rad + o.elements().2)
+                .collect();
+            v["psi_plus_longa"] = libration_json(&angle);
+        }
+        bodies.insert(b.name.clone(), v);
+    }
+    json!({
+        "case": case_name,
+        "case_file": case_file.display().to_string(),
+        "model": res.model.as_str(),
+        "years": res.settings.years,
+        "output_years": res.settings.output_years,
+        "complete": res.complete(),
+        "stop_reason": res.stop.as_ref().map(|s| s.reason()),
+        "run_time_s": res.run_time_s,
+        "milank_version": super::provenance::VERSION,
+        "warnings": res.warnings.iter().map(|w| w.to_string()).collect::<Vec<_>>(),
+        "bodies": bodies,
+        "energy_rel_error_max": nb.map(|d| d.energy_rel_error_max),
+        "nbody_filter_years": nb.map(|d| d.filter_years),
+        "nbody_steps": nb.map(|d| d.steps),
+        "nbody_map": nb.map(|d| d.map.as_str()),
+        // Which compiled kernels ran the lanes: runs on different instruction sets agree to
+        // rounding, which chaos amplifies over Myr.
+        "nbody_lane_kernels": nb.and_then(|d| d.lane_kernels).map(|k| format!("{k:?}")),
+        "stopped_at_yr": res.stop.as_ref().map(|s| s.t_yr),
+    })
+}
+
+/// CSV text of one body's table.
+pub fn body_csv(b: &BodySeries) -> String {
+    let mut s = String::with_capacity(b.orbit.len() * 240);
+    s.push_str("time_yr,a_au,e,inc_deg,longa_deg,varpi_deg,h,k,p,q");
+    if b.spin.is_some() {
+        s.push_str(
+            ",obliquity_deg,precession_angle_deg,psi_plus_longa_deg,precession_rate_arcsec_yr",
+        );
+    }
+    s.push('\n');
+    for (i, r) in b.orbit.iter().enumerate() {
+        let (e, inc, longa, varpi) = r.elements();
+        let cols = [
+            r.t_yr,
+            r.a_au,
+            e,
+            inc * DEG_PER_RAD,
+            longa * DEG_PER_RAD,
+            varpi * DEG_PER_RAD,
+            r.hkpq[0],
+            r.hkpq[1],
+            r.hkpq[2],
+            r.hkpq[3],
+        ];
+        let mut line: Vec<String> = cols.iter().map(|x| fmt_f64(*x)).collect();
+        if let Some(sp) = &b.spin {
+            let x = &sp[i];
+            line.push(fmt_f64(x.obliquity_rad * DEG_PER_RAD));
+            line.push(fmt_f64(x.psi_rad * DEG_PER_RAD));
+            line.push(fmt_f64(wrap_pi(x.psi_rad + longa) * DEG_PER_RAD));
+            line.push(fmt_f64(x.precession_rate_rad_yr * ARCSEC_PER_RAD));
+        }
+        s.push_str(&line.join(","));
+        s.push('\n');
+    }
+    s
+}
+
+/// Libration of an angle series (rad) as JSON: librates about a centre with a half-width, or
+/// circulates.
+fn libration_json(angle: &[f64]) -> Value {
+    use crate::analysis::libration::{classify_libration, Libration};
+    match classify_libration(angle) {
+        Ok(Libration::Librates {
+            center_rad,
+            half_width_rad,
+        }) => json!({
+            "librates": true,
+            "center_deg": wrap_pi(center_rad) * DEG_PER_RAD,
+            "half_width_deg": half_width_rad * DEG_PER_RAD,
+        }),
+        Ok(Libration::Circulates) => json!({ "librates": false }),
+        Err(_) => Value::Null,
+    }
+}

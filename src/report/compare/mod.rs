@@ -1,0 +1,49 @@
+//! The report of a comparison ([`crate::analysis::compare::Comparison`]): tables
+//! (`frequencies.csv`, `obliquity.csv`), `report.md`, `report.json` and the SVG figures,
+//! rendered as files for the command layer to write.
+
+mod figures;
+mod json;
+mod markdown;
+mod tables;
+
+pub use figures::figures;
+pub use json::report_json;
+pub use markdown::report_md;
+pub use tables::{frequencies_csv, obliquity_csv, FREQUENCIES_HEADER, OBLIQUITY_HEADER};
+
+use crate::analysis::compare::Comparison;
+use crate::error::Result;
+
+/// A figure written with the report.
+#[derive(Debug, Clone)]
+pub struct Figure {
+    /// File name, e.g. `f_obliquity.svg`.
+    pub file: String,
+    /// Caption (in `report.md`).
+    pub caption: String,
+    /// Legend labels of the data series (panels in order).
+    pub series: Vec<String>,
+    /// The SVG text.
+    pub svg: String,
+}
+
+/// Every file of the report, (name, contents), in the order they are written. The time
+/// spent on the figures is added to `cmp.analysis_time_s`.
+pub fn render(cmp: &mut Comparison) -> Result<Vec<(String, Vec<u8>)>> {
+    let start = std::time::Instant::now();
+    let figs = figures(cmp)?;
+    cmp.analysis_time_s += start.elapsed().as_secs_f64();
+    let mut files = vec![
+        ("frequencies.csv".to_string(), frequencies_csv(cmp).into_bytes()),
+        ("obliquity.csv".to_string(), obliquity_csv(cmp).into_bytes()),
+    ];
+    for f in &figs {
+        files.push((f.file.clone(), f.svg.clone().into_bytes()));
+    }
+    files.push(("report.md".into(), report_md(cmp, &figs).into_bytes()));
+    let json = serde_json::to_string_pretty(&report_json(cmp, &figs))
+        .expect("report.json holds only strings and numbers");
+    files.push(("report.json".into(), json.into_bytes()));
+    Ok(files)
+}

@@ -1,0 +1,271 @@
+//! [`OrbitSource`]: the one place that dispatches on the orbit model. `run`, `map` and
+//! `compare` (and any later command) obtain their orbits here, whatever the model:
+//!
+//! | variant | model | what it holds | cost |
+//! | --- | --- | --- | --- |
+//! | [`OrbitSource::Ll2`] | 2nd-order Laplace-Lagrange | the eigen-solution, explicit in t | none |
+//! | [`OrbitSource::Rd4`] | 4th-order secular, live | a Dormand-Prince run advanced on demand | one integration per history |
+//! | [`OrbitSource::StoredRd4`] | 4th-order secular, stored | Hermite nodes every 1/50 of the fastest mode | one integration, shared by threads |
+//! | [`OrbitSource::Nbody`] | Wisdom-Holman N-body | the filtered mean orbits of a finished run | one N-body run |
+//!
+//! Every variant hands out fresh [`OrbitHistory`] values for the spin solver
+//! ([`OrbitSource::history`]), the initial spin state of a body in its own frame
+//! ([`OrbitSource::spin_start`]), and the orbit rows of the run ([`OrbitSource::rows`]).
+
+use crate::error::{Error, Result};
+use crate::orbit::ll2::LaplaceLagrange;
+use crate::orbit::rd4::Rd4History;
+use crate::orbit::sampled::SampledHistory;
+use crate::orbit::OrbitHistory;
+use crate::spin::{SpinParams, SpinState};
+use crate::system::{secular_validity_warnings, System};
+use crate::warning::{Concerns, Warning};
+
+use super::nbody::NbodyRun;
+use super::settings::{Model, RunSettings};
+use super::{spin_params, OrbitRow};
+
+/// Nodes per period of the fastest secular mode for a stored RD4 orbit (Hermite error
+/// `(2 pi / n)^4 / 384` = 6.5e-7 relative at n = 50, [`crate::orbit::sampled`]).
+pub const NODES_PER_PERIOD: f64 = 50.0;
+
+/// The orbits of a run, under one model.
+pub enum OrbitSource {
+    /// The Laplace-Lagrange solution.
+    Ll2(Box<LaplaceLagrange>),
+    /// The 4th-order model integrated on demand; one recording integration drives the first
+    /// spin and yields the orbit rows (further histories re-run the deterministic model).
+    Rd4(Box<Rd4Source>),
+    /// The 4th-order model run once and stored (for many spin runs on one orbit).
+    StoredRd4(SampledHistory),
+    /// A finished N-body run.
+    Nbody(Box<NbodyRun>),
+}
+
+/// The live RD4 orbit of a run.
+pub struct Rd4Source {
+    system: System,
+    years: f64,
+    tolerance: f64,
+    /// The integration that records the orbit rows at the output times.
+    recorder: Rd4History,
+}
+
+/// Whether the orbits will feed one run or many spin runs on one stored orbit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Reuse {
+    /// One run: RD4 is integrated live, recording its output rows.
+    Once,
+    /// Many spin runs (a map's grid): RD4 is stored once and interpolated.
+    Shared,
+}
+
+impl OrbitSource {
+    /// The orbits of `sys` under `settings.model` over `settings.years`. The N-body model
+    /// runs its whole integration here (`progress` moves a bar through `tick(fraction)`).
+    pub fn new(
+        sys: &System,
+        settings: &RunSettings,
+        reuse: Reuse,
+        progress: &mut dyn FnMut(f64),
+    ) -> Result<OrbitSource> {
+        match settings.model {
+            Model::Ll2 => Ok(OrbitSource::Ll2(Box::new(LaplaceLagrange::from_system(
+                sys,
+            )?))),
+            Model::Rd4 => match reuse {
+                Reuse::Once => {
+                    let mut recorder =
+                        Rd4History::from_system(sys, settings.years, settings.tolerance)?;
+                    recorder.record_at(settings.output_times());
+                    Ok(OrbitSource::Rd4(Box::new(Rd4Source {
+                        system: sys.clone(),
+                        years: settings.years,
+                        tolerance: settings.tolerance,
+                        recorder,
+                    })))
+                }
+                Reuse::Shared => {
+                    let ll = LaplaceLagrange::from_system(sys)?;
+                    let fastest = ll
+                        .ecc
+                        .freq_rad_yr
+                        .iter()
+                        .chain(&ll.inc.freq_rad_yr)
+                        .fold(0.0f64, |m, w| m.max(w.abs()));
+                    let period = std::f64::consts::TAU / fastest.max(1e-30);
+                    let dt = (period / NODES_PER_PERIOD).min(settings.output_years);
+                    Ok(OrbitSource::StoredRd4(SampledHistory::from_rd4(
+                        sys,
+                        settings.years,
+                        dt,
+                        settings.tolerance,
+                    )?))
+                }
+            },
+            Model::Nbody => Ok(OrbitSource::Nbody(Box::new(NbodyRun::run(
+                sys,
+                settings,
+                &settings.output_times(),
+                progress,
+            )?))),
+        }
+    }
+
+    /// The model of the source.
+    pub fn model(&self) -> Model {
+        match self {
+            OrbitSource::Ll2(_) => Model::Ll2,
+            OrbitSource::Rd4(_) | OrbitSource::StoredRd4(_) => Model::Rd4,
+            OrbitSource::Nbody(_) => Model::Nbody,
+        }
+    }
+
+    /// The validity warnings of `sys` that concern `model` (LL2: near resonances; RD4: also
+    /// large e and mutual inclination; N-body: none of these).
+    pub fn validity_warnings(model: Model, sys: &System) -> Vec<Warning> {
+        let concerns = |c: Concerns| match model {
+            Model::Ll2 => c == Concerns::Secular,
+            Model::Rd4 => matches!(c, Concerns::Secular | Concerns::Rd4),
+            Model::Nbody => false,
+        };
+        secular_validity_warnings(sys)
+            .into_iter()
+            .filter(|w| concerns(w.affects()))
+            .collect()
+    }
+
+    /// The output times the source covers: all of `times`, or for an N-body run that stopped
+    /// early those up to its last filtered time.
+    pub fn usable_times(&self, times: &[f64]) -> Vec<f64> {
+        match self {
+            OrbitSource::Nbody(nb) => nb.usable_times(times),
+            _ => times.to_vec(),
+        }
+    }
+
+    /// A fresh orbit history for one spin run. For the live RD4 source the first call (with
+    /// `first = true`) returns the recording integration itself.
+    pub fn history(&mut self, first: bool) -> Result<Box<dyn OrbitHistory + Send + '_>> {
+        match self {
+            OrbitSource::Rd4(r) => {
+                if first {
+                    Ok(Box::new(&mut r.recorder))
+                } else {
+                    Ok(Box::new(Rd4History::from_system(
+                        &r.system,
+                        r.years,
+                        r.tolerance,
+                    )?))
+                }
+            }
+            other => other.shared_history(),
+        }
+    }
+
+    /// A history for a spin run on a shared source (LL2, stored RD4, N-body): cheap copies
+    /// that many threads can use at once.
+    pub fn shared_history(&self) -> Result<Box<dyn OrbitHistory + Send + '_>> {
+        match self {
+            OrbitSource::Ll2(l) => Ok(Box::new(l.as_ref().clone())),
+            OrbitSource::StoredRd4(s) => Ok(Box::new(s.clone())),
+            OrbitSource::Nbody(nb) => Ok(Box::new(nb.history.clone())),
+            OrbitSource::Rd4(_) => Err(Error::Argument(
+                "a live RD4 orbit cannot be shared: build the source with Reuse::Shared".into(),
+            )),
+        }
+    }
+
+    /// Spin parameters and initial state of body `j` in the source's frame. The secular
+    /// models run in the frame of `sys`; the N-body orbits in the invariable plane of the
+    /// simulation, where the spin axis (fixed in space) is measured against the mean orbit at
+    /// t = 0.
+    pub fn spin_start(&self, sys: &System, j: usize) -> Result<(SpinParams, SpinState)> {
+        let (p, init) = spin_params(sys, j)?;
+        match self {
+            OrbitSource::Nbody(nb) => nb.spin_start(sys, j, p),
+            _ => Ok((p, init)),
+        }
+    }
+
+    /// The node longitude Omega of body `j` at t = 0 in the source's frame, rad: the input
+    /// of the secular models (the frame of `sys`), or the N-body run's mean orbit in the
+    /// simulation's invariable plane.
+    pub fn initial_longa(&self, sys: &System, j: usize) -> Result<f64> {
+        match self {
+            OrbitSource::Nbody(nb) => Ok(nb.history.sample_at(j, 0.0)?.longa()),
+            _ => Ok(sys.bodies[j].elements.longa),
+        }
+    }
+
+    /// The orbit rows of every body at `times` (after the spins ran: the live RD4 source
+    /// finishes its recording integration here).
+    pub fn rows(
+        &mut self,
+        times: &[f64],
+        spins_ran: bool,
+        progress: &mut dyn FnMut(f64),
+    ) -> Result<Vec<Vec<OrbitRow>>> {
+        let nb = match self {
+            OrbitSource::Ll2(l) => l.len(),
+            OrbitSource::Rd4(r) => r.system.bodies.len(),
+            OrbitSource::StoredRd4(s) => s.n_bodies(),
+            OrbitSource::Nbody(n) => n.orbit.len(),
+        };
+        let mut rows: Vec<Vec<OrbitRow>> = vec![Vec::with_capacity(times.len()); nb];
+        match self {
+            OrbitSource::Ll2(ll) => {
+                for &t in times {
+                    for (j, r) in rows.iter_mut().enumerate() {
+                        r.push(OrbitRow {
+                            t_yr: t,
+                            a_au: ll.input.a_au[j],
+                            hkpq: ll.hkpq(j, t),
+                        });
+                    }
+                }
+            }
+            OrbitSource::Rd4(src) => {
+                let hist = &mut src.recorder;
+                if spins_ran {
+                    hist.run_to_end()?;
+                } else {
+                    // No spin drove the integration: advance it in 200 chunks, releasing
+                    // the dense output behind (bounded memory).
+                    let chunk = src.years / 200.0;
+                    for c in 1..=200 {
+                        let t = if c == 200 { src.years } else { chunk * c as f64 };
+                        hist.state_at(t)?;
+                        hist.release_before(t);
+                        progress(c as f64 / 200.0);
+                    }
+                }
+                let a = hist.model().a_au().to_vec();
+                for (t, y) in hist.take_recorded() {
+                    for (j, r) in rows.iter_mut().enumerate() {
+                        r.push(OrbitRow {
+                            t_yr: t,
+                            a_au: a[j],
+                            hkpq: [y[4 * j], y[4 * j + 1], y[4 * j + 2], y[4 * j + 3]],
+                        });
+                    }
+                }
+            }
+            OrbitSource::StoredRd4(s) => {
+                let mut h = s.clone();
+                for &t in times {
+                    for (j, r) in rows.iter_mut().enumerate() {
+                        let o = h.sample(j, t)?;
+                        r.push(OrbitRow {
+                            t_yr: t,
+                            a_au: o.a_au,
+                            hkpq: [o.h, o.k, o.p, o.q],
+                        });
+                    }
+                }
+            }
+            OrbitSource::Nbody(n) => rows = std::mem::take(&mut n.orbit),
+        }
+        Ok(rows)
+    }
+}

@@ -1,0 +1,142 @@
+//! The allowed range of every number a user gives, in one place. The case reader checks each
+//! key against its limit as it reads it; [`super::SystemSpec::validate`] and the run
+//! settings' `validate` apply the same limits to values set in code. An error names the key
+//! and the range: `body "f".spin.rot_period_days: 0 is out of range: allowed > 0 days`.
+
+use crate::error::{Error, Result};
+
+/// An allowed range: a test and the words that describe it.
+#[derive(Clone, Copy)]
+pub struct Limit {
+    /// The range as written in messages and in README.md, e.g. `"[0, 1)"`.
+    pub allowed: &'static str,
+    test: fn(f64) -> bool,
+}
+
+impl std::fmt::Debug for Limit {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Limit({})", self.allowed)
+    }
+}
+
+/// `prefix.key` (or `key` alone when `prefix` is empty).
+pub fn join(prefix: &str, key: &str) -> String {
+    if prefix.is_empty() {
+        key.to_string()
+    } else {
+        format!("{prefix}.{key}")
+    }
+}
+
+impl Limit {
+    /// Whether `x` is allowed (NaN never is).
+    pub fn contains(&self, x: f64) -> bool {
+        x.is_finite() && (self.test)(x)
+    }
+
+    /// `Ok(x)` if allowed, else [`Error::Invalid`] naming `prefix.key`.
+    pub fn check(&self, prefix: &str, key: &str, x: f64) -> Result<f64> {
+        if self.contains(x) {
+            Ok(x)
+        } else {
+            Err(Error::Invalid {
+                key: join(prefix, key),
+                message: self.message(x),
+            })
+        }
+    }
+
+    /// The message for a refused value.
+    pub fn message(&self, x: f64) -> String {
+        if x.is_finite() {
+            format!("{x} is out of range: allowed {}", self.allowed)
+        } else {
+            format!("{x} is not a finite number")
+        }
+    }
+}
+
+macro_rules! limit {
+    ($(#[$doc:meta])* $name:ident, $allowed:expr, |$x:ident| $test:expr) => {
+        $(#[$doc])*
+        pub const $name: Limit = Limit { allowed: $allowed, test: { fn t($x: f64) -> bool { $test } t } };
+    };
+}
+
+limit!(
+    /// Any finite number (angles, rates).
+    FINITE, "finite", |_x| true);
+limit!(
+    /// Star mass, Msun.
+    STAR_MASS_MSUN, "> 0 solar masses", |x| x > 0.0);
+limit!(
+    /// Body mass (in the unit of its key).
+    MASS, "> 0", |x| x > 0.0);
+limit!(
+    /// Semi-major axis, au.
+    A_AU, "> 0 au", |x| x > 0.0);
+limit!(
+    /// Eccentricity.
+    E, "[0, 1)", |x| (0.0..1.0).contains(&x));
+limit!(
+    /// Inclination, deg.
+    INC_DEG, "[0, 180] deg", |x| (0.0..=180.0).contains(&x));
+limit!(
+    /// Radius, Earth radii.
+    RADIUS_REARTH, "> 0 Earth radii", |x| x > 0.0);
+limit!(
+    /// Obliquity, deg.
+    OBLIQUITY_DEG, "[0, 180] deg", |x| (0.0..=180.0).contains(&x));
+limit!(
+    /// Sidereal rotation period, days.
+    ROT_PERIOD_DAYS, "> 0 days", |x| x > 0.0);
+limit!(
+    /// C/(M R^2).
+    MOI, "(0, 1]", |x| x > 0.0 && x <= 1.0);
+limit!(
+    /// An explicit J2.
+    J2, "(0, 1)", |x| x > 0.0 && x < 1.0);
+limit!(
+    /// Pole right ascension, deg.
+    POLE_RA_DEG, "[0, 360] deg", |x| (0.0..=360.0).contains(&x));
+limit!(
+    /// Pole declination, deg.
+    POLE_DEC_DEG, "[-90, 90] deg", |x| (-90.0..=90.0).contains(&x));
+limit!(
+    /// Relative tolerance of the RD4 and spin integrators.
+    TOLERANCE, "[1e-15, 1e-3]", |x| (1e-15..=1e-3).contains(&x));
+limit!(
+    /// N-body step, days.
+    DT_DAYS, "> 0 days", |x| x > 0.0);
+limit!(
+    /// N-body averaging block, years.
+    FILTER_YEARS, "> 0 years", |x| x > 0.0);
+limit!(
+    /// Output cadence, years.
+    OUTPUT_YEARS, "> 0", |x| x > 0.0);
+limit!(
+    /// Length of a run, years (negative: into the past).
+    YEARS, "finite and non-zero", |x| x != 0.0);
+limit!(
+    /// A comparison tolerance.
+    POSITIVE, "> 0", |x| x > 0.0);
+
+/// Most output rows per body a run may write.
+pub const MAX_OUTPUT_ROWS: f64 = 5.0e7;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn limits_refuse_nan_and_name_the_key() {
+        assert!(!E.contains(f64::NAN));
+        assert!(E.contains(0.0) && !E.contains(1.0));
+        let e = ROT_PERIOD_DAYS.check("body \"f\".spin", "rot_period_days", 0.0);
+        let msg = e.unwrap_err().to_string();
+        assert_eq!(
+            msg,
+            "body \"f\".spin.rot_period_days: 0 is out of range: allowed > 0 days"
+        );
+    }
+}
