@@ -26,14 +26,15 @@ use std::time::Duration;
 use criterion::measurement::{Measurement, ValueFormatter};
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 
-use milank::config::{Case, RunOverrides, System};
+use milank::case::{Case, RunOverrides};
 use milank::constants::G_AU3_MSUN_YR2;
 use milank::elements::{to_state, Elements};
-use milank::nbody::{kepler_drift, Coordinates, ElementFrame, Simulation, WhOptions};
+use milank::nbody::{kepler_drift, Corrector, ElementFrame, NbodyMap, Simulation, WhOptions};
 use milank::orbit::disturbing::{rd_gradient, Hkpq, SemiMajorAxisFunctions};
 use milank::orbit::rd4::{Rd4History, Rd4Model};
 use milank::orbit::OrbitSample;
 use milank::spin::{spin_derivatives, SpinParams, SpinState};
+use milank::system::System;
 
 /// CPU time of the benchmarking thread (ns): `clock_gettime(CLOCK_THREAD_CPUTIME_ID)` (Linux,
 /// declared here against the C library std already links, so no new dependency). On a shared
@@ -147,7 +148,9 @@ fn period_yr(sys: &System, i: usize) -> f64 {
 /// WH options of the REBOUND comparison: Jacobi, the given corrector, no GR (unless `gr`).
 fn wh_options(sys: &System, dt_yr: f64, corrector: u32, gr: bool) -> WhOptions {
     let mut o = WhOptions::new(dt_yr);
-    o.corrector_order = corrector;
+    o.map = NbodyMap::Jacobi {
+        corrector: Corrector::of_order(corrector).unwrap(),
+    };
     if gr {
         o.gr = vec![true; sys.bodies.len()];
     }
@@ -210,11 +213,8 @@ fn kernels(c: &mut Criterion) {
         star_mass_msun: 0.69,
         body_mass_msun: 3.648 * milank::constants::MEARTH_MSUN,
         radius_au: 1.41 * milank::constants::REARTH_AU,
-        rot_period_days: 1.091,
-        moi: 0.33,
-        j2: None,
-        forced_precession_arcsec_yr: None,
-        forced_precession_ref_obliquity_rad: None,
+        physics: milank::system::SpinPhysics::new(1.091),
+        obliquity0_rad: 0.0,
         gr: false,
     };
     let orbit = OrbitSample {
@@ -370,9 +370,11 @@ fn wh_step(c: &mut Criterion<ThreadCpu>) {
                 let mut s = make(corr);
                 let st = s.synchronized();
                 let mut o = WhOptions::new(s.dt_yr());
-                o.corrector_order = 0;
-                o.coordinates = Coordinates::DemocraticHeliocentric;
-                o.vectorized = vectorized;
+                o.map = if vectorized {
+                    NbodyMap::DemocraticLanes
+                } else {
+                    NbodyMap::Democratic
+                };
                 s = Simulation::from_barycentric(&st.masses_msun, &st.pos_au, &st.vel_au_yr, o)
                     .unwrap();
                 s
@@ -394,7 +396,7 @@ fn wh_step(c: &mut Criterion<ThreadCpu>) {
     // The shipped case as `milank run --model nbody` builds it (GR on b only, dt = P_b/20,
     // corrector 11), lazy step.
     let kc = case("kepler62_A.toml");
-    let mut sim = milank::run::build_simulation(&kc, &k62).unwrap();
+    let mut sim = milank::simulate::build_simulation(&k62, &kc.run).unwrap();
     g.bench_function("kepler62A_case_build_simulation_lazy", |bch| {
         bch.iter(|| sim.step())
     });

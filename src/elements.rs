@@ -20,11 +20,13 @@ use std::f64::consts::{PI, TAU};
 /// A 3-vector of f64 (position, velocity, angular momentum...).
 pub type Vec3 = [f64; 3];
 
+/// Dot product.
 #[inline]
 pub fn dot(a: Vec3, b: Vec3) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
+/// Cross product a x b.
 #[inline]
 pub fn cross(a: Vec3, b: Vec3) -> Vec3 {
     [
@@ -34,21 +36,25 @@ pub fn cross(a: Vec3, b: Vec3) -> Vec3 {
     ]
 }
 
+/// Euclidean norm.
 #[inline]
 pub fn norm(a: Vec3) -> f64 {
     dot(a, a).sqrt()
 }
 
+/// a s.
 #[inline]
 pub fn scale(a: Vec3, s: f64) -> Vec3 {
     [a[0] * s, a[1] * s, a[2] * s]
 }
 
+/// a + b.
 #[inline]
 pub fn add(a: Vec3, b: Vec3) -> Vec3 {
     [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
 }
 
+/// a - b.
 #[inline]
 pub fn sub(a: Vec3, b: Vec3) -> Vec3 {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
@@ -247,10 +253,12 @@ pub fn from_state(mu: f64, r: Vec3, v: Vec3) -> Option<Elements> {
 }
 
 /// A proper rotation, stored as rows: `new = R old`.
+/// A rotation matrix (row-major), applied as `R x`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Rotation(pub [[f64; 3]; 3]);
 
 impl Rotation {
+    /// No rotation.
     pub const IDENTITY: Rotation = Rotation([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]);
 
     /// Applies the rotation to a vector.

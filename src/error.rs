@@ -52,7 +52,12 @@ impl fmt::Display for StopReason {
                 "close encounter between {a} and {b}: separation {separation_au:.6e} au < \
                  {hill_factor} mutual Hill radii ({threshold_au:.6e} au)"
             ),
-            StopReason::Unbound { body, frame, e, r_au } => write!(
+            StopReason::Unbound {
+                body,
+                frame,
+                e,
+                r_au,
+            } => write!(
                 f,
                 "{body} is unbound: {frame} orbit has e = {e:.6} >= 1 (r = {r_au:.6e} au)"
             ),
@@ -167,7 +172,7 @@ impl fmt::Display for Error {
                 known,
                 need_spin,
             } => {
-                write!(f, "no body named \"{name}\" (bodies: {known})")?;
+                write!(f, "no such body \"{name}\" (bodies: {known})")?;
                 if *need_spin {
                     write!(f, "; the body needs a [body.spin]")?;
                 }

@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::OnceLock;
 
-use milank::config::RunOverrides;
+use milank::case::RunOverrides;
 
 struct Outcome {
     code: Option<i32>,
@@ -80,7 +80,7 @@ fn num(s: &str) -> Option<f64> {
 fn small_e_i_kepler62_agrees_within_one_percent() {
     let o = small();
     assert_eq!(o.code, Some(0), "stderr: {}", o.stderr);
-    let case = milank::config::Case::from_file(
+    let case = milank::case::Case::from_file(
         &common::repo("validation/cases/kepler62_A_small.toml"),
         &RunOverrides::default(),
     )
@@ -228,7 +228,7 @@ fn report_files_headers_and_figures() {
     let d = &o.dir;
     let freq = read(d, "frequencies.csv");
     assert!(
-        freq.starts_with(milank::compare::FREQUENCIES_HEADER),
+        freq.starts_with(milank::report::compare::FREQUENCIES_HEADER),
         "{freq}"
     );
     assert!(freq.lines().next().unwrap().ends_with(",note"));
@@ -237,7 +237,7 @@ fn report_files_headers_and_figures() {
     let obl = read(d, "obliquity.csv");
     assert_eq!(
         obl.lines().next().unwrap(),
-        milank::compare::OBLIQUITY_HEADER
+        milank::report::compare::OBLIQUITY_HEADER
     );
     assert_eq!(obl.lines().count(), 1 + 3);
     let md = read(d, "report.md");
@@ -370,12 +370,12 @@ fn kepler62_gr_all_nbody_matches_rebound_within_half_a_percent() {
     // s5 (milank's numbering; the paper's s4/s5 labels are swapped). Measured: -0.006%,
     // -0.01%, +0.03%, +0.07%. The report also states the secular offsets (N-body vs LL2
     // +2.2 to +7.1%; RD4 vs N-body within 1.6%).
-    let case = milank::config::Case::from_file(
+    let case = milank::case::Case::from_file(
         &common::repo("validation/cases/kepler62_A_gr_all.toml"),
         &Default::default(),
     )
     .unwrap();
-    let cmp = milank::compare::compare_case(&case, false).unwrap();
+    let cmp = milank::app::compare::compare_case(&case, false).unwrap();
     for label in ["g4", "g5", "s4", "s5"] {
         let row = cmp.modes.iter().find(|m| m.label() == label).unwrap();
         let d = row

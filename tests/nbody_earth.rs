@@ -3,8 +3,6 @@
 
 mod common;
 
-use milank::run::run_orbits;
-
 #[test]
 fn earth_nbody_driven_follows_la2004() {
     // The issue's bar: obliquity RMS <= 0.05 deg and eccentricity RMS <= 0.002 over 1 Myr
@@ -16,14 +14,14 @@ fn earth_nbody_driven_follows_la2004() {
     // initial conditions. About 55 s (4.6e7 Wisdom-Holman steps of 8 d).
     let case = common::case("earth_forced_precession_nbody.toml");
     let sys = case.prepare().unwrap();
-    let res = run_orbits(&case, &sys, false).unwrap();
+    let res = case.run_prepared(&sys, false).unwrap();
     let (r200, rall, maxd, (lo, hi), re) = common::compare_earth(&res);
     eprintln!(
         "Earth N-body vs La2004: obliquity RMS {r200:.4} (200 kyr), {rall:.4} (1 Myr), max \
          {maxd:.4} deg, range {lo:.3}-{hi:.3}; e RMS {re:.5}; energy error {:.2e}",
-        res.energy_rel_error_max.unwrap()
+        res.nbody.as_ref().unwrap().energy_rel_error_max
     );
     assert!(rall <= 0.05, "obliquity RMS {rall}");
     assert!(re <= 0.002, "eccentricity RMS {re}");
-    assert!(res.energy_rel_error_max.unwrap() < 1e-9);
+    assert!(res.nbody.as_ref().unwrap().energy_rel_error_max < 1e-9);
 }

@@ -3,6 +3,7 @@
 //! `Error::Stopped` naming the time and the bodies.
 
 use milank::elements::Elements;
+use milank::error::StopReason;
 use milank::nbody::{ElementFrame, Simulation, WhOptions};
 use milank::Error;
 
@@ -36,7 +37,12 @@ fn crossing_orbits_stop_at_close_encounter() {
     let err = sim.integrate_to(1000.0).unwrap_err();
     println!("{err}");
     match &err {
-        Error::Stopped { t_yr, message } => {
+        Error::Stopped { t_yr, reason } => {
+            assert!(
+                matches!(reason, StopReason::CloseEncounter { a, b, .. } if a == "body 1 (b)" && b == "body 2 (c)"),
+                "{reason:?}"
+            );
+            let message = reason.to_string();
             assert!(*t_yr > 0.0 && *t_yr < 1000.0);
             assert!(
                 (sim.t_yr() - t_yr).abs() < 1e-12,
@@ -72,7 +78,12 @@ fn ejection_stops_as_unbound() {
     let err = sim.integrate_to(2000.0).unwrap_err();
     println!("{err}");
     match &err {
-        Error::Stopped { t_yr, message } => {
+        Error::Stopped { t_yr, reason } => {
+            assert!(
+                matches!(reason, StopReason::Unbound { e, .. } if *e >= 1.0),
+                "{reason:?}"
+            );
+            let message = reason.to_string();
             assert!(*t_yr > 0.0);
             assert!(
                 message.contains("body 1 is unbound") && message.contains(">= 1"),

@@ -9,9 +9,9 @@ use milank::orbit::ll2::LaplaceLagrange;
 use rustfft::num_complex::Complex64;
 
 /// Kepler-62 A with e and sin(i/2) scaled by 0.1 and GR on every planet.
-fn small_kepler62() -> (milank::config::Case, milank::config::System) {
+fn small_kepler62() -> (milank::case::Case, milank::system::System) {
     let mut case = common::case("kepler62_A.toml");
-    for b in &mut case.bodies {
+    for b in &mut case.system.bodies {
         b.gr = true;
         b.spin = None;
         let el = &mut b.elements;
@@ -19,7 +19,7 @@ fn small_kepler62() -> (milank::config::Case, milank::config::System) {
         el.e *= 0.1;
         el.inc = 2.0 * s.asin();
     }
-    case.run.model = milank::config::Model::Nbody;
+    case.run.model = milank::simulate::Model::Nbody;
     let sys = case.prepare().unwrap();
     (case, sys)
 }
@@ -40,10 +40,8 @@ fn nbody_lines(years: f64) -> (Lines, LaplaceLagrange, f64) {
             sys.bodies[0].elements.a_au,
         )
         * 365.25;
-    case.run.dt_days = Some(p_b_days / 10.0);
-    let times = milank::run::output_times(years, years / 10.0);
-    let mut w = Vec::new();
-    let out = milank::run::run_nbody(&case, &sys, &times, false, &mut w).unwrap();
+    case.run.nbody.dt_days = Some(p_b_days / 10.0);
+    let (_, out) = common::nbody_run(&case, &sys);
     let ll = LaplaceLagrange::from_system(&sys).unwrap();
     let mut lines = Vec::new();
     for j in 0..sys.bodies.len() {
@@ -71,7 +69,7 @@ fn nbody_lines(years: f64) -> (Lines, LaplaceLagrange, f64) {
         };
         lines.push((f(&z), f(&v)));
     }
-    (lines, ll, out.energy_rel_error_max)
+    (lines, ll, out.diagnostics.energy_rel_error_max)
 }
 
 /// Mode i is dominated by body i: its N-body frequency is the line of body i's series nearest

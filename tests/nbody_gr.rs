@@ -7,7 +7,7 @@ use milank::constants::{ARCSEC_PER_RAD, G_AU3_MSUN_YR2};
 use milank::elements::{wrap_pi, Elements};
 use milank::nbody::diagnostics::linear_trend;
 use milank::nbody::gr::gr_precession_rate_rad_yr;
-use milank::nbody::{Coordinates, ElementFrame, Simulation, WhOptions};
+use milank::nbody::{Coordinates, ElementFrame, NbodyMap, Simulation, WhOptions};
 
 const A_AU: f64 = 0.387;
 const E: f64 = 0.2056;
@@ -25,8 +25,11 @@ fn mercury(coords: Coordinates, gr: bool) -> Simulation {
     let period = std::f64::consts::TAU * (A_AU.powi(3) / G_AU3_MSUN_YR2).sqrt();
     let mut o = WhOptions::new(period / 50.0);
     o.gr = vec![gr];
-    o.coordinates = coords;
-    o.corrector_order = if coords == Coordinates::Jacobi { 11 } else { 0 };
+    o.map = if coords == Coordinates::Jacobi {
+        NbodyMap::default()
+    } else {
+        NbodyMap::Democratic
+    };
     Simulation::from_elements(1.0, &[(M_PLANET, el)], ElementFrame::Heliocentric, o).unwrap()
 }
 

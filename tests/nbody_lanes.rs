@@ -11,17 +11,17 @@ mod nbody_common;
 use milank::constants::{DAYS_PER_YEAR, G_AU3_MSUN_YR2};
 use milank::elements::{norm, sub, Elements, Vec3};
 use milank::nbody::lanes::{is_supported, kernels_for_cpu, LaneIsa, Lanes8};
-use milank::nbody::{kepler_drift, Coordinates, ElementFrame, Simulation, WhOptions};
+use milank::nbody::{kepler_drift, Coordinates, ElementFrame, NbodyMap, Simulation, WhOptions};
 use milank::Error;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 fn dh_options(dt_yr: f64, vectorized: bool) -> WhOptions {
-    let mut o = WhOptions::new(dt_yr);
-    o.corrector_order = 0;
-    o.coordinates = Coordinates::DemocraticHeliocentric;
-    o.vectorized = vectorized;
-    o
+    WhOptions::new(dt_yr).with_map(if vectorized {
+        NbodyMap::DemocraticLanes
+    } else {
+        NbodyMap::Democratic
+    })
 }
 
 fn max_rel_diff(a: &[Vec3], b: &[Vec3]) -> f64 {
@@ -238,7 +238,8 @@ fn lanes_detect_close_encounters() {
     let (ra, ta) = run(false);
     let (rb, tb) = run(true);
     match (&ra, &rb) {
-        (Err(Error::Stopped { message: ma, .. }), Err(Error::Stopped { message: mb, .. })) => {
+        (Err(Error::Stopped { reason: ma, .. }), Err(Error::Stopped { reason: mb, .. })) => {
+            let (ma, mb) = (ma.to_string(), mb.to_string());
             println!("scalar: t = {ta} yr: {ma}\nlanes:  t = {tb} yr: {mb}");
             assert_eq!(ta, tb);
             assert!(
@@ -250,14 +251,16 @@ fn lanes_detect_close_encounters() {
     }
 }
 
-/// Bad set-ups are refused with a message naming the option.
+/// The lanes run the democratic map only (the type allows no other pairing: no corrector,
+/// democratic heliocentric coordinates) and hold at most 8 planets (refused with a message
+/// naming the map).
 #[test]
-fn vectorized_needs_democratic_coordinates_and_at_most_8_planets() {
-    let (_, m, x, v) = nbody_common::solar_system();
-    let mut o = WhOptions::new(0.02);
-    o.vectorized = true;
-    let e = Simulation::from_barycentric(&m, &x, &v, o).unwrap_err();
-    assert!(e.to_string().contains("vectorized"), "{e}");
+fn lanes_are_the_democratic_map_and_hold_at_most_8_planets() {
+    let lanes = NbodyMap::DemocraticLanes;
+    assert_eq!(lanes.coordinates(), Coordinates::DemocraticHeliocentric);
+    assert_eq!(lanes.corrector_order(), 0);
+    assert!(lanes.vectorized());
+    assert_eq!(lanes.max_planets(), Some(8));
     let planets: Vec<(f64, Elements)> = (0..9)
         .map(|k| {
             (
@@ -298,36 +301,38 @@ fn lanes_survive_extreme_steps() {
 /// `"democratic"` (Kepler-62 A, planet f's spin, 300 yr): obliquity and e agree to 1e-9.
 #[test]
 fn case_nbody_map_lanes_matches_democratic() {
-    let run = |map: milank::config::NbodyMap| {
-        let mut case = milank::config::Case::from_file(
+    let run = |map: NbodyMap| {
+        let mut case = milank::case::Case::from_file(
             &std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
                 .join("validation/cases/kepler62_A.toml"),
             &Default::default(),
         )
         .unwrap();
-        case.run.model = milank::config::Model::Nbody;
+        case.run.model = milank::simulate::Model::Nbody;
         case.run.years = 300.0;
         case.run.output_years = 50.0;
-        case.run.nbody_map = map;
-        let sys = case.prepare().unwrap();
-        let times = milank::run::output_times(case.run.years, case.run.output_years);
-        milank::run::run_nbody(&case, &sys, &times, false, &mut Vec::new()).unwrap()
+        case.run.nbody.map = map;
+        case.run(false).unwrap()
     };
-    let a = run(milank::config::NbodyMap::Democratic);
-    let b = run(milank::config::NbodyMap::DemocraticLanes);
-    let f = a.spin.iter().position(|s| s.is_some()).unwrap();
-    let (sa, sb) = (a.spin[f].as_ref().unwrap(), b.spin[f].as_ref().unwrap());
+    let a = run(NbodyMap::Democratic);
+    let b = run(NbodyMap::DemocraticLanes);
+    let f = a.bodies.iter().position(|s| s.spin.is_some()).unwrap();
+    let (sa, sb) = (
+        a.bodies[f].spin.as_ref().unwrap(),
+        b.bodies[f].spin.as_ref().unwrap(),
+    );
     let d_obl = sa
         .iter()
         .zip(sb)
         .map(|(p, q)| (p.obliquity_rad - q.obliquity_rad).abs())
         .fold(0.0, f64::max);
-    let d_e = a.orbit[f]
+    let d_e = a.bodies[f]
+        .orbit
         .iter()
-        .zip(&b.orbit[f])
+        .zip(&b.bodies[f].orbit)
         .map(|(p, q)| (p.elements().0 - q.elements().0).abs())
         .fold(0.0, f64::max);
-    println!("democratic vs democratic_lanes, 300 yr: |d obliquity| {d_obl:.2e} rad, |d e| {d_e:.2e}; steps {} / {}", a.steps, b.steps);
-    assert_eq!(a.steps, b.steps);
+    println!("democratic vs democratic_lanes, 300 yr: |d obliquity| {d_obl:.2e} rad, |d e| {d_e:.2e}; steps {} / {}", a.nbody.as_ref().unwrap().steps, b.nbody.as_ref().unwrap().steps);
+    assert_eq!(a.nbody.unwrap().steps, b.nbody.unwrap().steps);
     assert!(d_obl < 1e-9 && d_e < 1e-9, "{d_obl:.2e} {d_e:.2e}");
 }

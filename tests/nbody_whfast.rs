@@ -16,7 +16,7 @@ use milank::nbody::coords::{
     inertial_to_heliocentric, inertial_to_jacobi, jacobi_to_inertial,
 };
 use milank::nbody::diagnostics::linear_trend;
-use milank::nbody::{Coordinates, ElementFrame, Simulation, WhOptions};
+use milank::nbody::{Corrector, ElementFrame, NbodyMap, Simulation, WhOptions};
 use milank::Error;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -86,7 +86,9 @@ fn assert_no_secular_growth(r: &EnergyRun, bound: f64) {
 fn solar_system_sim(corrector: u32) -> Simulation {
     let (names, m, x, v) = nbody_common::solar_system();
     let mut o = WhOptions::new(8.0 / DAYS_PER_YEAR);
-    o.corrector_order = corrector;
+    o.map = NbodyMap::Jacobi {
+        corrector: Corrector::of_order(corrector).unwrap(),
+    };
     let mut sim = Simulation::from_barycentric(&m, &x, &v, o).unwrap();
     sim.set_names(&names).unwrap();
     sim
@@ -102,7 +104,9 @@ fn kepler62_sim_dt(corrector: u32, steps_per_pb: f64) -> Simulation {
     let pb = std::f64::consts::TAU
         * (planets[0].1.a_au.powi(3) / (G_AU3_MSUN_YR2 * (ms + planets[0].0))).sqrt();
     let mut o = WhOptions::new(pb / steps_per_pb);
-    o.corrector_order = corrector;
+    o.map = NbodyMap::Jacobi {
+        corrector: Corrector::of_order(corrector).unwrap(),
+    };
     Simulation::from_elements(ms, &planets, ElementFrame::Jacobi, o).unwrap()
 }
 
@@ -242,7 +246,9 @@ fn negative_dt_integrates_into_the_past() {
         (m, x, v)
     };
     let mut o = WhOptions::new(-8.0 / DAYS_PER_YEAR);
-    o.corrector_order = 11;
+    o.map = NbodyMap::Jacobi {
+        corrector: Corrector::of_order(11).unwrap(),
+    };
     let mut sim = Simulation::from_barycentric(&m, &x, &v, o).unwrap();
     let e0 = sim.energy();
     sim.integrate_to(-1000.0).unwrap();
@@ -301,10 +307,11 @@ fn angular_momentum_conserved() {
 fn democratic_heliocentric_agrees_with_jacobi() {
     let (_, m, x, v) = nbody_common::solar_system();
     let mut oj = WhOptions::new(2.0 / DAYS_PER_YEAR);
-    oj.corrector_order = 11;
+    oj.map = NbodyMap::Jacobi {
+        corrector: Corrector::of_order(11).unwrap(),
+    };
     let mut od = WhOptions::new(2.0 / DAYS_PER_YEAR);
-    od.corrector_order = 0;
-    od.coordinates = Coordinates::DemocraticHeliocentric;
+    od.map = NbodyMap::Democratic;
     let mut sj = Simulation::from_barycentric(&m, &x, &v, oj).unwrap();
     let mut sd = Simulation::from_barycentric(&m, &x, &v, od).unwrap();
     let e0 = sd.energy();
@@ -431,10 +438,10 @@ fn invalid_input_is_refused() {
     };
     assert!(try_opts(&|o| o.dt_yr = 0.0).contains("dt_yr"));
     assert!(try_opts(&|o| o.dt_yr = f64::NAN).contains("dt_yr"));
-    assert!(try_opts(&|o| o.corrector_order = 4).contains("corrector_order = 4 must be one of"));
-    assert!(
-        try_opts(&|o| o.coordinates = Coordinates::DemocraticHeliocentric).contains("needs Jacobi")
-    );
+    // Corrector orders other than 0, 3, 5, 7, 11, 17 and correctors outside Jacobi
+    // coordinates cannot be built (NbodyMap, Corrector).
+    assert_eq!(Corrector::of_order(4), None);
+    assert_eq!(Corrector::of_order(17).map(Corrector::order), Some(17));
     assert!(try_opts(&|o| o.gr = vec![true; 3]).contains("one per planet"));
     assert!(try_opts(&|o| o.encounter_hill_factor = -1.0).contains("encounter_hill_factor"));
     let mut bad_m = m.clone();

@@ -9,8 +9,8 @@ mod common;
 use common::*;
 
 use milank::analysis::obliquity_map::{obliquity_map, MapGrid};
-use milank::config::{Case, Model};
-use milank::run::run_orbits;
+use milank::case::Case;
+use milank::simulate::Model;
 
 /// The Kepler-62 A case with f's spin at (eps0, P) in the input frame (`plane = "input"`:
 /// the case's `psi_plus_longa_deg` is then (psi + Omega) in the run's frame, the map's
@@ -22,7 +22,7 @@ fn case_at(obliquity_deg: f64, rot_period_days: f64, model: &str, years: f64) ->
 
 fn direct_range(case: &Case) -> (f64, f64) {
     let sys = case.prepare().unwrap();
-    obliquity_range_deg(&run_orbits(case, &sys, false).unwrap(), "f")
+    obliquity_range_deg(&case.run_prepared(&sys, false).unwrap(), "f")
 }
 
 fn grid(periods: &[f64], obl: &[f64]) -> MapGrid {
@@ -42,7 +42,7 @@ fn map_vs_runs(model: &str, years: f64) -> f64 {
     let sys = case.prepare().unwrap();
     let periods: Vec<f64> = pts.iter().map(|p| p.0).collect();
     let obl: Vec<f64> = pts.iter().map(|p| p.1).collect();
-    let map = obliquity_map(&case, &sys, "f", &grid(&periods, &obl)).unwrap();
+    let map = obliquity_map(&sys, &case.run, "f", &grid(&periods, &obl)).unwrap();
     let mut worst = 0.0f64;
     for (ip, &(p, o)) in pts.iter().enumerate() {
         let c = map.cell(ip, ip);
@@ -88,11 +88,11 @@ fn rd4_cells_match_direct_runs() {
 fn rd4_map_has_the_resonant_arcs_on_the_cassini_curves() {
     let case = case_at(15.0, 1.091, "rd4", 3.0e5);
     let sys = case.prepare().unwrap();
-    let periods = milank::cli::parse_periods("0.3:3:30").unwrap();
+    let periods = milank::app::parse_periods("0.3:3:30").unwrap();
     let obl = [5.0, 10.0, 20.0, 30.0];
     let mut case2 = case.clone();
     case2.run.output_years = 200.0;
-    let map = obliquity_map(&case2, &sys, "f", &grid(&periods, &obl)).unwrap();
+    let map = obliquity_map(&sys, &case2.run, "f", &grid(&periods, &obl)).unwrap();
     let curves: Vec<_> = map.cassini.iter().filter(|c| c.state == 2).collect();
     assert_eq!(curves.len(), 2, "state-2 curves of two modes");
     for (io, &o) in obl.iter().enumerate() {
@@ -142,22 +142,22 @@ fn bad_map_requests_are_refused() {
     let case = case_at(15.0, 1.091, "rd4", 1.0e4);
     let sys = case.prepare().unwrap();
     let g = grid(&[1.0], &[10.0]);
-    let e = obliquity_map(&case, &sys, "e", &g).unwrap_err();
+    let e = obliquity_map(&sys, &case.run, "e", &g).unwrap_err();
     assert!(e.to_string().contains("no [body.spin]"), "{e}");
-    let e = obliquity_map(&case, &sys, "zz", &g).unwrap_err();
+    let e = obliquity_map(&sys, &case.run, "zz", &g).unwrap_err();
     assert!(e.to_string().contains("no such body"), "{e}");
-    let e = obliquity_map(&case, &sys, "f", &grid(&[1.0], &[200.0])).unwrap_err();
+    let e = obliquity_map(&sys, &case.run, "f", &grid(&[1.0], &[200.0])).unwrap_err();
     assert!(e.to_string().contains("[0, 180]"), "{e}");
-    let e = obliquity_map(&case, &sys, "f", &grid(&[-1.0], &[10.0])).unwrap_err();
+    let e = obliquity_map(&sys, &case.run, "f", &grid(&[-1.0], &[10.0])).unwrap_err();
     assert!(e.to_string().contains("> 0"), "{e}");
     let mut nb = case.clone();
     nb.run.model = Model::Nbody;
-    let e = obliquity_map(&nb, &sys, "f", &g).unwrap_err();
+    let e = obliquity_map(&sys, &nb.run, "f", &g).unwrap_err();
     assert!(e.to_string().contains("ll2 or rd4"), "{e}");
-    assert!(milank::cli::parse_linear("--obliquities", "10:0:5").is_err());
-    assert!(milank::cli::parse_linear("--obliquities", "0:10:1").is_err());
+    assert!(milank::app::parse_linear("--obliquities", "10:0:5").is_err());
+    assert!(milank::app::parse_linear("--obliquities", "0:10:1").is_err());
     assert_eq!(
-        milank::cli::parse_linear("--obliquities", "0:10:3").unwrap(),
+        milank::app::parse_linear("--obliquities", "0:10:3").unwrap(),
         vec![0.0, 5.0, 10.0]
     );
 }

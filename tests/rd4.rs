@@ -4,10 +4,10 @@
 mod common;
 use common::*;
 
-use milank::config::System;
 use milank::constants::G_AU3_MSUN_YR2;
 use milank::elements::from_hkpq;
 use milank::orbit::rd4::Rd4History;
+use milank::system::System;
 
 /// Total orbital angular momentum (z component, invariable frame) and the angular momentum
 /// deficit: L_z = sum Lambda_j sqrt(1 - e^2) cos i, AMD = sum Lambda_j (1 - sqrt(1-e^2) cos i),
@@ -205,17 +205,39 @@ fn rd4_frequencies_converge_to_ll2_at_small_e_and_i() {
 
 #[test]
 fn validity_warnings_name_near_resonances_and_large_e_i() {
-    // Kepler-62 c and d: P_d/P_c = (0.12/0.0929)^1.5 = 1.468, 2.1% from 3:2.
-    let w = milank::orbit::rd4::validity_warnings(&system("kepler62_A.toml"));
+    use milank::system::secular_validity_warnings;
+    use milank::warning::{Concerns, Warning};
+    // Kepler-62 c and d: P_d/P_c = (0.12/0.0929)^1.5 = 1.468, 2.1% from 3:2 (j = 2).
+    let w = secular_validity_warnings(&system("kepler62_A.toml"));
+    assert_eq!(w.len(), 1, "{w:?}");
+    match &w[0] {
+        Warning::NearMeanMotionResonance {
+            inner,
+            outer,
+            period_ratio,
+            j,
+            offset,
+        } => {
+            assert_eq!((inner.as_str(), outer.as_str(), *j), ("c", "d", 2));
+            assert!((period_ratio - 1.468).abs() < 1e-3, "{period_ratio}");
+            assert!((offset - 0.0213).abs() < 1e-3, "{offset}");
+        }
+        other => panic!("expected a near-resonance warning, got {other:?}"),
+    }
+    assert_eq!(w[0].affects(), Concerns::Secular);
+    assert!(w[0].to_string().contains("3:2"), "{}", w[0]);
+    // TSYS: e = 0.313 for planet3 and 20 deg mutual inclinations; no commensurability.
+    let w = secular_validity_warnings(&system("tsys.toml"));
     assert!(
         w.iter()
-            .any(|m| m.contains("\"c\" and \"d\"") && m.contains("3:2")),
+            .any(|m| matches!(m, Warning::HighEccentricity { body, e, .. }
+        if body == "planet3" && (e - 0.313).abs() < 1e-3)),
         "{w:?}"
     );
-    assert_eq!(w.len(), 1, "{w:?}");
-    // TSYS: e = 0.313 for planet3 and 20 deg mutual inclinations; no commensurability.
-    let w = milank::orbit::rd4::validity_warnings(&system("tsys.toml"));
-    assert!(w.iter().any(|m| m.contains("e = 0.313")), "{w:?}");
-    assert!(w.iter().any(|m| m.contains("mutual inclination")), "{w:?}");
-    assert!(!w.iter().any(|m| m.contains("resonance")), "{w:?}");
+    assert!(
+        w.iter()
+            .any(|m| matches!(m, Warning::HighMutualInclination { .. })),
+        "{w:?}"
+    );
+    assert!(w.iter().all(|m| m.affects() == Concerns::Rd4), "{w:?}");
 }

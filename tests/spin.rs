@@ -145,17 +145,14 @@ fn earth_hydrostatic_j2_and_geodetic_precession() {
         star_mass_msun: 1.0,
         body_mass_msun: MEARTH_MSUN,
         radius_au: REARTH_AU,
-        rot_period_days: p_rot,
-        moi: 0.33,
-        j2: None,
-        forced_precession_arcsec_yr: None,
-        forced_precession_ref_obliquity_rad: None,
+        physics: milank::system::SpinPhysics::new(p_rot),
+        obliquity0_rad: 0.0,
         gr: true,
     };
     assert!((earth.j2_effective() / milank::constants::J2_EARTH - 1.0).abs() < 1e-12);
     // Slow rotation: the Venus floor (Yoder 1995).
     let slow = SpinParams {
-        rot_period_days: 100.0,
+        physics: earth.physics.with_rot_period(100.0),
         ..earth
     };
     assert_eq!(slow.j2_effective(), milank::constants::J2_VENUS);
@@ -172,13 +169,16 @@ fn earth_hydrostatic_j2_and_geodetic_precession() {
     assert!((alpha - 17.4).abs() < 0.2, "alpha {alpha}");
     // Invalid parameters are errors.
     assert!(SpinParams {
-        rot_period_days: -1.0,
+        physics: earth.physics.with_rot_period(-1.0),
         ..earth
     }
     .validate()
     .is_err());
     assert!(SpinParams {
-        moi: f64::NAN,
+        physics: milank::system::SpinPhysics {
+            moi: f64::NAN,
+            ..earth.physics
+        },
         ..earth
     }
     .validate()
@@ -195,7 +195,7 @@ fn rhs_equals_eps_psi_form() {
         let mut par = k62f(rng.gen_range(0.3..10.0));
         par.gr = trial % 2 == 0;
         if trial % 3 == 0 {
-            par.forced_precession_arcsec_yr = Some(rng.gen_range(-60.0..60.0));
+            par.physics.forced_precession_arcsec_yr = Some(rng.gen_range(-60.0..60.0));
         }
         let sini2: f64 = rng.gen_range(0.0..0.7);
         let om: f64 = rng.gen_range(0.0..TAU);
@@ -260,7 +260,7 @@ fn fixed_orbit_conserves_obliquity_and_precesses_at_r() {
     ];
     for (forced, gr, label) in cases {
         let mut par = k62f(1.0);
-        par.forced_precession_arcsec_yr = forced;
+        par.physics.forced_precession_arcsec_yr = forced;
         par.gr = gr;
         let mut h = FixedOrbit { s: orbit };
         let out = integrate_spin(
@@ -316,7 +316,10 @@ fn inertial_reference(
     ts: &[f64],
 ) -> Vec<[f64; 3]> {
     let alpha = par.precession_constant_rad_yr(h.a_au, h.e);
-    let forced = par.forced_precession_arcsec_yr.map(arcsec_yr_to_rad_yr);
+    let forced = par
+        .physics
+        .forced_precession_arcsec_yr
+        .map(arcsec_yr_to_rad_yr);
     let pg = par.gr_precession_rad_yr(h.a_au, h.e);
     let (i0, o0) = h.inc_node(0.0);
     let s0 = spin_vector(eps0, psi0, i0, o0);
@@ -361,9 +364,9 @@ fn matches_inertial_vector_integration() {
     let mut cases = Vec::new();
     let mut base = k62f(1.2);
     cases.push(("bulge torque", base));
-    base.forced_precession_arcsec_yr = Some(0.0);
+    base.physics.forced_precession_arcsec_yr = Some(0.0);
     cases.push(("no torque (inertially fixed axis)", base));
-    base.forced_precession_arcsec_yr = Some(30.0);
+    base.physics.forced_precession_arcsec_yr = Some(30.0);
     base.gr = true;
     cases.push(("forced 30\"/yr + GR", base));
     for (label, par) in cases {
@@ -437,7 +440,7 @@ fn one_mode_run(
     let mut par = k62f(1.0);
     // Choose J2 so that alpha has the wanted value.
     let a1 = par.precession_constant_rad_yr(0.718, 0.094);
-    par.j2 = Some(par.j2_effective() * arcsec_yr_to_rad_yr(alpha_arcsec) / a1);
+    par.physics.j2 = Some(par.j2_effective() * arcsec_yr_to_rad_yr(alpha_arcsec) / a1);
     let alpha = par.precession_constant_rad_yr(0.718, 0.094);
     let ts = linspace(0.0, t_end, 20001);
     let out = integrate_spin(
@@ -649,7 +652,7 @@ fn errors_not_panics() {
         }
         fn sample(&mut self, _b: usize, t: f64) -> Result<OrbitSample> {
             if t > 100.0 {
-                Err(milank::Error::Stopped {
+                Err(milank::Error::Integration {
                     t_yr: t,
                     message: "end of data".into(),
                 })
@@ -671,7 +674,10 @@ fn errors_not_panics() {
         &[50.0, 500.0],
         Options::default(),
     );
-    assert!(matches!(r, Err(milank::Error::Stopped { .. })), "{r:?}");
+    assert!(
+        matches!(&r, Err(milank::Error::Integration { message, .. }) if message == "end of data"),
+        "{r:?}"
+    );
     // Empty output list, and an output at t0 only.
     assert!(
         integrate_spin(&mut h, 0, &par, init, 0.0, &[], Options::default())

@@ -10,7 +10,7 @@ mod common;
 use common::*;
 
 use milank::analysis::spectrum::frequency_analysis;
-use milank::run::{output_times, run_nbody, run_orbits};
+
 use rustfft::num_complex::Complex64;
 
 fn mean(x: &[f64]) -> f64 {
@@ -22,10 +22,8 @@ fn mean(x: &[f64]) -> f64 {
 fn mars_past_10_myr_and_outer_solar_system_frequencies() {
     let case = common::case("mars_past.toml");
     let sys = case.prepare().unwrap();
-    let times = output_times(case.run.years, case.run.output_years);
-    let mut warnings = Vec::new();
     let t0 = std::time::Instant::now();
-    let nb = run_nbody(&case, &sys, &times, false, &mut warnings).unwrap();
+    let (res, nb) = common::nbody_run(&case, &sys);
     let secs = t0.elapsed().as_secs_f64();
     assert!(nb.stop.is_none());
     let mars = sys.index_of("Mars").unwrap();
@@ -35,11 +33,11 @@ fn mars_past_10_myr_and_outer_solar_system_frequencies() {
         assert!((la[k].0 * 1000.0 - t_yr).abs() < 1e-6);
         la[k].2
     };
-    let spin = nb.spin[mars].as_ref().unwrap();
+    let spin = res.bodies[mars].spin.as_ref().unwrap();
     // RD4 on the same case, side by side.
     let mut rd4_case = case.clone();
-    rd4_case.run.model = milank::config::Model::Rd4;
-    let rd4 = run_orbits(&rd4_case, &sys, false).unwrap();
+    rd4_case.run.model = milank::simulate::Model::Rd4;
+    let rd4 = rd4_case.run_prepared(&sys, false).unwrap();
     let rd4_spin = rd4.bodies[mars].spin.as_ref().unwrap();
     let window = |s: &[milank::spin::SpinSample], lo: f64, hi: f64| -> Vec<(f64, f64)> {
         s.iter()
@@ -64,7 +62,7 @@ fn mars_past_10_myr_and_outer_solar_system_frequencies() {
     let (rd_old, _, rd_rms) = report("RD4", rd4_spin);
     eprintln!(
         "N-body run: {secs:.0} s, {} steps, energy error {:.2e}",
-        nb.steps, nb.energy_rel_error_max
+        nb.diagnostics.steps, nb.diagnostics.energy_rel_error_max
     );
     // The bars: the N-body-driven obliquity has the transition. Measured (10 Myr,
     // 4.6e8 steps, energy error 1.0e-10): N-body 35.16 deg over -10..-6 Myr and 26.36 over
@@ -109,9 +107,9 @@ fn mars_past_10_myr_and_outer_solar_system_frequencies() {
 /// The seven outer fundamental frequencies of an N-body run, from the filtered orbits:
 /// (label, body, La2004 value, measured), arcsec/yr.
 fn outer_frequencies(
-    case: &milank::config::Case,
-    sys: &milank::config::System,
-    nb: &milank::run::NbodyOutcome,
+    case: &milank::case::Case,
+    sys: &milank::system::System,
+    nb: &milank::simulate::NbodyRun,
 ) -> Vec<(&'static str, &'static str, f64, f64)> {
     // La2004 (Laskar et al. 2004, A&A 428, 261, Table 3).
     let expect: [(&str, bool, f64, &str); 7] = [
@@ -178,17 +176,15 @@ fn outer_solar_system_frequencies_20_myr() {
     let mut case = common::case("mars_past.toml");
     case.run.years = -2.0e7;
     case.run.output_years = 1.0e5;
-    case.run.nbody_map = milank::config::NbodyMap::DemocraticLanes;
+    case.run.nbody.map = milank::nbody::NbodyMap::DemocraticLanes;
     let sys = case.prepare().unwrap();
-    let times = output_times(case.run.years, case.run.output_years);
-    let mut warnings = Vec::new();
     let t0 = std::time::Instant::now();
-    let nb = run_nbody(&case, &sys, &times, false, &mut warnings).unwrap();
+    let (_res, nb) = common::nbody_run(&case, &sys);
     eprintln!(
         "20-Myr N-body run (democratic_lanes): {:.0} s, {} steps, energy error {:.2e}",
         t0.elapsed().as_secs_f64(),
-        nb.steps,
-        nb.energy_rel_error_max
+        nb.diagnostics.steps,
+        nb.diagnostics.energy_rel_error_max
     );
     assert!(nb.stop.is_none());
     let rebound = rebound_values("data/peers/rebound_solar_20myr_freqs.json");

@@ -18,7 +18,9 @@ use std::f64::consts::TAU;
 pub enum Libration {
     /// The angle stays within `center +- half_width` (rad; `center` in (-pi, pi]).
     Librates {
+        /// Centre of the libration, rad in (-pi, pi].
         center_rad: f64,
+        /// Half of the peak-to-peak excursion, rad.
         half_width_rad: f64,
     },
     /// The angle takes every value (unwrapped excursion >= 2 pi).

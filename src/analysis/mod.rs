@@ -6,7 +6,7 @@
 //! - [`libration`]: libration or circulation of an angle such as `psi + Omega`.
 
 pub mod cassini;
-pub mod libration;
 pub mod compare;
+pub mod libration;
 pub mod obliquity_map;
 pub mod spectrum;

@@ -105,9 +105,9 @@ fn argument(m: String) -> Error {
     Error::Argument(m)
 }
 
-/// Computes the map of body `name` of a prepared system under `settings.model` (LL2, RD4 or
-/// N-body; the orbit is computed once, [`Reuse::Shared`]), over `settings.years` with samples
-/// every `settings.output_years`.
+/// Computes the map of body `name` of a prepared system under `settings.model` (LL2 or RD4;
+/// the orbit is computed once, [`Reuse::Shared`]), over `settings.years` with samples every
+/// `settings.output_years`.
 pub fn obliquity_map(
     sys: &System,
     settings: &RunSettings,
@@ -117,6 +117,13 @@ pub fn obliquity_map(
     let start = std::time::Instant::now();
     let j = sys.spin_body(name)?;
     check_grid(grid)?;
+    if settings.model == Model::Nbody {
+        return Err(argument(
+            "map: the orbit model must be ll2 or rd4 (an N-body map is one N-body `run` per \
+             point)"
+                .into(),
+        ));
+    }
     let ll = LaplaceLagrange::from_system(sys)?;
     let times = settings.output_times();
     let opts = spin_options(settings.tolerance);

@@ -4,7 +4,8 @@
 
 use std::path::PathBuf;
 
-use crate::analysis::compare::{compare_system, tolerance_error};
+use crate::analysis::compare::{compare_system, tolerance_error, Comparison};
+use crate::case::Case;
 use crate::error::Result;
 use crate::io::peers::read_rebound_freqs;
 
@@ -26,9 +27,10 @@ pub struct Args {
     pub quiet: bool,
 }
 
-/// Runs `compare`.
-pub fn execute(a: Args) -> Result<()> {
-    let c = super::load_case(&a.case, None, &a.span)?;
+/// The comparison of a case: its system under the three models with its `[compare]`
+/// tolerances and the REBOUND peers file of the case, if one exists
+/// ([`crate::io::peers`]).
+pub fn compare_case(c: &Case, progress: bool) -> Result<Comparison> {
     let sys = c.prepare()?;
     let mut peer_warnings = Vec::new();
     let peers = read_rebound_freqs(&c.path, &mut peer_warnings);
@@ -38,13 +40,20 @@ pub fn execute(a: Args) -> Result<()> {
         c.compare.clone().unwrap_or_default(),
         peers.as_ref(),
         &c.warnings,
-        !a.quiet,
+        progress,
     )
     .map_err(|e| e.in_file(&c.path))?;
     peer_warnings.append(&mut cmp.warnings);
     cmp.warnings = peer_warnings;
     cmp.case_name = c.name.clone();
     cmp.case_file = c.path.clone();
+    Ok(cmp)
+}
+
+/// Runs `compare`.
+pub fn execute(a: Args) -> Result<()> {
+    let c = super::load_case(&a.case, None, &a.span)?;
+    let mut cmp = compare_case(&c, !a.quiet)?;
     super::print_warnings(&cmp.warnings);
     let files = crate::report::compare::render(&mut cmp)?;
     let dir = super::write_dir(&a.out, &files)?;

@@ -30,8 +30,8 @@ pub struct Args {
     /// Initial psi + Omega, deg (0: near Cassini state 2; 180: near state 4).
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     pub psi_plus_longa: f64,
-    /// Orbit model: ll2 | rd4 | nbody (overrides [run] model; the orbit is computed once).
-    #[arg(long)]
+    /// Orbit model (overrides the case's `[run] model`).
+    #[arg(long, help = "Orbit model: ll2 | rd4 (overrides [run] model; nbody is refused).")]
     pub model: Option<String>,
     #[command(flatten)]
     /// Span overrides.
@@ -60,7 +60,10 @@ pub fn execute(a: Args) -> Result<()> {
         ("map.csv".to_string(), map_csv(&map).into_bytes()),
         ("cassini.csv".to_string(), cassini_csv(&map).into_bytes()),
         ("map.svg".to_string(), render_map(&map)?.into_bytes()),
-        ("map.json".to_string(), map_json(&c.name, &c.path, &map).into_bytes()),
+        (
+            "map.json".to_string(),
+            map_json(&c.name, &c.path, &map).into_bytes(),
+        ),
     ];
     let dir = super::write_dir(&a.out, &files)?;
     if !a.quiet {

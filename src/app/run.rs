@@ -16,8 +16,8 @@ pub struct Args {
     /// Output directory (written atomically: created or replaced when complete).
     #[arg(long)]
     pub out: PathBuf,
-    /// Orbit model: ll2 | rd4 | nbody (overrides [run] model).
-    #[arg(long)]
+    /// Orbit model (overrides the case's `[run] model`).
+    #[arg(long, help = "Orbit model: ll2 | rd4 | nbody (overrides [run] model).")]
     pub model: Option<String>,
     #[command(flatten)]
     /// Span overrides.

@@ -158,7 +158,8 @@ impl Case {
 
     /// Runs the prepared system `sys` of this case (see [`Case::run`]).
     pub fn run_prepared(&self, sys: &System, progress: bool) -> Result<RunResult> {
-        let mut res = crate::simulate::run(sys, &self.run, progress).map_err(|e| e.in_file(&self.path))?;
+        let mut res =
+            crate::simulate::run(sys, &self.run, progress).map_err(|e| e.in_file(&self.path))?;
         let mut w = self.warnings.clone();
         w.append(&mut res.warnings);
         res.warnings = w;

@@ -47,7 +47,11 @@ pub(crate) fn parse_run(
             &t,
             "model",
             s,
-            &[("ll2", Model::Ll2), ("rd4", Model::Rd4), ("nbody", Model::Nbody)],
+            &[
+                ("ll2", Model::Ll2),
+                ("rd4", Model::Rd4),
+                ("nbody", Model::Nbody),
+            ],
         )?;
     }
     if let Some(s) = t.opt_str("plane")? {

@@ -13,7 +13,9 @@ use crate::system::{limits, validate_name, BodySpec, Spin};
 /// A row of a state-vector CSV.
 #[derive(Debug, Clone)]
 pub struct StateRow {
+    /// Row name.
     pub name: String,
+    /// Mass, Msun.
     pub mass_msun: f64,
     /// Position, au.
     pub r_au: Vec3,

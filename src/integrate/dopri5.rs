@@ -106,7 +106,9 @@ const MAX_NONFINITE_RETRIES: u32 = 60;
 /// The continuous extension over one accepted step `[t0, t0 + h]`.
 #[derive(Debug, Clone)]
 pub struct DenseSegment {
+    /// Start of the step.
     pub t0: f64,
+    /// Signed step size.
     pub h: f64,
     n: usize,
     /// Five coefficient vectors, each of length n, stored consecutively.
@@ -174,6 +176,7 @@ pub struct Dopri5 {
     pub n_rhs: u64,
     /// Accepted and rejected steps so far.
     pub n_accepted: u64,
+    /// Rejected steps so far.
     pub n_rejected: u64,
 }
 

@@ -211,9 +211,7 @@ impl NbodyMap {
     pub fn coordinates(self) -> Coordinates {
         match self {
             NbodyMap::Jacobi { .. } => Coordinates::Jacobi,
-            NbodyMap::Democratic | NbodyMap::DemocraticLanes => {
-                Coordinates::DemocraticHeliocentric
-            }
+            NbodyMap::Democratic | NbodyMap::DemocraticLanes => Coordinates::DemocraticHeliocentric,
         }
     }
 

@@ -28,15 +28,18 @@ use nalgebra::{DMatrix, DVector};
 
 use super::history::{OrbitHistory, OrbitSample};
 use super::laplace::laplace_coefficient;
-use crate::system::System;
 use crate::constants::{C_AU_YR, G_AU3_MSUN_YR2};
 use crate::error::{Error, Result};
+use crate::system::System;
 
 /// Inputs of the Laplace-Lagrange solution (innermost first).
 #[derive(Debug, Clone)]
 pub struct LlInput {
+    /// Mass of the star, Msun.
     pub star_mass_msun: f64,
+    /// Masses of the bodies, Msun.
     pub masses_msun: Vec<f64>,
+    /// Semi-major axes, au.
     pub a_au: Vec<f64>,
     /// Initial (h, k, p, q) per body.
     pub hkpq: Vec<[f64; 4]>,
@@ -136,6 +139,7 @@ impl Modes {
 /// The Laplace-Lagrange solution of a system.
 #[derive(Debug, Clone)]
 pub struct LaplaceLagrange {
+    /// The inputs.
     pub input: LlInput,
     /// A matrix, rad/yr.
     pub a_matrix: DMatrix<f64>,

@@ -13,7 +13,7 @@
 //! RK4 of the reference code, the step follows the fastest secular frequency automatically.
 //!
 //! Validity: 4th order in e and sin(i/2) (truncation error O(e^6)); use for e <~ 0.3 and
-//! mutual inclinations <~ 20-30 deg, away from mean-motion resonances. [`validity_warnings`]
+//! mutual inclinations <~ 20-30 deg, away from mean-motion resonances. [`crate::system::secular_validity_warnings`]
 //! says when a case leaves this range.
 //!
 //! [`Rd4History`] exposes the run as an [`OrbitHistory`]: it advances the integrator lazily
@@ -25,10 +25,10 @@ use std::collections::VecDeque;
 use super::disturbing::{rd_gradient, Hkpq, SemiMajorAxisFunctions};
 use super::history::{OrbitHistory, OrbitSample};
 use super::ll2::{gr_apsidal_rate_rad_yr, mean_motion_rad_yr};
-use crate::system::System;
 use crate::constants::G_AU3_MSUN_YR2;
 use crate::error::{Error, Result};
 use crate::integrate::{DenseSegment, Dopri5, OdeSystem, Options};
+use crate::system::System;
 
 #[derive(Debug, Clone)]
 struct Pair {
@@ -185,66 +185,6 @@ impl OdeSystem for Rd4Model {
         self.n_rhs += 1;
         self.derivatives(y, dydt);
     }
-}
-
-/// Warnings for a case outside the secular models' range of validity: e > 0.3, mutual
-/// inclination > 20 deg (RD4's expansion), and neighbours within 3% of a first-order
-/// mean-motion commensurability (j+1):j, j = 1..5, whose resonant terms no secular model has
-/// (at small e they act like 1/e on the apse: Kepler-62 c and d, 2% from 3:2, are an example).
-pub fn validity_warnings(sys: &System) -> Vec<String> {
-    const E_MAX: f64 = 0.3;
-    const MUTUAL_INC_MAX_DEG: f64 = 20.0;
-    const MMR_CLOSENESS: f64 = 0.03;
-    let mut w = Vec::new();
-    for pair in sys.bodies.windows(2) {
-        let period = |b: &crate::system::Body| {
-            b.elements.a_au.powf(1.5) / (sys.star_mass_msun + b.mass_msun).sqrt()
-        };
-        let ratio = period(&pair[1]) / period(&pair[0]);
-        for j in 1..=5u32 {
-            let res = (j + 1) as f64 / j as f64;
-            let off = ratio / res - 1.0;
-            if off.abs() < MMR_CLOSENESS {
-                w.push(format!(
-                    "bodies \"{}\" and \"{}\": period ratio {ratio:.4} is {:.1}% from the {}:{j} \
-                     mean-motion resonance, whose terms the secular models lack; compare with \
-                     model = \"nbody\"",
-                    pair[0].name,
-                    pair[1].name,
-                    100.0 * off.abs(),
-                    j + 1
-                ));
-            }
-        }
-    }
-    for b in &sys.bodies {
-        if b.elements.e > E_MAX {
-            w.push(format!(
-                "body \"{}\": e = {:.3} > {E_MAX}: the 4th-order secular model (truncation O(e^6)) \
-                 is inaccurate here; compare with model = \"nbody\"",
-                b.name, b.elements.e
-            ));
-        }
-    }
-    for i in 0..sys.bodies.len() {
-        for j in (i + 1)..sys.bodies.len() {
-            let ni = sys.bodies[i].elements.normal();
-            let nj = sys.bodies[j].elements.normal();
-            let mutual = crate::elements::dot(ni, nj)
-                .clamp(-1.0, 1.0)
-                .acos()
-                .to_degrees();
-            if mutual > MUTUAL_INC_MAX_DEG {
-                w.push(format!(
-                    "bodies \"{}\" and \"{}\": mutual inclination {mutual:.1} deg > \
-                     {MUTUAL_INC_MAX_DEG} deg: the 4th-order secular model loses accuracy; \
-                     compare with model = \"nbody\"",
-                    sys.bodies[i].name, sys.bodies[j].name
-                ));
-            }
-        }
-    }
-    w
 }
 
 /// The RD4 run as a lazily advanced orbit history (time in years from the start).

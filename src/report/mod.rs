@@ -15,8 +15,8 @@ pub mod map;
 
 use plotters::prelude::*;
 
-use crate::simulate::Model;
 use crate::error::{Error, Result};
+use crate::simulate::Model;
 
 /// One curve of a panel.
 #[derive(Debug, Clone)]
@@ -25,12 +25,14 @@ pub struct Curve {
     pub label: String,
     /// Selects the style.
     pub model: Model,
+    /// (x, y) points.
     pub points: Vec<(f64, f64)>,
 }
 
 /// A vertical marker line.
 #[derive(Debug, Clone)]
 pub struct VLine {
+    /// Position on the x axis.
     pub x: f64,
     /// Short text drawn near the top of the panel.
     pub label: String,
@@ -41,9 +43,13 @@ pub struct VLine {
 /// One panel (sub-plot) of a figure.
 #[derive(Debug, Clone)]
 pub struct Panel {
+    /// x-axis label.
     pub x_label: String,
+    /// y-axis label.
     pub y_label: String,
+    /// The curves.
     pub curves: Vec<Curve>,
+    /// Vertical marker lines.
     pub vlines: Vec<VLine>,
     /// Fixed x range; else the curves' range.
     pub x_range: Option<(f64, f64)>,

@@ -220,19 +220,26 @@ pub fn spin_params(sys: &System, j: usize) -> Result<(SpinParams, SpinState)> {
 /// `progress` shows a bar on a terminal. A run that stops early (N-body) returns the rows up
 /// to then, with [`RunResult::stop`] set.
 pub fn run(sys: &System, settings: &RunSettings, progress: bool) -> Result<RunResult> {
-    run_with(sys, settings, progress_fn(progress, settings.years).as_mut())
+    let mut tick = progress_fn(progress, settings.years);
+    let start = Instant::now();
+    let mut source = OrbitSource::new(sys, settings, Reuse::Once, tick.as_mut())?;
+    let mut res = run_on(sys, settings, &mut source, tick.as_mut())?;
+    res.run_time_s = start.elapsed().as_secs_f64();
+    Ok(res)
 }
 
-/// [`run`] reporting progress (the fraction done, 0-1) to `progress`.
-pub fn run_with(
+/// [`run`] on orbits already made by [`OrbitSource::new`] (with [`Reuse::Once`]), reporting
+/// progress (the fraction done, 0-1) to `progress`; the source can be inspected afterwards
+/// (an N-body run's filtered history, for instance).
+pub fn run_on(
     sys: &System,
     settings: &RunSettings,
+    source: &mut OrbitSource,
     progress: &mut dyn FnMut(f64),
 ) -> Result<RunResult> {
     let start = Instant::now();
     let times = settings.output_times();
     let mut warnings = OrbitSource::validity_warnings(settings.model, sys);
-    let mut source = OrbitSource::new(sys, settings, Reuse::Once, progress)?;
     let times = source.usable_times(&times);
     let mut series: Vec<BodySeries> = sys
         .bodies
@@ -267,7 +274,7 @@ pub fn run_with(
     for (s, r) in series.iter_mut().zip(rows) {
         s.orbit = r;
     }
-    let (stop, nbody) = match &source {
+    let (stop, nbody) = match &*source {
         OrbitSource::Nbody(nb) => {
             warnings.extend(nb.warnings.iter().cloned());
             (nb.stop.clone(), Some(nb.diagnostics.clone()))

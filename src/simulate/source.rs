@@ -234,7 +234,11 @@ impl OrbitSource {
                     // the dense output behind (bounded memory).
                     let chunk = src.years / 200.0;
                     for c in 1..=200 {
-                        let t = if c == 200 { src.years } else { chunk * c as f64 };
+                        let t = if c == 200 {
+                            src.years
+                        } else {
+                            chunk * c as f64
+                        };
                         hist.state_at(t)?;
                         hist.release_before(t);
                         progress(c as f64 / 200.0);

@@ -134,8 +134,11 @@ impl SpinParams {
 /// `zeta = sin eps cos psi`, `chi = cos eps` (seed paper Eqs. 19-21).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SpinState {
+    /// sin(eps) sin(psi).
     pub xi: f64,
+    /// sin(eps) cos(psi).
     pub zeta: f64,
+    /// cos(eps).
     pub chi: f64,
 }
 

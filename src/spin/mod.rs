@@ -46,7 +46,7 @@
 //! seed paper Eq. 25, `J2 = J2_E (nu/nu_E)^2 (R/R_E)^3 (M/M_E)^-1`, floored at Venus's J2
 //! (Yoder 1995), unless an explicit `j2` is given.
 //!
-//! A forced precession rate ([`SpinParams::forced_precession_arcsec_yr`]) replaces `R(eps)` by
+//! A forced precession rate ([`crate::system::SpinPhysics::forced_precession_arcsec_yr`]) replaces `R(eps)` by
 //! a constant, whatever the orbit model (the seed paper's way of mimicking the Moon for Earth:
 //! 50.290966 arcsec/yr, Laskar 1993). The reference code ignores the forced rate under its
 //! Laplace-Lagrange orbit model; this module applies it always.

@@ -45,7 +45,6 @@ use crate::elements::{self, cross, scale, spin_angles, spin_vector, Elements, Ro
 use crate::error::{Error, Result};
 use crate::warning::Warning;
 
-
 /// The reference plane of a run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Plane {

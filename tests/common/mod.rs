@@ -3,8 +3,9 @@
 
 use std::path::{Path, PathBuf};
 
-use milank::config::{Case, RunOverrides, System};
-use milank::run::RunResult;
+use milank::case::{Case, RunOverrides};
+use milank::simulate::RunResult;
+use milank::system::System;
 
 /// Path of a file in the repository.
 pub fn repo(rel: &str) -> PathBuf {
@@ -92,11 +93,8 @@ pub fn k62f(rot_period_days: f64) -> milank::spin::SpinParams {
         star_mass_msun: 0.69,
         body_mass_msun: 3.648 * milank::constants::MEARTH_MSUN,
         radius_au: 1.41 * milank::constants::REARTH_AU,
-        rot_period_days,
-        moi: 0.33,
-        j2: None,
-        forced_precession_arcsec_yr: None,
-        forced_precession_ref_obliquity_rad: None,
+        physics: milank::system::SpinPhysics::new(rot_period_days),
+        obliquity0_rad: 0.0,
         gr: false,
     }
 }
@@ -146,4 +144,20 @@ pub fn obliquity_range_deg(r: &RunResult, name: &str) -> (f64, f64) {
             let o = s.obliquity_rad.to_degrees();
             (a.min(o), c.max(o))
         })
+}
+
+/// Runs `case` (prepared as `sys`) under the N-body model and keeps the N-body run itself
+/// (its filtered history and diagnostics) beside the result.
+pub fn nbody_run(
+    case: &Case,
+    sys: &System,
+) -> (milank::simulate::RunResult, Box<milank::simulate::NbodyRun>) {
+    use milank::simulate::{run_on, Model, OrbitSource, Reuse};
+    let settings = case.run.with_model(Model::Nbody);
+    let mut src = OrbitSource::new(sys, &settings, Reuse::Once, &mut |_| {}).unwrap();
+    let res = run_on(sys, &settings, &mut src, &mut |_| {}).unwrap();
+    let OrbitSource::Nbody(nb) = src else {
+        unreachable!("an N-body source")
+    };
+    (res, nb)
 }

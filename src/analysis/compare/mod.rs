@@ -72,7 +72,6 @@
 //! `{"values": {"g4": 57.26, "s5": -22.88, ...}, "source": "..."}`, keys in **milank's mode
 //! numbering** (mode i dominated by body i; README "Commands, `compare`").
 
-
 pub mod tolerances;
 
 use std::collections::BTreeMap;
@@ -120,11 +119,14 @@ pub const AMPLITUDE_FLOOR: f64 = 0.5;
 /// Eccentricity (g) or inclination (s) mode.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ModeKind {
+    /// Eccentricity mode g_i (of `k + i h`).
     G,
+    /// Inclination mode s_i (of `q + i p`).
     S,
 }
 
 impl ModeKind {
+    /// "g" or "s".
     pub fn as_str(&self) -> &'static str {
         match self {
             ModeKind::G => "g",
@@ -136,14 +138,19 @@ impl ModeKind {
 /// One row of `frequencies.csv`.
 #[derive(Debug, Clone)]
 pub struct ModeRow {
+    /// g or s.
     pub kind: ModeKind,
     /// 1-based mode number (mode i is dominated by body i).
     pub mode: usize,
     /// The dominant body, whose series is analysed.
     pub body: String,
+    /// The Laplace-Lagrange eigenfrequency, arcsec/yr.
     pub ll2_arcsec_yr: f64,
+    /// RD4's line matched to it, arcsec/yr (None: not identifiable, see `note`).
     pub rd4_arcsec_yr: Option<f64>,
+    /// N-body's line matched to it, arcsec/yr.
     pub nbody_arcsec_yr: Option<f64>,
+    /// The peers file's value (REBOUND), arcsec/yr.
     pub rebound_arcsec_yr: Option<f64>,
     /// Why a value is missing (empty when both are found).
     pub note: String,
@@ -161,9 +168,11 @@ impl ModeRow {
     pub fn label(&self) -> String {
         format!("{}{}", self.kind.as_str(), self.mode)
     }
+    /// (RD4 - LL2) / |LL2|.
     pub fn rd4_rel_diff(&self) -> Option<f64> {
         rel_diff(self.rd4_arcsec_yr, Some(self.ll2_arcsec_yr))
     }
+    /// (N-body - LL2) / |LL2|.
     pub fn nbody_rel_diff(&self) -> Option<f64> {
         rel_diff(self.nbody_arcsec_yr, Some(self.ll2_arcsec_yr))
     }
@@ -193,13 +202,19 @@ pub struct Drift {
 /// One row of `obliquity.csv`: a spin body under one model.
 #[derive(Debug, Clone)]
 pub struct ObliquityRow {
+    /// The spin body.
     pub body: String,
+    /// The orbit model.
     pub model: Model,
+    /// Smallest obliquity over the analysis window, deg.
     pub min_deg: f64,
+    /// Largest obliquity, deg.
     pub max_deg: f64,
+    /// `max - min`, deg.
     pub amplitude_deg: f64,
     /// Against N-body (absent for the N-body row).
     pub rms_diff_deg: Option<f64>,
+    /// Largest |difference| against N-body, deg.
     pub max_diff_deg: Option<f64>,
     /// Dominant frequency of zeta + i xi (for N-body: its own; else matched to N-body's).
     pub obliquity_freq: Drift,
@@ -207,6 +222,7 @@ pub struct ObliquityRow {
     pub inc_freq: Drift,
     /// Natural precession rate R(eps) at min and max over the run, arcsec/yr.
     pub precession_rate_min_arcsec_yr: f64,
+    /// Largest R(eps), arcsec/yr.
     pub precession_rate_max_arcsec_yr: f64,
 }
 
@@ -217,11 +233,14 @@ pub struct Check {
     pub tolerance: &'static str,
     /// What was measured, e.g. "g2: |N-body - LL2|/|LL2|".
     pub what: String,
+    /// The measured value.
     pub value: f64,
+    /// The tolerance.
     pub limit: f64,
 }
 
 impl Check {
+    /// Whether the value is finite and within the limit.
     pub fn passed(&self) -> bool {
         self.value.is_finite() && self.value <= self.limit
     }
@@ -230,16 +249,25 @@ impl Check {
 /// Everything `compare` measured.
 #[derive(Debug, Clone)]
 pub struct Comparison {
+    /// The case's name (set by the caller; empty for a system built in code).
     pub case_name: String,
+    /// The case file (set by the caller).
     pub case_file: PathBuf,
+    /// Body names, innermost first.
     pub bodies: Vec<String>,
+    /// Length of the runs, yr.
     pub years: f64,
+    /// Output cadence, yr.
     pub output_years: f64,
+    /// The tolerances checked.
     pub tolerances: Tolerances,
     /// The three runs, in [`MODELS`] order.
     pub runs: Vec<RunResult>,
+    /// One row per mode (g modes, then s modes).
     pub modes: Vec<ModeRow>,
+    /// One row per spin body and model.
     pub obliquity: Vec<ObliquityRow>,
+    /// Every tolerance check made.
     pub checks: Vec<Check>,
     /// The Laplace-Lagrange solution the modes are numbered by.
     pub ll: LaplaceLagrange,
@@ -247,10 +275,13 @@ pub struct Comparison {
     pub n_common: usize,
     /// The peers file used, if any.
     pub peers_file: Option<PathBuf>,
+    /// Seconds spent on the analysis (and the figures, once rendered).
     pub analysis_time_s: f64,
     /// Span of the uniformly sampled analysis window, yr, and its resolution, arcsec/yr.
     pub span_yr: f64,
+    /// The frequency resolution 2 pi / T, arcsec/yr.
     pub resolution_arcsec_yr: f64,
+    /// Warnings of the comparison (peers file).
     pub warnings: Vec<Warning>,
 }
 
@@ -288,8 +319,7 @@ pub fn compare_system(
     };
     let (secular, nbody) = std::thread::scope(|s| {
         let h = s.spawn(|| run_model(Model::Nbody, progress));
-        let sec = run_model(Model::Ll2, false)
-            .and_then(|a| Ok((a, run_model(Model::Rd4, false)?)));
+        let sec = run_model(Model::Ll2, false).and_then(|a| Ok((a, run_model(Model::Rd4, false)?)));
         let nb = h.join().unwrap_or_else(|_| {
             Err(Error::Physics {
                 context: "compare".into(),
@@ -523,8 +553,7 @@ pub fn analyse(
             continue;
         };
         let nb_spin = &nb_spin[..n.min(nb_spin.len())];
-        let obl_series =
-            |sp: &[SpinSample]| -> Vec<Complex64> { sp.iter().map(zeta_xi).collect() };
+        let obl_series = |sp: &[SpinSample]| -> Vec<Complex64> { sp.iter().map(zeta_xi).collect() };
         let inc_series =
             |m: usize| -> Vec<Complex64> { runs[m].bodies[j].orbit[..n].iter().map(qp).collect() };
         let nb_obl_lines = lines_n(&obl_series(nb_spin), out_dt, dir, 1);

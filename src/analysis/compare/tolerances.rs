@@ -67,4 +67,3 @@ impl Tolerances {
         self.model(m).max_drift_deg.unwrap_or(self.max_drift_deg)
     }
 }
-

@@ -8,8 +8,8 @@ use super::Figure;
 use crate::analysis::compare::{qp, zeta_xi, Comparison, ARCSEC_PER_CYCLE, MODELS};
 use crate::constants::{ARCSEC_PER_RAD, DEG_PER_RAD};
 use crate::error::Result;
-use crate::simulate::Model;
 use crate::report::{Curve, Panel, VLine};
+use crate::simulate::Model;
 
 /// Zero-padded (8x, at least 2^15 points) Hann periodogram of a complex series, as
 /// [`crate::analysis::spectrum::periodogram_hann`] (mean removed, periodic Hann window,
@@ -276,4 +276,3 @@ pub fn figures(cmp: &Comparison) -> Result<Vec<Figure>> {
     }
     Ok(figs)
 }
-

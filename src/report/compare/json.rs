@@ -6,6 +6,7 @@ use super::Figure;
 use crate::analysis::compare::{Comparison, Drift};
 use crate::simulate::Model;
 
+/// `report.json`: tables, checks, runs, tolerances, figures, provenance.
 pub fn report_json(cmp: &Comparison, figures: &[Figure]) -> Value {
     let modes: Vec<Value> = cmp
         .modes

@@ -60,7 +60,11 @@ pub fn report_md(cmp: &Comparison, figures: &[Figure]) -> String {
             "- N-body: max relative energy error {:.3e}, {} steps{}\n",
             d.energy_rel_error_max,
             d.steps,
-            if nb.complete() { "" } else { " (STOPPED EARLY)" }
+            if nb.complete() {
+                ""
+            } else {
+                " (STOPPED EARLY)"
+            }
         ));
     }
     s.push_str(&format!(
@@ -233,4 +237,3 @@ pub fn report_md(cmp: &Comparison, figures: &[Figure]) -> String {
     }
     s
 }
-

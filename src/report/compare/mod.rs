@@ -35,7 +35,10 @@ pub fn render(cmp: &mut Comparison) -> Result<Vec<(String, Vec<u8>)>> {
     let figs = figures(cmp)?;
     cmp.analysis_time_s += start.elapsed().as_secs_f64();
     let mut files = vec![
-        ("frequencies.csv".to_string(), frequencies_csv(cmp).into_bytes()),
+        (
+            "frequencies.csv".to_string(),
+            frequencies_csv(cmp).into_bytes(),
+        ),
         ("obliquity.csv".to_string(), obliquity_csv(cmp).into_bytes()),
     ];
     for f in &figs {

@@ -89,4 +89,3 @@ pub fn obliquity_csv(cmp: &Comparison) -> String {
     }
     s
 }
-
