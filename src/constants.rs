@@ -28,8 +28,8 @@ pub const C_AU_DAY: f64 = C_M_S * 86_400.0 / AU_M;
 /// Speed of light in au/yr (Julian year).
 pub const C_AU_YR: f64 = C_AU_DAY * DAYS_PER_YEAR;
 
-/// Earth mass in solar masses, the value the seed paper's notes use
-/// (M_earth = 5.972186e24 kg, Prsa et al. 2016; `../shared/notes/secular-formulas.md`).
+/// Earth mass in solar masses: the ratio of the nominal GM_earth = 3.986004e14 m^3/s^2 and
+/// GM_sun = 1.3271244e20 m^3/s^2 of IAU 2015 Resolution B3 (Prsa et al. 2016, AJ 152, 41).
 pub const MEARTH_MSUN: f64 = 3.003_489_3e-6;
 
 /// Jupiter mass in solar masses: IAU 2015 Resolution B3 nominal

@@ -19,6 +19,7 @@ struct Cli {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    milank::io::install_signal_cleanup();
     match cli.command.execute() {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

@@ -66,6 +66,24 @@ pub enum Warning {
         /// The innermost body.
         body: String,
     },
+    /// A body of more than [`crate::system::MASSIVE_COMPANION_RATIO`] of the star's mass.
+    MassiveCompanion {
+        /// The body.
+        body: String,
+        /// Its mass over the star's.
+        mass_ratio: f64,
+        /// The limit.
+        limit: f64,
+    },
+    /// Neighbours closer than 2 sqrt(3) mutual Hill radii (Gladman 1993).
+    HillUnstable {
+        /// The inner body.
+        inner: String,
+        /// The outer body.
+        outer: String,
+        /// Their separation a2 - a1 in mutual Hill radii.
+        separation_hill: f64,
+    },
     /// A peers file (reference values of another code) could not be used, or one of its
     /// values looks like another mode numbering.
     Peers(String),
@@ -90,7 +108,9 @@ impl Warning {
     /// Which models the warning is about.
     pub fn affects(&self) -> Concerns {
         match self {
-            Warning::SlowSecularConvergence { .. } => Concerns::Case,
+            Warning::SlowSecularConvergence { .. }
+            | Warning::MassiveCompanion { .. }
+            | Warning::HillUnstable { .. } => Concerns::Case,
             Warning::NearMeanMotionResonance { .. } => Concerns::Secular,
             Warning::HighEccentricity { .. } | Warning::HighMutualInclination { .. } => {
                 Concerns::Rd4
@@ -154,6 +174,26 @@ impl fmt::Display for Warning {
                 "dt = {dt_days:.4} d is more than a tenth of the innermost orbital period \
                  ({period_days:.4} d, body \"{body}\"): the Wisdom-Holman map loses accuracy \
                  (use <= 1/20)"
+            ),
+            Warning::MassiveCompanion {
+                body,
+                mass_ratio,
+                limit,
+            } => write!(
+                f,
+                "body \"{body}\": mass {mass_ratio:.3e} of the star's, above {limit:.3e} (13 \
+                 Jupiter masses per solar mass): a brown dwarf or a star, far outside the \
+                 small-mass expansions of the secular models; is the mass unit right?"
+            ),
+            Warning::HillUnstable {
+                inner,
+                outer,
+                separation_hill,
+            } => write!(
+                f,
+                "bodies \"{inner}\" and \"{outer}\" are {separation_hill:.2} mutual Hill radii \
+                 apart, fewer than 2 sqrt(3): Hill-unstable (Gladman 1993); expect close \
+                 encounters, which no secular model describes"
             ),
             Warning::Peers(m) => f.write_str(m),
         }

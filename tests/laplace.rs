@@ -5,8 +5,7 @@
 //! - trapezoid-rule quadrature of the defining integral (M&D eq. 6.67) and of its analytic
 //!   alpha-derivatives (differentiation under the integral sign), `tests/common/secular_oracle.rs`;
 //! - the closed form b_{1/2}^(0) = (4/pi) K(alpha) through the arithmetic-geometric mean;
-//! - the derivative recurrences of M&D eqs. 6.70-6.71 (as written in
-//!   /work/shared/notes/secular-formulas.md);
+//! - the derivative recurrences of M&D eqs. 6.70-6.71;
 //! - the recurrences in j (M&D eq. 6.69) and in s (Brouwer & Clemence 1961, ch. 15);
 //! - Richardson-extrapolated central differences.
 //!

@@ -17,7 +17,7 @@ trap 'rm -rf "$work"' EXIT
 strip_json() {
   python3 - "$1" <<'PY'
 import json, sys, re
-vol = re.compile(r"(run_time|_time_s$|time_s$|commit|version|case_file|^file$|seconds)")
+vol = re.compile(r"(run_time|_time_s$|time_s$|commit|version|case_file|^file$|seconds|^provenance$|^derived$)")
 def clean(v):
     if isinstance(v, dict):
         return {k: clean(x) for k, x in v.items() if not vol.search(k)}
@@ -29,7 +29,7 @@ PY
 }
 hash_dir() {
   local label=$1 dir=$2
-  for f in $(cd "$dir" && ls | sort); do
+  for f in $(cd "$dir" && ls | grep -vx "case.toml" | sort); do
     case "$f" in
       *.json) h=$(strip_json "$dir/$f" | sha256sum | cut -c1-16) ;;
       *.md) h=$(grep -viE 'time|commit|version|[0-9.]+ s\b' "$dir/$f" | sha256sum | cut -c1-16) ;;

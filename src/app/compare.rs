@@ -16,9 +16,9 @@ use super::SpanArgs;
 pub struct Args {
     /// Case file (TOML).
     pub case: PathBuf,
-    /// Output directory (written atomically: created or replaced when complete).
-    #[arg(long)]
-    pub out: PathBuf,
+    #[command(flatten)]
+    /// Output directory.
+    pub out: super::OutArgs,
     #[command(flatten)]
     /// Span overrides.
     pub span: SpanArgs,
@@ -53,10 +53,12 @@ pub fn compare_case(c: &Case, progress: bool) -> Result<Comparison> {
 /// Runs `compare`.
 pub fn execute(a: Args) -> Result<()> {
     let c = super::load_case(&a.case, None, &a.span)?;
+    let out = super::open_output(&a.out, &c.path)?;
     let mut cmp = compare_case(&c, !a.quiet)?;
     super::print_warnings(&cmp.warnings);
-    let files = crate::report::compare::render(&mut cmp)?;
-    let dir = super::write_dir(&a.out, &files)?;
+    let mut files = crate::report::compare::render(&mut cmp)?;
+    files.push(super::case_copy(&c)?);
+    let dir = super::write_output(out, &files)?;
     let partial = format!(
         "the comparison of the output up to then is in {}",
         dir.display()

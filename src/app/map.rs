@@ -18,9 +18,9 @@ pub struct Args {
     /// The body (needs a [body.spin]).
     #[arg(long)]
     pub body: String,
-    /// Output directory (written atomically: created or replaced when complete).
-    #[arg(long)]
-    pub out: PathBuf,
+    #[command(flatten)]
+    /// Output directory.
+    pub out: super::OutArgs,
     /// Rotation periods LO:HI:N in days, log-spaced.
     #[arg(long, default_value = "0.3:3:40")]
     pub periods: String,
@@ -31,7 +31,10 @@ pub struct Args {
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     pub psi_plus_longa: f64,
     /// Orbit model (overrides the case's `[run] model`).
-    #[arg(long, help = "Orbit model: ll2 | rd4 (overrides [run] model; nbody is refused).")]
+    #[arg(
+        long,
+        help = "Orbit model: ll2 | rd4 (overrides [run] model; nbody is refused)."
+    )]
     pub model: Option<String>,
     #[command(flatten)]
     /// Span overrides.
@@ -46,6 +49,9 @@ pub fn execute(a: Args) -> Result<()> {
     let model = super::parse_model(a.model.as_deref())?;
     let c = super::load_case(&a.case, model, &a.span)?;
     let sys = c.prepare()?;
+    let out = super::open_output(&a.out, &c.path)?;
+    let before = c.preflight_warnings(&sys);
+    super::print_warnings(&before);
     let grid = MapGrid {
         rot_periods_days: super::parse_periods(&a.periods)?,
         obliquities_deg: super::parse_linear("--obliquities", &a.obliquities)?,
@@ -55,17 +61,18 @@ pub fn execute(a: Args) -> Result<()> {
     let mut w = c.warnings.clone();
     w.append(&mut map.warnings);
     map.warnings = w;
-    super::print_warnings(&map.warnings);
+    super::print_warnings(&super::new_warnings(&map.warnings, &before));
     let files = vec![
         ("map.csv".to_string(), map_csv(&map).into_bytes()),
         ("cassini.csv".to_string(), cassini_csv(&map).into_bytes()),
         ("map.svg".to_string(), render_map(&map)?.into_bytes()),
         (
             "map.json".to_string(),
-            map_json(&c.name, &c.path, &map).into_bytes(),
+            map_json(&c.name, &c.path, &map, super::provenance_json(&c)).into_bytes(),
         ),
+        super::case_copy(&c)?,
     ];
-    let dir = super::write_dir(&a.out, &files)?;
+    let dir = super::write_output(out, &files)?;
     if !a.quiet {
         eprintln!(
             "milank: map of {} ({} points, {} model, {} yr) written to {} in {:.1} s",

@@ -16,7 +16,7 @@ use std::path::{Path, PathBuf};
 
 use crate::case::{Case, RunOverrides};
 use crate::error::{Error, Result};
-use crate::io::OutputDir;
+use crate::io::{OutputDir, Replace};
 use crate::simulate::Model;
 use crate::warning::Warning;
 
@@ -74,7 +74,11 @@ pub struct SpanArgs {
     )]
     pub years: Option<f64>,
     /// Output cadence in years (overrides `[run] output_years`).
-    #[arg(long, help = "Output cadence in years (overrides [run] output_years).")]
+    #[arg(
+        long,
+        allow_hyphen_values = true,
+        help = "Output cadence in years (overrides [run] output_years)."
+    )]
     pub output_years: Option<f64>,
 }
 
@@ -129,13 +133,43 @@ pub fn body_error(e: Error) -> Error {
     }
 }
 
-/// Writes `files` into `dir` atomically (a temporary sibling renamed onto `dir`).
-pub fn write_dir(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<PathBuf> {
-    let out = OutputDir::create(dir)?;
+/// `--out DIR` and `--force` of the commands that write a directory.
+#[derive(clap::Args, Debug, Clone)]
+pub struct OutArgs {
+    /// Output directory (written atomically: created, or replaced when milank wrote it).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Replace DIR even if milank did not write it (never one holding the case file or the
+    /// working directory).
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// Opens the output directory before any work: refuses a directory milank did not write
+/// (without `--force`) or one holding `case_file`, and checks that it can be written.
+pub fn open_output(out: &OutArgs, case_file: &Path) -> Result<OutputDir> {
+    let replace = if out.force {
+        Replace::Force
+    } else {
+        Replace::OwnOnly
+    };
+    OutputDir::create(&out.out, replace, &[case_file]).map_err(|e| match e {
+        Error::Argument(m) => Error::Usage(format!("--out: {m}")),
+        other => other,
+    })
+}
+
+/// Writes `files` into the opened directory and commits it; a replaced directory that could
+/// not be removed is a warning, not an error (the new output is in place).
+pub fn write_output(out: OutputDir, files: &[(String, Vec<u8>)]) -> Result<PathBuf> {
     for (name, bytes) in files {
         out.write(name, bytes)?;
     }
-    out.commit()
+    let (dir, warning) = out.commit()?;
+    if let Some(w) = warning {
+        eprintln!("warning: {w}");
+    }
+    Ok(dir)
 }
 
 /// `LO:HI:N` as numbers (None when malformed).
@@ -188,4 +222,38 @@ pub fn print_stdout(text: &str) -> Result<()> {
             source: e,
         }),
     }
+}
+
+/// The warnings of `all` not already in `printed`.
+pub fn new_warnings(all: &[Warning], printed: &[Warning]) -> Vec<Warning> {
+    all.iter()
+        .filter(|w| !printed.contains(w))
+        .cloned()
+        .collect()
+}
+
+/// Where an output came from: milank's version and commit, the case file and its SHA-256
+/// (and that of a state-vector CSV it names), the command line.
+pub fn provenance_json(case: &Case) -> serde_json::Value {
+    use crate::io::provenance::{file_sha256, git_commit, VERSION};
+    serde_json::json!({
+        "milank_version": VERSION,
+        "git_commit": git_commit(),
+        "case_file": case.path.display().to_string(),
+        "case_sha256": file_sha256(&case.path),
+        "command_line": std::env::args().collect::<Vec<_>>(),
+        "copied_case": CASE_COPY,
+    })
+}
+
+/// The name of the copy of the case file written beside the outputs.
+pub const CASE_COPY: &str = "case.toml";
+
+/// The case file's text, to be written as [`CASE_COPY`] beside the outputs.
+pub fn case_copy(case: &Case) -> Result<(String, Vec<u8>)> {
+    let bytes = std::fs::read(&case.path).map_err(|e| Error::Io {
+        path: case.path.clone(),
+        source: e,
+    })?;
+    Ok((CASE_COPY.to_string(), bytes))
 }

@@ -5,6 +5,7 @@ use std::path::PathBuf;
 
 use crate::error::Result;
 use crate::io::run_output::{body_csv, summary_json};
+use crate::simulate::RunResult;
 
 use super::SpanArgs;
 
@@ -13,9 +14,9 @@ use super::SpanArgs;
 pub struct Args {
     /// Case file (TOML).
     pub case: PathBuf,
-    /// Output directory (written atomically: created or replaced when complete).
-    #[arg(long)]
-    pub out: PathBuf,
+    #[command(flatten)]
+    /// Output directory.
+    pub out: super::OutArgs,
     /// Orbit model (overrides the case's `[run] model`).
     #[arg(long, help = "Orbit model: ll2 | rd4 | nbody (overrides [run] model).")]
     pub model: Option<String>,
@@ -32,17 +33,24 @@ pub fn execute(a: Args) -> Result<()> {
     let model = super::parse_model(a.model.as_deref())?;
     let c = super::load_case(&a.case, model, &a.span)?;
     let sys = c.prepare()?;
+    let out = super::open_output(&a.out, &c.path)?;
+    let before = c.preflight_warnings(&sys);
+    super::print_warnings(&before);
     let res = c.run_prepared(&sys, !a.quiet)?;
-    super::print_warnings(&res.warnings);
+    super::print_warnings(&super::new_warnings(&res.warnings, &before));
     let mut files: Vec<(String, Vec<u8>)> = res
         .bodies
         .iter()
         .map(|b| (format!("{}.csv", b.name), body_csv(b).into_bytes()))
         .collect();
-    let summary = serde_json::to_string_pretty(&summary_json(&c.name, &c.path, &res))
+    let mut summary = summary_json(&c.name, &c.path, &res);
+    summary["provenance"] = super::provenance_json(&c);
+    summary["derived"] = derived_json(&sys, &res)?;
+    let summary = serde_json::to_string_pretty(&summary)
         .expect("summary.json holds only strings and numbers");
     files.push(("summary.json".into(), summary.into_bytes()));
-    let dir = super::write_dir(&a.out, &files)?;
+    files.push(super::case_copy(&c)?);
+    let dir = super::write_output(out, &files)?;
     if let Some(e) = res.stop_error(&format!(
         "the output up to then is in {} (summary.json has \"complete\": false)",
         dir.display()
@@ -60,4 +68,39 @@ pub fn execute(a: Args) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// Every quantity of the run the user did not give: per spin body the J2 used and the
+/// precession constant alpha at the initial orbit (seed paper Eqs. 25, 29), the
+/// integrator tolerance, and for N-body the step and the averaging block.
+pub fn derived_json(sys: &crate::system::System, res: &RunResult) -> Result<serde_json::Value> {
+    use crate::constants::ARCSEC_PER_RAD;
+    let mut spins = serde_json::Map::new();
+    for (j, b) in sys.bodies.iter().enumerate() {
+        if b.spin.is_none() {
+            continue;
+        }
+        let (p, _) = crate::simulate::spin_params(sys, j)?;
+        let el = &b.elements;
+        spins.insert(
+            b.name.clone(),
+            serde_json::json!({
+                "rot_period_days": p.physics.rot_period_days,
+                "j2": p.j2_effective(),
+                "j2_rule": if p.physics.j2.is_some() { "given" } else { "hydrostatic (seed paper Eq. 25, Venus floor)" },
+                "moi": p.physics.moi,
+                "precession_constant_arcsec_yr": p.precession_constant_rad_yr(el.a_au, el.e) * ARCSEC_PER_RAD,
+                "forced_precession_arcsec_yr": p.physics.forced_precession_arcsec_yr,
+                "obliquity0_deg": p.obliquity0_rad.to_degrees(),
+            }),
+        );
+    }
+    let s = &res.settings;
+    Ok(serde_json::json!({
+        "spins": spins,
+        "tolerance": s.tolerance,
+        "plane": match s.plane { crate::system::Plane::Invariable => "invariable", crate::system::Plane::Input => "input" },
+        "nbody_dt_days": res.nbody.as_ref().map(|d| d.dt_days),
+        "nbody_filter_years": res.nbody.as_ref().map(|d| d.filter_years),
+    }))
 }

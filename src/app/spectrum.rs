@@ -22,6 +22,7 @@ pub struct Args {
 
 /// Runs `spectrum`.
 pub fn execute(a: Args) -> Result<()> {
+    crate::system::validate_name("--body", &a.body)?;
     let text = spectrum_text(&a.dir, &a.body, a.peaks)?;
     super::print_stdout(&text)
 }
@@ -48,6 +49,22 @@ pub fn spectrum_text(dir: &Path, body: &str, n_peaks: usize) -> Result<String> {
             path.display(),
             time.len()
         )));
+    }
+    // Each line needs about four samples of the series to be told from its neighbours;
+    // more lines than that only split the strongest ones (and change their amplitudes).
+    let max_peaks = time.len() / 4;
+    let n_peaks = if n_peaks > max_peaks {
+        eprintln!(
+            "milank: --peaks {n_peaks} is more than {} rows can resolve; giving {max_peaks} \
+             lines per series (a quarter of the rows)",
+            time.len()
+        );
+        max_peaks
+    } else {
+        n_peaks
+    };
+    if n_peaks == 0 {
+        return Err(Error::Usage("--peaks must be at least 1".into()));
     }
     let dt = time[1] - time[0];
     let uniform = time

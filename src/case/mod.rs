@@ -52,10 +52,7 @@ const ROOT_KEYS: &str = "name, star, body, states, run, compare";
 impl Case {
     /// Reads and checks a case file.
     pub fn from_file(path: &Path, overrides: &RunOverrides) -> Result<Case> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
-            path: path.to_path_buf(),
-            source: e,
-        })?;
+        let text = reader::read_text(path, "case file", reader::MAX_CASE_BYTES)?;
         Case::from_str(&text, path, overrides)
     }
 
@@ -63,10 +60,21 @@ impl Case {
     pub fn from_str(text: &str, path: &Path, overrides: &RunOverrides) -> Result<Case> {
         let root: toml::Table = toml::from_str(text).map_err(|e| Error::Parse {
             file: path.to_path_buf(),
-            message: e.to_string().trim_end().replace('\n', " "),
+            // The parser's own message: line, column and a caret under the error.
+            message: e.to_string().trim_end().to_string(),
         })?;
         let ctx = Ctx { file: path };
         let mut r = Table::new(&ctx, "", &root);
+        // `[Run]` for `[run]`: name the fix, not a missing table.
+        for k in root.keys() {
+            let top = ["name", "star", "body", "states", "run", "compare"];
+            if let Some(want) = top.iter().find(|t| **t != k && t.eq_ignore_ascii_case(k)) {
+                return Err(ctx.err(
+                    k,
+                    format!("unknown key: keys are case-sensitive; did you mean `{want}`?"),
+                ));
+            }
+        }
         let name = r.req_str("name")?.to_string();
         let run = run::parse_run(&ctx, &mut r, overrides)?;
         let states = r.opt_table("states")?;
@@ -164,6 +172,14 @@ impl Case {
         w.append(&mut res.warnings);
         res.warnings = w;
         Ok(res)
+    }
+
+    /// The warnings of a run of this case known before it starts: the case's own, then
+    /// [`crate::simulate::preflight_warnings`].
+    pub fn preflight_warnings(&self, sys: &System) -> Vec<Warning> {
+        let mut w = self.warnings.clone();
+        w.extend(crate::simulate::preflight_warnings(sys, &self.run));
+        w
     }
 
     /// The file name of the case without its extension (names peers files).

@@ -90,8 +90,28 @@ impl<'a, 'c> Table<'a, 'c> {
     }
 
     pub(crate) fn req_f64(&mut self, k: &'a str, range: &str) -> Result<f64> {
-        self.opt_f64(k)?
-            .ok_or_else(|| self.err(k, format!("missing (required; a number, {range})")))
+        self.opt_f64(k)?.ok_or_else(|| {
+            self.err(
+                k,
+                format!("missing (required; a number, {range}){}", self.misspelt(k)),
+            )
+        })
+    }
+
+    /// For a missing key `k`: a note naming a key of the table that looks like a misspelling
+    /// of it (case or up to two letters), or nothing.
+    pub(crate) fn misspelt(&self, k: &str) -> String {
+        let found = self
+            .t
+            .keys()
+            .filter(|x| !self.used.contains(x.as_str()) && x.as_str() != k)
+            .find(|x| near(x, k));
+        match found {
+            Some(x) => {
+                format!("; the table has `{x}`: did you mean `{k}`? (keys are case-sensitive)")
+            }
+            None => String::new(),
+        }
     }
 
     pub(crate) fn opt_str(&mut self, k: &'a str) -> Result<Option<&'a str>> {
@@ -103,8 +123,12 @@ impl<'a, 'c> Table<'a, 'c> {
     }
 
     pub(crate) fn req_str(&mut self, k: &'a str) -> Result<&'a str> {
-        self.opt_str(k)?
-            .ok_or_else(|| self.err(k, "missing (required; a string)"))
+        self.opt_str(k)?.ok_or_else(|| {
+            self.err(
+                k,
+                format!("missing (required; a string){}", self.misspelt(k)),
+            )
+        })
     }
 
     pub(crate) fn opt_bool(&mut self, k: &'a str) -> Result<Option<bool>> {
@@ -123,11 +147,23 @@ impl<'a, 'c> Table<'a, 'c> {
         }
     }
 
-    /// Errors on any key not read.
+    /// Errors on any key not read, suggesting the nearest allowed key of `allowed_hint` (a
+    /// list such as "a_au, e, mass_mearth | mass_mjup").
     pub(crate) fn finish(self, allowed_hint: &str) -> Result<()> {
         for k in self.t.keys() {
             if !self.used.contains(k.as_str()) {
-                return Err(self.err(k, format!("unknown key (allowed here: {allowed_hint})")));
+                let suggestion = allowed_hint
+                    .split([',', '|', '+'])
+                    .map(str::trim)
+                    .filter(|a| !a.is_empty())
+                    .filter(|a| near(k, a))
+                    .min_by_key(|a| edit_distance(&k.to_lowercase(), &a.to_lowercase()))
+                    .map(|a| format!("; did you mean `{a}`?"))
+                    .unwrap_or_default();
+                return Err(self.err(
+                    k,
+                    format!("unknown key{suggestion} (allowed here: {allowed_hint})"),
+                ));
             }
         }
         Ok(())
@@ -143,4 +179,72 @@ impl Table<'_, '_> {
             Err(self.err(k, limit.message(x)))
         }
     }
+}
+
+/// Levenshtein distance (characters).
+pub(crate) fn edit_distance(a: &str, b: &str) -> usize {
+    let a: Vec<char> = a.chars().collect();
+    let b: Vec<char> = b.chars().collect();
+    let mut prev: Vec<usize> = (0..=b.len()).collect();
+    for i in 1..=a.len() {
+        let mut cur = vec![i; b.len() + 1];
+        for j in 1..=b.len() {
+            let sub = prev[j - 1] + usize::from(a[i - 1] != b[j - 1]);
+            cur[j] = sub.min(prev[j] + 1).min(cur[j - 1] + 1);
+        }
+        prev = cur;
+    }
+    prev[b.len()]
+}
+
+/// Whether `a` looks like a misspelling of `b`: equal ignoring case, or within two edits
+/// (one for keys of four letters or fewer).
+pub(crate) fn near(a: &str, b: &str) -> bool {
+    let (la, lb) = (a.to_lowercase(), b.to_lowercase());
+    let max = if lb.len() <= 4 { 1 } else { 2 };
+    la == lb || edit_distance(&la, &lb) <= max
+}
+
+/// Largest case file read, bytes.
+pub const MAX_CASE_BYTES: u64 = 1 << 20;
+/// Largest state-vector CSV read, bytes.
+pub const MAX_CSV_BYTES: u64 = 64 << 20;
+
+/// Reads a text file of at most `max_bytes`: a missing file, a file too large (or endless,
+/// such as /dev/zero) and text that is not UTF-8 are input errors naming the file.
+pub(crate) fn read_text(path: &Path, what: &str, max_bytes: u64) -> Result<String> {
+    use std::io::Read;
+    let bad = |m: String| Error::Parse {
+        file: path.to_path_buf(),
+        message: m,
+    };
+    let f = std::fs::File::open(path).map_err(|e| match e.kind() {
+        std::io::ErrorKind::NotFound => bad(format!("no such {what}")),
+        _ => Error::Io {
+            path: path.to_path_buf(),
+            source: e,
+        },
+    })?;
+    if f.metadata().is_ok_and(|m| m.is_dir()) {
+        return Err(bad(format!("is a directory, not a {what}")));
+    }
+    let mut bytes = Vec::new();
+    f.take(max_bytes + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| Error::Io {
+            path: path.to_path_buf(),
+            source: e,
+        })?;
+    if bytes.len() as u64 > max_bytes {
+        return Err(bad(format!(
+            "larger than {} MiB: not a {what}",
+            max_bytes >> 20
+        )));
+    }
+    String::from_utf8(bytes).map_err(|e| {
+        bad(format!(
+            "not UTF-8 text (invalid byte at offset {})",
+            e.utf8_error().valid_up_to()
+        ))
+    })
 }

@@ -140,5 +140,17 @@ fn apply_overrides(ctx: &Ctx, mut run: RunSettings, o: &RunOverrides) -> Result<
         .map_err(|e| named(e, o.output_years.is_some(), "output_years"))?;
     run.check_span()
         .map_err(|e| named(e, o.output_years.is_some(), "output_years"))?;
+    if let Some(f) = run.nbody.filter_years {
+        if f > run.years.abs() {
+            return Err(ctx.err(
+                "run.filter_years",
+                format!(
+                    "{f} yr is longer than the run (|years| = {} yr): the averaging blocks \
+                     must fit in it (the default is 10 orbital periods, far shorter)",
+                    run.years.abs()
+                ),
+            ));
+        }
+    }
     Ok(run)
 }

@@ -26,10 +26,7 @@ pub struct StateRow {
 /// Reads a barycentric state-vector CSV (columns `name,gm_au3_day2,mass_msun,x_au,y_au,z_au,
 /// vx_au_day,vy_au_day,vz_au_day`; lines starting with `#` are comments).
 pub fn read_state_csv(path: &Path) -> Result<Vec<StateRow>> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
-        path: path.to_path_buf(),
-        source: e,
-    })?;
+    let text = super::reader::read_text(path, "state-vector CSV", super::reader::MAX_CSV_BYTES)?;
     let perr = |m: String| Error::Parse {
         file: path.to_path_buf(),
         message: m,
@@ -55,14 +52,24 @@ pub fn read_state_csv(path: &Path) -> Result<Vec<StateRow>> {
         col("vy_au_day")?,
         col("vz_au_day")?,
     ];
-    let mut rows = Vec::new();
+    let mut rows: Vec<StateRow> = Vec::new();
     let mut seen = BTreeSet::new();
     for (line, rec) in rdr.records().enumerate() {
         let rec = rec.map_err(|e| perr(e.to_string()))?;
         let name = rec.get(ci[0]).unwrap_or("").to_string();
-        if !seen.insert(name.clone()) {
-            // Files may repeat a header block; skip exact repeats of a body.
-            continue;
+        if name.is_empty() {
+            return Err(perr(format!("row {}: empty name", line + 1)));
+        }
+        if !seen.insert(name.to_lowercase()) {
+            let first = rows
+                .iter()
+                .position(|r| r.name.eq_ignore_ascii_case(&name))
+                .map_or(0, |i| i + 1);
+            return Err(perr(format!(
+                "row {} (\"{name}\") repeats the name of row {first}: every row must name a \
+                 different body (names that differ only in case collide as file names)",
+                line + 1
+            )));
         }
         let mut x = [0.0; 7];
         for (j, c) in ci[1..].iter().enumerate() {
@@ -91,6 +98,10 @@ pub fn read_state_csv(path: &Path) -> Result<Vec<StateRow>> {
     }
     Ok(rows)
 }
+
+/// Largest relative difference between an `a_au` override and the osculating semi-major axis
+/// of its row (mean and osculating a of the planets differ by < 1e-3).
+pub const MAX_A_OVERRIDE_OFFSET: f64 = 0.05;
 
 pub(crate) fn read_states_case(
     ctx: &Ctx,
@@ -193,7 +204,26 @@ pub(crate) fn read_states_case(
             continue;
         }
         let ex = extras.iter().find(|e| e.row == r.name);
-        let name = ex.map(|e| e.name.clone()).unwrap_or_else(|| r.name.clone());
+        let name = match ex {
+            Some(e) => e.name.clone(),
+            None => {
+                // A row name becomes a file name: it must pass the body-name rules.
+                validate_name("", &r.name).map_err(|_| {
+                    ctx.err(
+                        "states.file",
+                        format!(
+                            "row \"{}\" of {}: not a valid body name (1-64 characters from \
+                             A-Z a-z 0-9 - _ . +; it names the output file): add a [[body]] \
+                             with name = \"...\" and row = \"{}\"",
+                            r.name,
+                            csv_path.display(),
+                            r.name
+                        ),
+                    )
+                })?;
+                r.name.clone()
+            }
+        };
         let v = scale(r.v_au_day, yr);
         let rel_r = elements::sub(r.r_au, star_state.0);
         let rel_v = elements::sub(v, star_state.1);
@@ -207,6 +237,24 @@ pub(crate) fn read_states_case(
                 ),
             )
         })?;
+        if let Some(a) = ex.and_then(|e| e.a) {
+            // A mean semi-major axis differs from the osculating one by far less than this.
+            let off = (a - el.a_au).abs() / el.a_au;
+            if off > MAX_A_OVERRIDE_OFFSET {
+                return Err(ctx.err(
+                    &format!("body \"{name}\".a_au"),
+                    format!(
+                        "{a} au is {:.1}% from the osculating semi-major axis of row \"{}\" \
+                         ({:.6} au); allowed within {}% (a mean a differs from the osculating \
+                         one by far less)",
+                        100.0 * off,
+                        r.name,
+                        el.a_au,
+                        100.0 * MAX_A_OVERRIDE_OFFSET
+                    ),
+                ));
+            }
+        }
         bodies.push(BodySpec {
             name,
             mass_msun: r.mass_msun,

@@ -44,7 +44,12 @@ pub fn cassini_csv(map: &ObliquityMap) -> String {
 }
 
 /// `map.json`: grid, extremes, Cassini modes, warnings, run time, provenance.
-pub fn map_json(case_name: &str, case_file: &Path, map: &ObliquityMap) -> String {
+pub fn map_json(
+    case_name: &str,
+    case_file: &Path,
+    map: &ObliquityMap,
+    provenance: serde_json::Value,
+) -> String {
     let (mut best, mut worst) = (map.cells[0], map.cells[0]);
     for c in &map.cells {
         if c.amplitude_deg > best.amplitude_deg {
@@ -82,6 +87,7 @@ pub fn map_json(case_name: &str, case_file: &Path, map: &ObliquityMap) -> String
         "warnings": map.warnings.iter().map(|w| w.to_string()).collect::<Vec<_>>(),
         "run_time_s": map.run_time_s,
         "milank_version": super::provenance::VERSION,
+        "provenance": provenance,
     });
     serde_json::to_string_pretty(&v).expect("map.json holds only strings and numbers") + "\n"
 }

@@ -30,10 +30,22 @@ impl RunTable {
         let mut rows = Vec::new();
         for (i, l) in lines.enumerate() {
             let r: std::result::Result<Vec<f64>, _> = l.split(',').map(|x| x.parse()).collect();
-            rows.push(r.map_err(|_| Error::Parse {
+            let r = r.map_err(|_| Error::Parse {
                 file: path.clone(),
-                message: format!("row {}: not a row of numbers", i + 2),
-            })?);
+                message: format!("line {}: not a row of numbers", i + 2),
+            })?;
+            if r.len() != header.len() {
+                return Err(Error::Parse {
+                    file: path.clone(),
+                    message: format!(
+                        "line {}: {} fields where the header has {} (a truncated file?)",
+                        i + 2,
+                        r.len(),
+                        header.len()
+                    ),
+                });
+            }
+            rows.push(r);
         }
         Ok(RunTable { header, rows })
     }

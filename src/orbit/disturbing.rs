@@ -27,8 +27,7 @@
 //! The semi-major-axis functions f1..f26 (Murray & Dermott 1999, Table B.3; the seed paper
 //! does not restate them) are built in [`SemiMajorAxisFunctions::new`] from Laplace
 //! coefficients b_{1/2}^(0,1,2), b_{3/2}^(0,1,2), b_{5/2}^(0,2) and their alpha-derivatives
-//! ([`crate::orbit::laplace`]), as transcribed in the project notes
-//! (`/work/shared/notes/secular-formulas.md`).
+//! ([`crate::orbit::laplace`]), as Murray & Dermott (1999) Appendix B gives them.
 //!
 //! # Validity
 //! 4th order in e and sin(i/2): the neglected terms are O(6) in (e, e', s, s') (odd orders

@@ -187,6 +187,9 @@ impl OdeSystem for Rd4Model {
     }
 }
 
+/// Relative distance past the end of the run that counts as rounding (a few ulps).
+const END_ROUNDING: f64 = 1e-12;
+
 /// The RD4 run as a lazily advanced orbit history (time in years from the start).
 pub struct Rd4History {
     model: Rd4Model,
@@ -278,6 +281,17 @@ impl Rd4History {
         &self.model
     }
 
+    /// `t`, or the end of the run when `t` lies past it by rounding only (a stage time
+    /// `t + h` of a step that ends exactly at the end can fall an ulp beyond it).
+    fn clamp_to_end(&self, t: f64) -> f64 {
+        let over = (t - self.t_end) * self.dir;
+        if over > 0.0 && over <= END_ROUNDING * self.t_end.abs().max(1.0) {
+            self.t_end
+        } else {
+            t
+        }
+    }
+
     fn advance_to(&mut self, t: f64) -> Result<()> {
         while (t - self.ig.t()) * self.dir > 0.0 {
             if (self.ig.t() - self.t_end) * self.dir >= 0.0 {
@@ -307,6 +321,7 @@ impl Rd4History {
 
     /// The full state (h, k, p, q per body) and its derivative at `t`.
     pub fn state_at(&mut self, t: f64) -> Result<(&[f64], &[f64])> {
+        let t = self.clamp_to_end(t);
         if t != self.cache_t {
             if t * self.dir <= 0.0 {
                 self.cache_y.copy_from_slice(&self.y0);

@@ -175,6 +175,17 @@ impl RunResult {
     }
 }
 
+/// The warnings a run of `sys` with `settings` will carry, known before it starts: the
+/// validity warnings that concern its model and, for N-body, a step too large for the
+/// innermost orbit. Print them before integrating.
+pub fn preflight_warnings(sys: &System, settings: &RunSettings) -> Vec<Warning> {
+    let mut w = OrbitSource::validity_warnings(settings.model, sys);
+    if settings.model == Model::Nbody {
+        w.extend(nbody::step_warning(sys, settings));
+    }
+    w
+}
+
 /// Output times 0, T, 2T, ... up to and including `years` (sign of `years`).
 pub fn output_times(years: f64, output_years: f64) -> Vec<f64> {
     let n = (years.abs() / output_years + 1e-9).floor() as usize;
@@ -222,7 +233,23 @@ pub fn spin_params(sys: &System, j: usize) -> Result<(SpinParams, SpinState)> {
 pub fn run(sys: &System, settings: &RunSettings, progress: bool) -> Result<RunResult> {
     let mut tick = progress_fn(progress, settings.years);
     let start = Instant::now();
-    let mut source = OrbitSource::new(sys, settings, Reuse::Once, tick.as_mut())?;
+    let mut source = match OrbitSource::new(sys, settings, Reuse::Once, tick.as_mut()) {
+        Ok(s) => s,
+        // An N-body run that stops before its first block (during the backward padding of
+        // the filter): no rows, but a result that says why.
+        Err(e @ Error::Stopped { .. }) => {
+            return Ok(RunResult {
+                model: settings.model,
+                settings: *settings,
+                bodies: empty_series(sys),
+                warnings: preflight_warnings(sys, settings),
+                run_time_s: start.elapsed().as_secs_f64(),
+                stop: Some(Stop::from_error(e)?),
+                nbody: None,
+            })
+        }
+        Err(e) => return Err(e),
+    };
     let mut res = run_on(sys, settings, &mut source, tick.as_mut())?;
     res.run_time_s = start.elapsed().as_secs_f64();
     Ok(res)
@@ -239,23 +266,19 @@ pub fn run_on(
 ) -> Result<RunResult> {
     let start = Instant::now();
     let times = settings.output_times();
-    let mut warnings = OrbitSource::validity_warnings(settings.model, sys);
+    let warnings = preflight_warnings(sys, settings);
     let times = source.usable_times(&times);
-    let mut series: Vec<BodySeries> = sys
-        .bodies
-        .iter()
-        .map(|b| BodySeries {
-            name: b.name.clone(),
-            orbit: Vec::new(),
-            spin: None,
-        })
-        .collect();
+    let mut series = empty_series(sys);
     let spin_bodies: Vec<usize> = (0..sys.bodies.len())
         .filter(|&j| sys.bodies[j].spin.is_some())
         .collect();
     let opts = spin_options(settings.tolerance);
     let track = settings.model == Model::Rd4;
     for (k, &j) in spin_bodies.iter().enumerate() {
+        if times.is_empty() {
+            series[j].spin = Some(Vec::new());
+            continue;
+        }
         let (p, init) = source.spin_start(sys, j)?;
         let mut hist = source.history(k == 0)?;
         let samples = if k == 0 && track {
@@ -275,10 +298,7 @@ pub fn run_on(
         s.orbit = r;
     }
     let (stop, nbody) = match &*source {
-        OrbitSource::Nbody(nb) => {
-            warnings.extend(nb.warnings.iter().cloned());
-            (nb.stop.clone(), Some(nb.diagnostics.clone()))
-        }
+        OrbitSource::Nbody(nb) => (nb.stop.clone(), Some(nb.diagnostics.clone())),
         _ => (None, None),
     };
     Ok(RunResult {
@@ -290,6 +310,18 @@ pub fn run_on(
         stop,
         nbody,
     })
+}
+
+/// One empty series per body (a spin body gets an empty spin series).
+fn empty_series(sys: &System) -> Vec<BodySeries> {
+    sys.bodies
+        .iter()
+        .map(|b| BodySeries {
+            name: b.name.clone(),
+            orbit: Vec::new(),
+            spin: b.spin.as_ref().map(|_| Vec::new()),
+        })
+        .collect()
 }
 
 /// An orbit history that reports progress as the spin solver asks for later times.

@@ -111,14 +111,7 @@ impl NbodyRun {
         let sim = build_simulation(sys, settings)?;
         let dt = sim.dt_yr();
         let periods: Vec<f64> = (0..sys.bodies.len()).map(|i| period_yr(sys, i)).collect();
-        let mut warnings = Vec::new();
-        if dt.abs() > periods[0] / 10.0 {
-            warnings.push(Warning::LargeTimeStep {
-                dt_days: dt * DAYS_PER_YEAR,
-                period_days: periods[0] * DAYS_PER_YEAR,
-                body: sys.bodies[0].name.clone(),
-            });
-        }
+        let warnings = step_warning(sys, settings).into_iter().collect();
         let block = match settings.nbody.filter_years {
             Some(b) => b,
             None => {
@@ -139,7 +132,11 @@ impl NbodyRun {
             None => None,
             Some(e) => Some(Stop::from_error(e)?),
         };
-        let usable = usable_times(times, direction, info.t_last_yr);
+        let usable = if hist.len() < MIN_NODES {
+            Vec::new()
+        } else {
+            usable_times(times, direction, info.t_last_yr)
+        };
         let orbit = filtered_or_osculating(&hist, &info.osculating, &usable, settings, sys)?;
         Ok(NbodyRun {
             orbit,
@@ -166,6 +163,9 @@ impl NbodyRun {
 
     /// The output times up to the last filtered time (all of them unless the run stopped).
     pub fn usable_times(&self, times: &[f64]) -> Vec<f64> {
+        if self.history.len() < MIN_NODES {
+            return Vec::new();
+        }
         usable_times(times, self.direction, self.t_last_yr)
     }
 
@@ -192,11 +192,26 @@ impl NbodyRun {
     }
 }
 
+/// [`Warning::LargeTimeStep`] when the step of `settings` exceeds a tenth of the innermost
+/// orbital period of `sys`.
+pub fn step_warning(sys: &System, settings: &RunSettings) -> Option<Warning> {
+    let dt = settings.nbody.dt_yr(sys);
+    let p0 = period_yr(sys, 0);
+    (dt.abs() > p0 / 10.0).then(|| Warning::LargeTimeStep {
+        dt_days: dt * DAYS_PER_YEAR,
+        period_days: p0 * DAYS_PER_YEAR,
+        body: sys.bodies[0].name.clone(),
+    })
+}
+
 fn period_yr(sys: &System, i: usize) -> f64 {
     let b = &sys.bodies[i];
     std::f64::consts::TAU
         / crate::orbit::ll2::mean_motion_rad_yr(sys.star_mass_msun, b.mass_msun, b.elements.a_au)
 }
+
+/// Fewest filtered nodes that can be interpolated (a run that stopped before has no rows).
+const MIN_NODES: usize = 6;
 
 fn usable_times(times: &[f64], dir: f64, t_last: f64) -> Vec<f64> {
     times

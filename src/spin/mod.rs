@@ -2,8 +2,8 @@
 //!
 //! # Method
 //!
-//! Equation numbers are those of the seed paper counted in its LaTeX source
-//! (`shared/paper/exo-milankovitch-I.tex`); each is also named by its quantity.
+//! Equation numbers are those of the seed paper (Deitrick et al. 2018, AJ 155, 60) as
+//! numbered in its text; each is also named by its quantity.
 //!
 //! The spin axis of a rigid, oblate planet precesses under the stellar torque on its
 //! equatorial bulge, averaged over the orbit (secular), while the orbit plane itself moves

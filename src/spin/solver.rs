@@ -136,6 +136,11 @@ pub fn integrate_spin(
         return Err(usage(format!("invalid integrator options {opts:?}")));
     }
 
+    // Every step and the starting-step probe stay inside [t0, t_end]: the orbit history
+    // of a run ends at t_end (Hairer et al.'s starting step can be far longer than a short
+    // run).
+    let mut opts = opts;
+    opts.h_max = opts.h_max.min((t_end - t0_yr).abs());
     let mut sys = SpinSystem {
         history,
         body,

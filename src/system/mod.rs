@@ -357,7 +357,85 @@ impl SystemSpec {
                 });
             }
         }
-        check_crossing(&self.bodies)
+        let mut warnings = check_crossing(&self.bodies)?;
+        warnings.extend(self.check_plausible()?);
+        Ok(warnings)
+    }
+
+    /// Physics that makes no sense for a planetary system is refused; physics that makes a
+    /// long run doubtful is warned about (before any integration):
+    /// - a body as massive as the star or more: refused (not a star with planets);
+    /// - a body above [`MASSIVE_COMPANION_RATIO`] of the star's mass (13 Jupiter masses for a
+    ///   solar-mass star, the deuterium-burning limit): warned (a brown dwarf or a star, far
+    ///   outside the small-mass expansions of the secular models);
+    /// - neighbours closer than one mutual Hill radius: refused (they are in a close
+    ///   encounter); closer than 2 sqrt(3) mutual Hill radii: warned (Hill-unstable by
+    ///   Gladman's 1993 criterion for two planets on circular orbits);
+    /// - a spin faster than break-up (P < 2 pi sqrt(R^3 / (G m))): refused (no rigid planet
+    ///   holds together, and the hydrostatic J2 of seed paper Eq. 25 grows without bound).
+    pub fn check_plausible(&self) -> Result<Vec<Warning>> {
+        let ms = self.star_mass_msun;
+        let mut w = Vec::new();
+        for b in &self.bodies {
+            let ratio = b.mass_msun / ms;
+            if ratio >= 1.0 {
+                return Err(Error::Invalid {
+                    key: format!("{}.mass", b.key()),
+                    message: format!(
+                        "{} Msun is not below the star's mass ({ms} Msun): milank models \
+                         planets around a star",
+                        b.mass_msun
+                    ),
+                });
+            }
+            if ratio > MASSIVE_COMPANION_RATIO {
+                w.push(Warning::MassiveCompanion {
+                    body: b.name.clone(),
+                    mass_ratio: ratio,
+                    limit: MASSIVE_COMPANION_RATIO,
+                });
+            }
+            if let (Some(s), Some(r)) = (&b.spin, b.radius_rearth) {
+                let r_au = r * REARTH_AU;
+                let breakup_days = std::f64::consts::TAU
+                    * (r_au.powi(3) / (G_AU3_MSUN_YR2 * b.mass_msun)).sqrt()
+                    * crate::constants::DAYS_PER_YEAR;
+                if s.physics.rot_period_days < breakup_days {
+                    return Err(Error::Invalid {
+                        key: format!("{}.spin.rot_period_days", b.key()),
+                        message: format!(
+                            "{} d is faster than break-up ({breakup_days:.4} d for this mass \
+                             and radius): no rigid planet spins that fast",
+                            s.physics.rot_period_days
+                        ),
+                    });
+                }
+            }
+        }
+        for pair in self.bodies.windows(2) {
+            let (a1, a2) = (pair[0].elements.a_au, pair[1].elements.a_au);
+            let rh =
+                ((pair[0].mass_msun + pair[1].mass_msun) / (3.0 * ms)).cbrt() * 0.5 * (a1 + a2);
+            let sep = (a2 - a1) / rh;
+            if sep < 1.0 {
+                return Err(Error::Invalid {
+                    key: format!("{}.a_au", pair[1].key()),
+                    message: format!(
+                        "\"{}\" and \"{}\" are {sep:.2} mutual Hill radii apart: closer than \
+                         one, they are in a close encounter, not on secular orbits",
+                        pair[0].name, pair[1].name
+                    ),
+                });
+            }
+            if sep < HILL_STABLE_SEPARATION {
+                w.push(Warning::HillUnstable {
+                    inner: pair[0].name.clone(),
+                    outer: pair[1].name.clone(),
+                    separation_hill: sep,
+                });
+            }
+        }
+        Ok(w)
     }
 
     /// The system in the frame of the run, spins converted to (obliquity, psi) there. Runs
@@ -623,6 +701,13 @@ impl System {
         })
     }
 }
+
+/// Mass ratio to the star above which a body is warned about (13 Jupiter masses per solar
+/// mass: the deuterium-burning limit, Spiegel et al. 2011).
+pub const MASSIVE_COMPANION_RATIO: f64 = 13.0 * crate::constants::MJUP_MSUN;
+/// Separation of neighbours, in mutual Hill radii, below which they are warned about:
+/// 2 sqrt(3), Gladman (1993, Icarus 106, 247).
+pub const HILL_STABLE_SEPARATION: f64 = 3.464_101_615_137_754_6;
 
 /// RD4's eccentricity limit: above it the 4th-order expansion (truncation O(e^6)) is
 /// inaccurate (seed paper Sect. 2.1).

@@ -1,0 +1,561 @@
+//! Hardening: a user's files are never lost, problems are found before a run starts, bad
+//! input never panics, short runs work. Each test runs the `milank` binary on temporary
+//! directories, as a user would.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn repo(rel: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)
+}
+
+fn milank(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_milank"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn code(o: &Output) -> i32 {
+    o.status.code().unwrap_or(-1)
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).to_string()
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+fn kepler62_text() -> String {
+    std::fs::read_to_string(repo("validation/cases/kepler62_A.toml")).unwrap()
+}
+
+/// A short Kepler-62 A run into `out`, with extra arguments.
+fn short_run(case: &Path, out: &Path, extra: &[&str]) -> Output {
+    let mut args = vec![
+        "run",
+        s(case),
+        "--out",
+        s(out),
+        "--quiet",
+        "--years",
+        "1000",
+        "--output-years",
+        "100",
+    ];
+    args.extend_from_slice(extra);
+    milank(&args)
+}
+
+// ---------------------------------------------------------------------------------------
+// Data safety
+
+#[test]
+fn a_directory_milank_did_not_write_is_never_replaced() {
+    let tmp = tempfile::tempdir().unwrap();
+    let project = tmp.path().join("project");
+    std::fs::create_dir(&project).unwrap();
+    let case = project.join("case.toml");
+    std::fs::write(&case, kepler62_text()).unwrap();
+    std::fs::write(project.join("notes.txt"), "my notes").unwrap();
+    // --out onto the directory holding the case file and the notes: refused, both intact,
+    // even with --force (the case file would go with it).
+    for force in [false, true] {
+        let extra: &[&str] = if force { &["--force"] } else { &[] };
+        let o = short_run(&case, &project, extra);
+        assert_eq!(code(&o), 2, "{}", stderr(&o));
+        assert!(stderr(&o).contains("--out"), "{}", stderr(&o));
+        assert!(case.is_file() && project.join("notes.txt").is_file());
+    }
+    // A directory of the user's elsewhere: refused without --force, replaced with it.
+    let data = tmp.path().join("data");
+    std::fs::create_dir(&data).unwrap();
+    std::fs::write(data.join("mine.csv"), "1,2,3").unwrap();
+    let o = short_run(&case, &data, &[]);
+    assert_eq!(code(&o), 2, "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("not written by milank"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(
+        std::fs::read_to_string(data.join("mine.csv")).unwrap(),
+        "1,2,3"
+    );
+    let o = short_run(&case, &data, &["--force"]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    assert!(data.join("summary.json").is_file() && !data.join("mine.csv").exists());
+    // milank's own directory is replaced without --force; the working directory never.
+    let o = short_run(&case, &data, &[]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let o = Command::new(env!("CARGO_BIN_EXE_milank"))
+        .current_dir(&data)
+        .args(["run", s(&case), "--out", ".", "--quiet", "--years", "1000"])
+        .output()
+        .unwrap();
+    assert_eq!(code(&o), 2, "{}", stderr(&o));
+    let o = Command::new(env!("CARGO_BIN_EXE_milank"))
+        .current_dir(&data)
+        .args([
+            "run",
+            s(&case),
+            "--out",
+            "..",
+            "--quiet",
+            "--years",
+            "1000",
+            "--force",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(code(&o), 2, "{}", stderr(&o));
+    assert!(case.is_file());
+}
+
+#[test]
+fn row_names_that_are_not_file_names_are_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let csv = std::fs::read_to_string(repo("data/solar_system_j2000_de421.csv")).unwrap();
+    let write_case = |csv_text: &str| {
+        std::fs::write(tmp.path().join("states.csv"), csv_text).unwrap();
+        let case = tmp.path().join("case.toml");
+        std::fs::write(
+            &case,
+            "name = \"x\"\n[states]\nfile = \"states.csv\"\n[run]\nmodel = \"ll2\"\nyears = 1000.0\noutput_years = 100.0\n",
+        )
+        .unwrap();
+        case
+    };
+    // "Earth-Moon barycentre" has a space: refused with the fix named.
+    let case = write_case(&csv);
+    let o = milank(&[
+        "run",
+        s(&case),
+        "--out",
+        s(&tmp.path().join("o")),
+        "--quiet",
+    ]);
+    assert_eq!(code(&o), 2, "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("row = \"Earth-Moon barycentre\""),
+        "{}",
+        stderr(&o)
+    );
+    // A path as a row name: refused, nothing written outside --out.
+    let evil = csv.replace("Earth-Moon barycentre", "../escaped");
+    let case = write_case(&evil);
+    let o = milank(&[
+        "run",
+        s(&case),
+        "--out",
+        s(&tmp.path().join("o")),
+        "--quiet",
+    ]);
+    assert_eq!(code(&o), 2, "{}", stderr(&o));
+    assert!(!tmp.path().join("escaped.csv").exists());
+    // A repeated row (even in another case) is refused, not skipped.
+    let dup = csv.replace("Earth-Moon barycentre", "mars");
+    let case = write_case(&dup);
+    let o = milank(&[
+        "run",
+        s(&case),
+        "--out",
+        s(&tmp.path().join("o")),
+        "--quiet",
+    ]);
+    assert_eq!(code(&o), 2, "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("repeats the name of row"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn stale_temporaries_of_dead_processes_are_removed() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    // PIDs above the kernel's pid_max (4194304 at most) never run.
+    let stale = tmp.path().join(".out.tmp-4999999");
+    let old = tmp.path().join(".out.old-4999998-0");
+    std::fs::create_dir(&stale).unwrap();
+    std::fs::create_dir(&old).unwrap();
+    std::fs::write(stale.join("big.csv"), "x").unwrap();
+    let o = short_run(&repo("validation/cases/kepler62_A.toml"), &out, &[]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    assert!(!stale.exists() && !old.exists());
+    let left: Vec<_> = std::fs::read_dir(tmp.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+        .collect();
+    assert_eq!(left, vec!["out".to_string()]);
+}
+
+#[test]
+fn concurrent_runs_to_one_directory_both_succeed() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    let case = repo("validation/cases/kepler62_A.toml");
+    let spawn = || {
+        Command::new(env!("CARGO_BIN_EXE_milank"))
+            .args([
+                "run",
+                s(&case),
+                "--out",
+                s(&out),
+                "--quiet",
+                "--years",
+                "2000",
+            ])
+            .output()
+    };
+    for _ in 0..3 {
+        let (a, b) = std::thread::scope(|sc| {
+            let ha = sc.spawn(spawn);
+            let hb = sc.spawn(spawn);
+            (ha.join().unwrap().unwrap(), hb.join().unwrap().unwrap())
+        });
+        assert_eq!(
+            (code(&a), code(&b)),
+            (0, 0),
+            "{} {}",
+            stderr(&a),
+            stderr(&b)
+        );
+        assert!(out.join("summary.json").is_file() && out.join("f.csv").is_file());
+    }
+    let left: Vec<_> = std::fs::read_dir(tmp.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+        .collect();
+    assert_eq!(left, vec!["out".to_string()], "no temporaries left");
+}
+
+#[test]
+fn an_unwritable_output_fails_before_the_run() {
+    // The N-body run of this case takes minutes; the refusal comes first (exit 4).
+    let t0 = std::time::Instant::now();
+    let o = milank(&[
+        "run",
+        s(&repo("validation/cases/kepler62_A.toml")),
+        "--out",
+        "/proc/nope/x",
+        "--model",
+        "nbody",
+        "--years",
+        "1e6",
+        "--quiet",
+    ]);
+    assert_eq!(code(&o), 4, "{}", stderr(&o));
+    assert!(
+        t0.elapsed().as_secs() < 30,
+        "refused only after integrating"
+    );
+}
+
+// ---------------------------------------------------------------------------------------
+// Implausible physics
+
+fn refused(text: &str, needles: &[&str]) {
+    let tmp = tempfile::tempdir().unwrap();
+    let case = tmp.path().join("case.toml");
+    std::fs::write(&case, text).unwrap();
+    let o = short_run(&case, &tmp.path().join("o"), &[]);
+    assert_eq!(code(&o), 2, "{}", stderr(&o));
+    for n in needles {
+        assert!(stderr(&o).contains(n), "no {n:?} in {}", stderr(&o));
+    }
+}
+
+fn warned(text: &str, needles: &[&str]) {
+    let tmp = tempfile::tempdir().unwrap();
+    let case = tmp.path().join("case.toml");
+    std::fs::write(&case, text).unwrap();
+    let o = short_run(&case, &tmp.path().join("o"), &["--model", "ll2"]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    for n in needles {
+        assert!(stderr(&o).contains(n), "no {n:?} in {}", stderr(&o));
+    }
+}
+
+#[test]
+fn implausible_physics_is_refused_or_warned_about() {
+    let k = kepler62_text();
+    // Planet d (14 M_E in the README's anecdote) typed in Jupiter masses.
+    warned(
+        &k.replace("mass_mearth = 14\n", "mass_mjup = 14.0\n"),
+        &["body \"d\"", "13 Jupiter masses"],
+    );
+    // A body heavier than its star, and a 1e-10 Msun star.
+    refused(
+        &k.replace("mass_mearth = 14\n", "mass_msun = 10.0\n"),
+        &["body \"d\".mass", "star"],
+    );
+    refused(
+        &k.replace("mass_msun = 0.69", "mass_msun = 1e-10"),
+        &["star"],
+    );
+    // Rotation faster than break-up (Prot = 1e-4 d would give J2 ~ 1e5).
+    refused(
+        &k.replace("rot_period_days = 1.091", "rot_period_days = 1e-4"),
+        &["body \"f\".spin.rot_period_days", "break-up"],
+    );
+    // An averaging block longer than the run.
+    refused(
+        &k.replace("[run]\n", "[run]\nfilter_years = 1e9\n"),
+        &["run.filter_years", "longer than the run"],
+    );
+}
+
+#[test]
+fn neighbours_inside_a_hill_radius_are_refused_and_close_ones_warned() {
+    let two = |da: f64| {
+        format!(
+            "name = \"two\"\n[star]\nmass_msun = 1.0\n\
+             [[body]]\nname = \"a\"\nmass_mjup = 1.0\na_au = 1.0\ne = 0.0\ninc_deg = 0.0\nlonga_deg = 0.0\nvarpi_deg = 0.0\n\
+             [[body]]\nname = \"b\"\nmass_mjup = 1.0\na_au = {}\ne = 0.0\ninc_deg = 0.1\nlonga_deg = 0.0\nvarpi_deg = 0.0\n\
+             [run]\nyears = 1000.0\noutput_years = 100.0\n",
+            1.0 + da
+        )
+    };
+    // Mutual Hill radius of two Jupiters at ~1 au: (2e-3/3)^(1/3) ~ 0.087 au.
+    refused(&two(0.001), &["mutual Hill radii", "close encounter"]);
+    warned(&two(0.2), &["Hill-unstable", "Gladman"]);
+}
+
+#[test]
+fn state_vector_a_au_overrides_are_checked() {
+    let tmp = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(repo("validation/cases/solar_system.toml"))
+        .unwrap()
+        .replace("../../data/", &format!("{}/", repo("data").display()));
+    let mars = text.find("name = \"Mars\"").unwrap();
+    let a = mars + text[mars..].find("a_au").unwrap();
+    let end = a + text[a..].find('\n').unwrap();
+    let bad = format!("{}a_au = 0.5{}", &text[..a], &text[end..]);
+    let case = tmp.path().join("case.toml");
+    std::fs::write(&case, bad).unwrap();
+    let o = short_run(&case, &tmp.path().join("o"), &["--model", "ll2"]);
+    assert_eq!(code(&o), 2, "{}", stderr(&o));
+    assert!(stderr(&o).contains("body \"Mars\".a_au"), "{}", stderr(&o));
+}
+
+// ---------------------------------------------------------------------------------------
+// Short runs (the spin integrator's first trial step once sampled the orbit past its end)
+
+#[test]
+fn short_runs_complete() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("o");
+    let case = |n: &str| repo(&format!("validation/cases/{n}"));
+    let runs: Vec<Vec<String>> = vec![
+        vec![
+            "run",
+            s(&case("tsys.toml")),
+            "--years",
+            "10",
+            "--output-years",
+            "1",
+        ],
+        vec![
+            "run",
+            s(&case("kepler62_A.toml")),
+            "--years",
+            "2",
+            "--output-years",
+            "0.5",
+        ],
+        vec!["run", s(&case("kepler62_A.toml")), "--years", "-1000"],
+        vec!["run", s(&case("kepler62_A.toml")), "--years", "2000"],
+        vec!["run", s(&case("kepler62_A.toml")), "--years", "5000"],
+        vec![
+            "map",
+            s(&case("kepler62_A_small.toml")),
+            "--body",
+            "f",
+            "--years",
+            "1000",
+            "--periods",
+            "0.5:2:3",
+            "--obliquities",
+            "10:20:2",
+        ],
+        vec![
+            "map",
+            s(&case("kepler62_A_small.toml")),
+            "--body",
+            "f",
+            "--years",
+            "2000",
+            "--periods",
+            "0.5:2:3",
+            "--obliquities",
+            "10:20:2",
+        ],
+    ]
+    .into_iter()
+    .map(|v| v.into_iter().map(String::from).collect())
+    .collect();
+    for r in runs {
+        let mut args: Vec<&str> = r.iter().map(String::as_str).collect();
+        args.extend(["--out", s(&out), "--quiet"]);
+        let o = milank(&args);
+        assert_eq!(code(&o), 0, "{args:?}: {}", stderr(&o));
+    }
+    // Obliquity exactly 90 deg, and a small explicit J2, over 1e4 / 1e3 yr.
+    for (from, to, years) in [
+        ("obliquity_deg = 15.0", "obliquity_deg = 90.0", "10000"),
+        (
+            "rot_period_days = 1.091",
+            "rot_period_days = 1.091\nj2 = 1e-5",
+            "1000",
+        ),
+    ] {
+        let c = tmp.path().join("c.toml");
+        std::fs::write(&c, kepler62_text().replace(from, to)).unwrap();
+        let o = milank(&["run", s(&c), "--out", s(&out), "--quiet", "--years", years]);
+        assert_eq!(code(&o), 0, "{to}: {}", stderr(&o));
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// Messages and exit codes
+
+#[test]
+fn misspelt_keys_name_the_fix() {
+    let k = kepler62_text();
+    let tmp = tempfile::tempdir().unwrap();
+    let try_case = |text: &str| {
+        let c = tmp.path().join("case.toml");
+        std::fs::write(&c, text).unwrap();
+        let o = short_run(&c, &tmp.path().join("o"), &[]);
+        (code(&o), stderr(&o))
+    };
+    let (c, e) = try_case(&k.replace("obliquity_deg = 15.0", "obliquty_deg = 15.0"));
+    assert_eq!(c, 2);
+    assert!(
+        e.contains("obliquty_deg") && e.contains("did you mean `obliquity_deg`"),
+        "{e}"
+    );
+    let (c, e) = try_case(&k.replacen("a_au", "a_AU", 1));
+    assert_eq!(c, 2);
+    assert!(e.contains("a_AU") && e.contains("a_au"), "{e}");
+    let (c, e) = try_case(&k.replace("[run]", "[Run]"));
+    assert_eq!(c, 2);
+    assert!(e.contains("did you mean `run`"), "{e}");
+    // A TOML syntax error keeps the parser's line, column and caret.
+    let (c, e) = try_case(&k.replace("[star]", "[star"));
+    assert_eq!(c, 2);
+    assert!(e.contains("line") && e.contains('^'), "{e}");
+}
+
+#[test]
+fn unreadable_case_files_are_input_errors() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("o");
+    let o = short_run(&tmp.path().join("missing.toml"), &out, &[]);
+    assert_eq!(code(&o), 2, "{}", stderr(&o));
+    assert!(stderr(&o).contains("no such case file"), "{}", stderr(&o));
+    let bad = tmp.path().join("latin1.toml");
+    std::fs::write(&bad, b"name = \"caf\xe9\"\n").unwrap();
+    let o = short_run(&bad, &out, &[]);
+    assert_eq!(code(&o), 2, "{}", stderr(&o));
+    assert!(stderr(&o).contains("UTF-8"), "{}", stderr(&o));
+    let o = short_run(Path::new("/dev/zero"), &out, &[]);
+    assert_eq!(code(&o), 2, "{}", stderr(&o));
+    assert!(!out.exists());
+}
+
+#[test]
+fn negative_output_years_reach_the_validation() {
+    let tmp = tempfile::tempdir().unwrap();
+    let o = milank(&[
+        "run",
+        s(&repo("validation/cases/kepler62_A.toml")),
+        "--out",
+        s(&tmp.path().join("o")),
+        "--years",
+        "-1000",
+        "--output-years",
+        "-10",
+    ]);
+    assert_eq!(code(&o), 2, "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("--output-years") && stderr(&o).contains("> 0"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn spectrum_survives_truncated_tables_and_caps_its_lines() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("o");
+    let o = milank(&[
+        "run",
+        s(&repo("validation/cases/kepler62_A.toml")),
+        "--out",
+        s(&out),
+        "--quiet",
+        "--years",
+        "4000",
+    ]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    // 41 rows: at most 10 lines per series.
+    let o = milank(&["spectrum", s(&out), "--body", "f", "--peaks", "1000"]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.lines().filter(|l| l.starts_with("q+i*p,")).count() <= 10,
+        "{text}"
+    );
+    assert!(stderr(&o).contains("--peaks"), "{}", stderr(&o));
+    // A truncated last row: an input error naming the line, not a panic.
+    let f = out.join("f.csv");
+    let t = std::fs::read_to_string(&f).unwrap();
+    std::fs::write(&f, &t[..t.len() - 40]).unwrap();
+    let o = milank(&["spectrum", s(&out), "--body", "f"]);
+    assert_eq!(code(&o), 2, "{}", stderr(&o));
+    assert!(stderr(&o).contains("line"), "{}", stderr(&o));
+    let o = milank(&["spectrum", s(&out), "--body", "../f"]);
+    assert_eq!(code(&o), 2, "{}", stderr(&o));
+}
+
+#[test]
+fn closed_or_full_standard_output_does_not_panic() {
+    let case = repo("validation/cases/kepler62_A.toml");
+    // A closed pipe: quiet exit.
+    let mut child = Command::new(env!("CARGO_BIN_EXE_milank"))
+        .args([
+            "cassini",
+            s(&case),
+            "--body",
+            "f",
+            "--periods",
+            "0.3:3:5000",
+        ])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let o = child.wait_with_output().unwrap();
+    assert!(!stderr(&o).contains("panicked"), "{}", stderr(&o));
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    // A full device: exit 4.
+    if Path::new("/dev/full").exists() {
+        let full = std::fs::OpenOptions::new()
+            .write(true)
+            .open("/dev/full")
+            .unwrap();
+        let o = Command::new(env!("CARGO_BIN_EXE_milank"))
+            .args(["eigen", s(&case)])
+            .stdout(full)
+            .output()
+            .unwrap();
+        assert_eq!(code(&o), 4, "{}", stderr(&o));
+        assert!(!stderr(&o).contains("panicked"), "{}", stderr(&o));
+    }
+}
