@@ -56,12 +56,17 @@ fn assert_refused(text: &str, needles: &[&str]) {
     for n in needles {
         assert!(o.stderr.contains(n), "message lacks {n:?}: {}", o.stderr);
     }
+    // One message (a TOML syntax error adds the parser's caret lines to it).
     assert_eq!(
-        o.stderr.trim().lines().count(),
+        o.stderr
+            .lines()
+            .filter(|l| l.starts_with("milank:"))
+            .count(),
         1,
         "one message: {}",
         o.stderr
     );
+    assert!(o.stderr.starts_with("milank: error:"), "{}", o.stderr);
     assert!(!o.out_dir.exists(), "an output directory was left behind");
     let leftovers: Vec<_> = std::fs::read_dir(o.out_dir.parent().unwrap())
         .unwrap()

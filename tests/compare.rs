@@ -171,6 +171,78 @@ fn unresolved_modes_are_reported_not_identifiable() {
         .unwrap();
     assert_eq!(g5j["identified"], serde_json::json!(false));
     assert!(g5j["nbody_arcsec_yr"].is_null());
+    // A comparison that could not be made is reported as not checked, never as passed: g5's
+    // three frequency checks are there, with the reason, and counted apart.
+    let g5_checks: Vec<&serde_json::Value> = report["checks"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|c| c["what"].as_str().unwrap().starts_with("g5:"))
+        .collect();
+    assert_eq!(g5_checks.len(), 3, "{g5_checks:?}");
+    for c in &g5_checks {
+        assert_eq!(c["status"], "not checked");
+        assert_eq!(c["checked"], false);
+        assert!(c["note"].as_str().unwrap().contains("too short"), "{c}");
+    }
+    let n = |k: &str| report[k].as_u64().unwrap();
+    assert_eq!(
+        (n("checks_passed") + n("checks_failed") + n("checks_not_checked")) as usize,
+        report["checks"].as_array().unwrap().len()
+    );
+    assert!(n("checks_not_checked") >= 3);
+    let md = read(&o.dir, "report.md");
+    assert!(
+        md.contains(&format!("{} not checked", n("checks_not_checked"))),
+        "{md}"
+    );
+}
+
+/// A case may require modes: g1 (b's, 660"/yr) is resolved; one the run cannot resolve (s5, f's nodal mode at -22"/yr, 0.5
+/// periods in 30 kyr) fails the comparison (exit 6) by name.
+#[test]
+fn a_required_mode_that_is_not_identified_fails() {
+    let text = std::fs::read_to_string(common::repo("validation/cases/kepler62_A_small.toml"))
+        .unwrap()
+        .replace(
+            "[compare]\n",
+            "[compare]\nrequire_modes = [\"g1\", \"s5\"]\n",
+        );
+    assert!(
+        text.contains("require_modes"),
+        "the case has a [compare] table"
+    );
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("compare-require");
+    std::fs::create_dir_all(&dir).unwrap();
+    let case = dir.join("kepler62_A_small_require.toml");
+    std::fs::write(
+        &case,
+        text.replace(
+            "../../data/",
+            &format!("{}/", common::repo("data").display()),
+        ),
+    )
+    .unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_milank"))
+        .args(["compare", case.to_str().unwrap(), "--out"])
+        .arg(dir.join("out"))
+        .args([
+            "--years",
+            "30000",
+            "--output-years",
+            "50",
+            "--quiet",
+            "--force",
+        ])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(6), "{err}");
+    assert!(err.contains("require_modes") && err.contains("s5"), "{err}");
+    assert!(
+        !err.contains("g1: models"),
+        "g1 (b's mode, 660\"/yr) is identified: {err}"
+    );
 }
 
 /// Checks that `text` is well-formed XML as the SVG writer produces it (elements, attributes

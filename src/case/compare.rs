@@ -6,8 +6,15 @@ use crate::analysis::compare::Tolerances;
 use crate::error::Result;
 use crate::system::limits;
 
-const COMPARE_KEYS: &str =
-    "frequency_rel_tol, obliquity_amplitude_tol_deg, max_drift_deg, mode_frequency_rel_tol, ll2, rd4";
+const COMPARE_KEYS: &str = "frequency_rel_tol, obliquity_amplitude_tol_deg, \
+obliquity_amplitude_rel_tol, max_drift_deg, require_modes, mode_frequency_rel_tol, ll2, rd4";
+
+/// A mode label: "g" or "s" and a mode number >= 1.
+fn is_mode_label(k: &str) -> bool {
+    k.len() >= 2
+        && (k.starts_with('g') || k.starts_with('s'))
+        && k[1..].parse::<usize>().is_ok_and(|i| i >= 1)
+}
 
 pub(crate) fn parse_compare(ctx: &Ctx, ct: &toml::Table) -> Result<Tolerances> {
     let mut t = Table::new(ctx, "compare", ct);
@@ -19,18 +26,36 @@ pub(crate) fn parse_compare(ctx: &Ctx, ct: &toml::Table) -> Result<Tolerances> {
             &mut c.obliquity_amplitude_tol_deg,
         ),
         ("max_drift_deg", &mut c.max_drift_deg),
+        (
+            "obliquity_amplitude_rel_tol",
+            &mut c.obliquity_amplitude_rel_tol,
+        ),
     ] {
         if let Some(x) = t.opt_f64(k)? {
             *slot = t.check(k, x, &limits::POSITIVE)?;
         }
     }
+    if let Some(v) = t.get("require_modes") {
+        let bad = || {
+            t.err(
+                "require_modes",
+                "expected a list of mode labels, e.g. [\"g4\", \"s5\"]",
+            )
+        };
+        let toml::Value::Array(a) = v else {
+            return Err(bad());
+        };
+        for x in a {
+            match x.as_str() {
+                Some(l) if is_mode_label(l) => c.require_modes.push(l.to_string()),
+                _ => return Err(bad()),
+            }
+        }
+    }
     if let Some(mt) = t.opt_table("mode_frequency_rel_tol")? {
         let mut m = Table::new(ctx, "compare.mode_frequency_rel_tol", mt);
         for k in mt.keys() {
-            let ok = k.len() >= 2
-                && (k.starts_with('g') || k.starts_with('s'))
-                && k[1..].parse::<usize>().is_ok_and(|i| i >= 1);
-            if !ok {
+            if !is_mode_label(k) {
                 return Err(m.err(
                     k,
                     "not a mode label: \"g\" or \"s\" and a mode number >= 1, e.g. g2",
@@ -52,12 +77,16 @@ pub(crate) fn parse_compare(ctx: &Ctx, ct: &toml::Table) -> Result<Tolerances> {
                     &mut slot.obliquity_amplitude_tol_deg,
                 ),
                 ("max_drift_deg", &mut slot.max_drift_deg),
+                (
+                    "obliquity_amplitude_rel_tol",
+                    &mut slot.obliquity_amplitude_rel_tol,
+                ),
             ] {
                 if let Some(x) = m.opt_f64(k)? {
                     *v = Some(m.check(k, x, &limits::POSITIVE)?);
                 }
             }
-            m.finish("obliquity_amplitude_tol_deg, max_drift_deg")?;
+            m.finish("obliquity_amplitude_tol_deg, obliquity_amplitude_rel_tol, max_drift_deg")?;
         }
     }
     t.finish(COMPARE_KEYS)?;

@@ -113,6 +113,8 @@ pub const MIN_CYCLES: f64 = 2.0;
 pub const WINDOW_RESOLUTIONS: f64 = 3.0;
 /// ... plus this fraction of |f|.
 pub const WINDOW_REL: f64 = 0.2;
+/// Obliquity amplitudes (deg) below which a relative amplitude is not checked.
+pub const MIN_AMPLITUDE_DEG: f64 = 1e-6;
 /// Lines weaker than this fraction of the strongest line in the window are not matched.
 pub const AMPLITUDE_FLOOR: f64 = 0.5;
 
@@ -226,23 +228,66 @@ pub struct ObliquityRow {
     pub precession_rate_max_arcsec_yr: f64,
 }
 
-/// One tolerance check.
+/// One tolerance check: made (a value against its limit) or not made (and why).
 #[derive(Debug, Clone)]
 pub struct Check {
     /// The `[compare]` key.
     pub tolerance: &'static str,
     /// What was measured, e.g. "g2: |N-body - LL2|/|LL2|".
     pub what: String,
-    /// The measured value.
-    pub value: f64,
+    /// The measured value; `None`: the check could not be made (see `note`).
+    pub value: Option<f64>,
     /// The tolerance.
     pub limit: f64,
+    /// Why the check was not made (empty when it was).
+    pub note: String,
+}
+
+/// The outcome of a [`Check`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CheckStatus {
+    /// Made and within its limit.
+    Passed,
+    /// Made and outside its limit (a non-finite value fails).
+    Failed,
+    /// Not made: the quantity could not be measured (a run too short, a mode not
+    /// identifiable); never counted as passed.
+    NotChecked,
 }
 
 impl Check {
-    /// Whether the value is finite and within the limit.
+    fn made(tolerance: &'static str, what: String, value: f64, limit: f64) -> Check {
+        Check {
+            tolerance,
+            what,
+            value: Some(value),
+            limit,
+            note: String::new(),
+        }
+    }
+
+    fn not_made(tolerance: &'static str, what: String, limit: f64, why: &str) -> Check {
+        Check {
+            tolerance,
+            what,
+            value: None,
+            limit,
+            note: why.to_string(),
+        }
+    }
+
+    /// The outcome.
+    pub fn status(&self) -> CheckStatus {
+        match self.value {
+            None => CheckStatus::NotChecked,
+            Some(v) if v.is_finite() && v <= self.limit => CheckStatus::Passed,
+            Some(_) => CheckStatus::Failed,
+        }
+    }
+
+    /// Whether the check was made and passed.
     pub fn passed(&self) -> bool {
-        self.value.is_finite() && self.value <= self.limit
+        self.status() == CheckStatus::Passed
     }
 }
 
@@ -286,9 +331,22 @@ pub struct Comparison {
 }
 
 impl Comparison {
-    /// Checks that failed.
+    /// Checks that were made and failed.
     pub fn failures(&self) -> Vec<&Check> {
-        self.checks.iter().filter(|c| !c.passed()).collect()
+        self.checks
+            .iter()
+            .filter(|c| c.status() == CheckStatus::Failed)
+            .collect()
+    }
+
+    /// (passed, failed, not checked) counts.
+    pub fn counts(&self) -> (usize, usize, usize) {
+        let n = |s: CheckStatus| self.checks.iter().filter(|c| c.status() == s).count();
+        (
+            n(CheckStatus::Passed),
+            n(CheckStatus::Failed),
+            n(CheckStatus::NotChecked),
+        )
     }
 
     /// The run of model `m`.
@@ -463,6 +521,16 @@ pub fn analyse(
     let span = (n.max(1) - 1) as f64 * out_dt;
     let mut warnings = Vec::new();
     if n < 16 {
+        if let Some(stop) = runs.iter().find_map(|r| r.stop.as_ref()) {
+            // An N-body run that stopped early: the stop is the outcome (exit 5).
+            return Err(Error::Partial {
+                cause: Box::new(stop.to_error()),
+                where_: format!(
+                    "only {n} output rows are common to the three runs, too few to compare \
+                     (at least 16)"
+                ),
+            });
+        }
         return Err(Error::Argument(format!(
             "compare: only {n} uniformly spaced output rows are common to the three runs; \
              need at least 16 (lengthen the run or shorten its output cadence)"
@@ -536,10 +604,17 @@ pub fn analyse(
                     .join("; ")
             };
             if let Some(r) = row.rebound_arcsec_yr {
-                if (r - target).abs() > 0.5 * target.abs() {
+                // A numbering mix-up puts the value nearer another mode of its kind than its
+                // own (a value far from its own mode alone can be physics: c's g2 near the 3:2
+                // with d is 59% above LL2 in REBOUND and in milank's N-body run alike).
+                let nearer_other = f_ll
+                    .iter()
+                    .enumerate()
+                    .any(|(k, f)| k != i && (r - f).abs() < (r - target).abs());
+                if nearer_other {
                     warnings.push(Warning::Peers(format!(
-                        "peers: {label} = {r} arcsec/yr is more than 50% from the LL2 value \
-                         {target:.4}: is the peers file in milank's mode numbering?"
+                        "peers: {label} = {r} arcsec/yr is nearer another LL2 mode than its own \
+                         ({target:.4}): is the peers file in milank's mode numbering?"
                     )));
                 }
             }
@@ -586,8 +661,8 @@ pub fn analyse(
                 precession_rate_max_arcsec_yr: rhi,
             };
             if *m == Model::Nbody {
-                row.obliquity_freq = own(nb_obl);
-                row.inc_freq = own(nb_inc);
+                row.obliquity_freq = own(nb_obl, span);
+                row.inc_freq = own(nb_inc, span);
             } else {
                 let d: Vec<f64> = sp
                     .iter()
@@ -620,6 +695,17 @@ pub fn analyse(
             });
         }
     }
+    for l in &tol.require_modes {
+        if !modes.iter().any(|r| r.label() == *l) {
+            return Err(Error::Invalid {
+                key: "compare.require_modes".into(),
+                message: format!(
+                    "no mode {l}: this case has modes g1..g{n} and s1..s{n}",
+                    n = nb_bodies
+                ),
+            });
+        }
+    }
     let mut checks = Vec::new();
     for r in &modes {
         let l = r.label();
@@ -632,14 +718,23 @@ pub fn analyse(
             ("|N-body - LL2|/|LL2|", r.nbody_rel_diff()),
             ("|RD4 - N-body|/|N-body|", r.rd4_vs_nbody_rel_diff()),
         ] {
-            if let Some(v) = v {
-                checks.push(Check {
-                    tolerance: tol_name,
-                    what: format!("{l}: {what}"),
-                    value: v.abs(),
-                    limit,
-                });
-            }
+            let what = format!("{l}: {what}");
+            checks.push(match v {
+                Some(v) => Check::made(tol_name, what, v.abs(), limit),
+                None => Check::not_made(tol_name, what, limit, &r.note),
+            });
+        }
+        if tol.require_modes.contains(&l) {
+            let missing = [r.rd4_arcsec_yr, r.nbody_arcsec_yr]
+                .iter()
+                .filter(|x| x.is_none())
+                .count();
+            checks.push(Check::made(
+                "require_modes",
+                format!("{l}: models (RD4, N-body) that did not identify this required mode"),
+                missing as f64,
+                0.0,
+            ));
         }
     }
     for body in obliquity.iter().filter(|r| r.model == Model::Nbody) {
@@ -648,28 +743,58 @@ pub fn analyse(
             .filter(|r| r.body == body.body && r.model != Model::Nbody)
         {
             let name = r.model.label();
-            checks.push(Check {
-                tolerance: "obliquity_amplitude_tol_deg",
-                what: format!("{}: |obliquity amplitude {name} - N-body| (deg)", r.body),
-                value: (r.amplitude_deg - body.amplitude_deg).abs(),
-                limit: tol.obliquity_amplitude_tol_for(r.model),
+            checks.push(Check::made(
+                "obliquity_amplitude_tol_deg",
+                format!("{}: |obliquity amplitude {name} - N-body| (deg)", r.body),
+                (r.amplitude_deg - body.amplitude_deg).abs(),
+                tol.obliquity_amplitude_tol_for(r.model),
+            ));
+            let what = format!(
+                "{}: |obliquity amplitude {name} - N-body| / N-body's",
+                r.body
+            );
+            let limit = tol.obliquity_amplitude_rel_tol_for(r.model);
+            checks.push(if body.amplitude_deg > MIN_AMPLITUDE_DEG {
+                Check::made(
+                    "obliquity_amplitude_rel_tol",
+                    what,
+                    (r.amplitude_deg - body.amplitude_deg).abs() / body.amplitude_deg,
+                    limit,
+                )
+            } else {
+                Check::not_made(
+                    "obliquity_amplitude_rel_tol",
+                    what,
+                    limit,
+                    "N-body's obliquity amplitude is below 1e-6 deg",
+                )
             });
             let measurable = body
                 .obliquity_freq
                 .freq_arcsec_yr
                 .is_some_and(|f| f.abs() * span / ARCSEC_PER_CYCLE >= MIN_CYCLES);
-            if measurable {
-                checks.push(Check {
-                    tolerance: "max_drift_deg",
-                    what: format!(
-                        "{}: |drift of the dominant obliquity frequency, {name} vs N-body| (deg)",
-                        r.body
-                    ),
-                    // No matched line: the model lacks N-body's dominant obliquity line.
-                    value: r.obliquity_freq.drift_deg.map_or(f64::INFINITY, f64::abs),
-                    limit: tol.max_drift_for(r.model),
-                });
-            }
+            let what = format!(
+                "{}: |drift of the dominant obliquity frequency, {name} vs N-body| (deg)",
+                r.body
+            );
+            let limit = tol.max_drift_for(r.model);
+            checks.push(if measurable {
+                // No matched line: the model lacks N-body's dominant obliquity line.
+                Check::made(
+                    "max_drift_deg",
+                    what,
+                    r.obliquity_freq.drift_deg.map_or(f64::INFINITY, f64::abs),
+                    limit,
+                )
+            } else {
+                Check::not_made(
+                    "max_drift_deg",
+                    what,
+                    limit,
+                    "N-body's dominant obliquity frequency is not resolved (fewer than 2 \
+                     periods in the run)",
+                )
+            });
         }
     }
     Ok(Comparison {
@@ -706,13 +831,23 @@ fn dominant(p: &[Peak]) -> Option<Peak> {
         .max_by(|a, b| a.amplitude.total_cmp(&b.amplitude))
 }
 
-fn own(p: Option<Peak>) -> Drift {
+/// N-body's own dominant line; flagged when the run spans fewer than [`MIN_CYCLES`] of its
+/// periods (the same caveat the matched secular lines carry).
+fn own(p: Option<Peak>, span: f64) -> Drift {
     match p {
         Some(p) => Drift {
             freq_arcsec_yr: Some(p.freq_arcsec_yr),
             diff_arcsec_yr: Some(0.0),
             drift_deg: Some(0.0),
-            note: String::new(),
+            note: if p.freq_arcsec_yr.abs() * span / ARCSEC_PER_CYCLE < MIN_CYCLES {
+                format!(
+                    "below the frequency resolution: the run spans {:.2} periods of this line, \
+                     fewer than {MIN_CYCLES}",
+                    p.freq_arcsec_yr.abs() * span / ARCSEC_PER_CYCLE
+                )
+            } else {
+                String::new()
+            },
         },
         None => Drift {
             note: "no spectral line".into(),
@@ -766,7 +901,7 @@ pub fn tolerance_error(cmp: &Comparison) -> Option<Error> {
             format!(
                 "{} = {} > {} = {}",
                 c.what,
-                fmt_num(c.value),
+                fmt_num(c.value.unwrap_or(f64::NAN)),
                 c.tolerance,
                 c.limit
             )

@@ -13,6 +13,13 @@ pub struct Tolerances {
     /// Max accumulated phase drift of the dominant obliquity frequency, LL2 and RD4 vs
     /// N-body, deg (default 360).
     pub max_drift_deg: f64,
+    /// Max |amplitude(model) - amplitude(N-body)| / amplitude(N-body) for LL2 and RD4
+    /// (default 0.5: a secular swing half again or half of N-body's fails, whatever its
+    /// size in degrees; checked when N-body's amplitude is above 1e-6 deg).
+    pub obliquity_amplitude_rel_tol: f64,
+    /// Modes that must be identified under RD4 and N-body (labels "g4", "s5"; default none):
+    /// a comparison in which one of them is not identifiable fails.
+    pub require_modes: Vec<String>,
     /// `[compare.mode_frequency_rel_tol]`: per-mode replacements of `frequency_rel_tol`,
     /// keyed "g2", "s5" (milank's mode numbering), for modes whose physics the case file
     /// documents (e.g. a near mean-motion resonance the secular models lack).
@@ -31,6 +38,8 @@ pub struct ModelTolerances {
     pub obliquity_amplitude_tol_deg: Option<f64>,
     /// Replaces `max_drift_deg`.
     pub max_drift_deg: Option<f64>,
+    /// Replaces `obliquity_amplitude_rel_tol`.
+    pub obliquity_amplitude_rel_tol: Option<f64>,
 }
 
 impl Default for Tolerances {
@@ -39,6 +48,8 @@ impl Default for Tolerances {
             frequency_rel_tol: 0.05,
             obliquity_amplitude_tol_deg: 1.0,
             max_drift_deg: 360.0,
+            obliquity_amplitude_rel_tol: 0.5,
+            require_modes: Vec::new(),
             mode_frequency_rel_tol: Vec::new(),
             ll2: ModelTolerances::default(),
             rd4: ModelTolerances::default(),
@@ -60,6 +71,13 @@ impl Tolerances {
         self.model(m)
             .obliquity_amplitude_tol_deg
             .unwrap_or(self.obliquity_amplitude_tol_deg)
+    }
+
+    /// The relative obliquity-amplitude limit for model `m` against N-body.
+    pub fn obliquity_amplitude_rel_tol_for(&self, m: Model) -> f64 {
+        self.model(m)
+            .obliquity_amplitude_rel_tol
+            .unwrap_or(self.obliquity_amplitude_rel_tol)
     }
 
     /// The phase-drift limit (deg) for model `m` against N-body.

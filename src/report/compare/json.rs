@@ -3,7 +3,7 @@
 use serde_json::{json, Value};
 
 use super::Figure;
-use crate::analysis::compare::{Comparison, Drift};
+use crate::analysis::compare::{CheckStatus, Comparison, Drift};
 use crate::simulate::Model;
 
 /// `report.json`: tables, checks, runs, tolerances, figures, provenance.
@@ -49,9 +49,15 @@ pub fn report_json(cmp: &Comparison, figures: &[Figure]) -> Value {
         .checks
         .iter()
         .map(|c| {
+            let status = match c.status() {
+                CheckStatus::Passed => "passed",
+                CheckStatus::Failed => "failed",
+                CheckStatus::NotChecked => "not checked",
+            };
             json!({"tolerance": c.tolerance, "what": c.what,
-                   "value": if c.value.is_finite() { json!(c.value) } else { Value::Null },
-                   "limit": c.limit, "passed": c.passed()})
+                   "value": c.value.filter(|v| v.is_finite()),
+                   "limit": c.limit, "checked": c.value.is_some(), "passed": c.passed(),
+                   "status": status, "note": c.note})
         })
         .collect();
     let runs: Vec<Value> = cmp
@@ -95,7 +101,10 @@ pub fn report_json(cmp: &Comparison, figures: &[Figure]) -> Value {
             },
         },
         "passed": cmp.failures().is_empty(),
-        "failures": cmp.failures().iter().map(|c| format!("{}: {} = {} > {}", c.tolerance, c.what, crate::analysis::compare::fmt_num(c.value), c.limit)).collect::<Vec<_>>(),
+        "checks_passed": cmp.counts().0,
+        "checks_failed": cmp.counts().1,
+        "checks_not_checked": cmp.counts().2,
+        "failures": cmp.failures().iter().map(|c| format!("{}: {} = {} > {}", c.tolerance, c.what, crate::analysis::compare::fmt_num(c.value.unwrap_or(f64::NAN)), c.limit)).collect::<Vec<_>>(),
         "runs": runs,
         "analysis_time_s": cmp.analysis_time_s,
         "frequencies": modes,

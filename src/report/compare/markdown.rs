@@ -1,7 +1,7 @@
 //! `report.md` of a comparison.
 
 use super::Figure;
-use crate::analysis::compare::{fmt_num, Comparison};
+use crate::analysis::compare::{fmt_num, CheckStatus, Comparison};
 use crate::simulate::Model;
 
 fn md_opt(x: Option<f64>, digits: usize) -> String {
@@ -24,10 +24,12 @@ pub fn report_md(cmp: &Comparison, figures: &[Figure]) -> String {
     let fails = cmp.failures();
     s.push_str(&format!("# Comparison: {}\n\n", cmp.case_name));
     s.push_str(&format!(
-        "**{}** ({} of {} checks passed).\n\n",
+        "**{}** ({} checks passed, {} failed, {} not checked: a check that could not be made \
+         is listed, never counted as passed).\n\n",
         if fails.is_empty() { "PASS" } else { "FAIL" },
-        cmp.checks.len() - fails.len(),
-        cmp.checks.len()
+        cmp.counts().0,
+        cmp.counts().1,
+        cmp.counts().2
     ));
     s.push_str(&format!(
         "- case file: `{}`\n- bodies: {}\n- run: {} yr, output every {} yr; analysis window {} yr \
@@ -106,7 +108,7 @@ pub fn report_md(cmp: &Comparison, figures: &[Figure]) -> String {
                 "- `{}`: {} = {} > {}\n",
                 c.tolerance,
                 c.what,
-                fmt_num(c.value),
+                fmt_num(c.value.unwrap_or(f64::NAN)),
                 c.limit
             ));
         }
@@ -205,13 +207,14 @@ pub fn report_md(cmp: &Comparison, figures: &[Figure]) -> String {
         "\n## Checks\n\n| tolerance | what | value | limit | result |\n|---|---|---|---|---|\n",
     );
     for c in &cmp.checks {
+        let (value, result) = match c.status() {
+            CheckStatus::Passed => (fmt_num(c.value.unwrap_or(f64::NAN)), "pass".to_string()),
+            CheckStatus::Failed => (fmt_num(c.value.unwrap_or(f64::NAN)), "**FAIL**".to_string()),
+            CheckStatus::NotChecked => ("n/a".to_string(), format!("not checked: {}", c.note)),
+        };
         s.push_str(&format!(
             "| `{}` | {} | {} | {} | {} |\n",
-            c.tolerance,
-            c.what,
-            fmt_num(c.value),
-            c.limit,
-            if c.passed() { "pass" } else { "**FAIL**" }
+            c.tolerance, c.what, value, c.limit, result
         ));
     }
     if !figures.is_empty() {
