@@ -126,15 +126,48 @@ fn small_e_i_kepler62_agrees_within_one_percent() {
         .all(|(k, _)| k == "s2" || k == "g2"));
     let report: serde_json::Value = serde_json::from_str(&read(&o.dir, "report.json")).unwrap();
     assert_eq!(report["passed"], serde_json::json!(true));
-    // f's obliquity amplitudes agree (the case's 0.25 deg) and are non-trivial.
+    // f's obliquity under the three models. Bounds from the physics of this case: the
+    // forcing (f's inclination modes) agrees to the case's 1% in frequency and to O(e^2, i^2)
+    // ~ 1% in amplitude at e, i / 10; f's obliquity oscillates at ~22"/yr (N-body's line,
+    // checked below), half a cycle in 30 kyr. A 1% amplitude error moves the swing A by at
+    // most 0.01 A; a 1% frequency error accumulates a phase of at most 2 pi 0.01 (f T) =
+    // 0.031 rad, i.e. (A/2) 0.031 in obliquity. So |amplitude - N-body's| <= 0.02 A and
+    // every |obliquity - N-body's| <= 0.01 A + (A/2) 0.031 ~ 0.026 A (measured: amplitudes
+    // within 0.1% of A, max differences 4.4e-5 and 7.2e-5 deg = 0.2-0.3% of A).
     let (h, rows) = csv(&read(&o.dir, "obliquity.csv"));
-    let ia = col(&h, "obliquity_amplitude_deg");
+    let (ia, imax, imodel) = (
+        col(&h, "obliquity_amplitude_deg"),
+        col(&h, "max_diff_vs_nbody_deg"),
+        col(&h, "model"),
+    );
     let amps: Vec<f64> = rows.iter().map(|r| r[ia].parse().unwrap()).collect();
     assert_eq!(amps.len(), 3);
+    let a_nb = amps[2];
+    assert_eq!(rows[2][imodel], "nbody");
+    assert!(a_nb > 0.02, "f's swing {a_nb} deg is non-trivial");
+    let f_obl: f64 = rows[2][col(&h, "obliquity_freq_arcsec_yr")]
+        .parse()
+        .unwrap();
+    let cycles = f_obl.abs() * 30_000.0 / 1.296e6;
     assert!(
-        amps.iter().all(|a| *a > 0.01 && (a - amps[2]).abs() < 0.25),
-        "{amps:?}"
+        (0.3..0.7).contains(&cycles),
+        "{cycles} cycles of f's obliquity"
     );
+    let phase = std::f64::consts::TAU * 0.01 * cycles;
+    for r in &rows[..2] {
+        let a: f64 = r[ia].parse().unwrap();
+        let dmax: f64 = r[imax].parse().unwrap();
+        assert!(
+            (a - a_nb).abs() <= 0.02 * a_nb,
+            "{}: amplitude {a} vs {a_nb}",
+            r[imodel]
+        );
+        assert!(
+            dmax <= 0.01 * a_nb + 0.5 * a_nb * phase,
+            "{}: max |d obliquity| {dmax} deg",
+            r[imodel]
+        );
+    }
 }
 
 #[test]
@@ -403,6 +436,24 @@ fn tsys_at_35_degrees_fails_its_tolerance() {
         "{}",
         o.stderr
     );
+    // Which checks fail, and by how much. Planet 2 at i = 35 deg (sin(i/2) = 0.30): the
+    // 4th-order terms, relative size ~ sin^2(i/2) times coefficients of a few, move its modes
+    // g2 and s2 by well over the 5% limit (measured: RD4 vs LL2 33% and 17%), while RD4,
+    // which has them, stays nearer N-body in obliquity than LL2 does.
+    let checks = report["checks"].as_array().unwrap();
+    let value = |what: &str| {
+        checks
+            .iter()
+            .find(|c| c["what"].as_str().unwrap() == what)
+            .and_then(|c| c["value"].as_f64())
+            .unwrap_or_else(|| panic!("no checked {what}"))
+    };
+    assert!(value("g2: |RD4 - LL2|/|LL2|") > 0.15);
+    assert!(value("s2: |RD4 - LL2|/|LL2|") > 0.10);
+    let amp_ll2 = value("planet2: |obliquity amplitude LL2 - N-body| (deg)");
+    let amp_rd4 = value("planet2: |obliquity amplitude RD4 - N-body| (deg)");
+    assert!(amp_ll2 > 5.0, "LL2 off by {amp_ll2} deg");
+    assert!(amp_rd4 < amp_ll2, "RD4 {amp_rd4} vs LL2 {amp_ll2}");
     let md = read(&o.dir, "report.md");
     assert!(md.contains("**FAIL**") && md.contains("## Exceeded tolerances"));
 }
