@@ -91,9 +91,15 @@ fn critical_ratio_closed_form_matches_root_count() {
 
 #[test]
 fn kepler62f_merge_periods() {
-    // Seed paper Fig. 3 caption: states 1 and 4 merge at P_rot ~ 1.2 d (s4) and ~ 0.35 d (s5).
-    let expect = [(1.1, 1.2), (0.35, 0.40)];
-    for ((name, s, inc), (lo, hi)) in modes().into_iter().zip(expect) {
+    // Seed paper Fig. 3 caption: states 1 and 4 merge at P_rot ~ 1.2 d (s4) and ~ 0.35 d (s5),
+    // values read off its figure to one decimal (so +-0.1 d and +-0.05 d). The paper's own
+    // tables fix them more precisely: with its s4 = -21.71"/yr (Table 3), I4 = 0.1729 deg
+    // (Table 5) and alpha from its Eq. 25 J2, the critical ratio of Eq. 30 gives 1.1257 d
+    // (0.3907 d for s5) — the closed form below, independent of the bisection. milank follows
+    // the tables; the caption's 1.2 is the rounded figure reading (VPLanet's reference
+    // constants, 0.55% more alpha, would give 1.132 d: no closer to 1.2).
+    let caption = [(1.2, 0.1), (0.35, 0.05)];
+    for ((name, s, inc), (paper, reading)) in modes().into_iter().zip(caption) {
         let p = merge_rotation_period_days(&alpha_k62f, s, inc, 0.25, 5.0).unwrap();
         // Independent check: alpha ~ 1/P here, so P_merge = P * alpha(P) / (crit |s|).
         let p_cf = 1.0 * alpha_k62f(1.0) / (critical_ratio(inc) * s.abs());
@@ -101,7 +107,10 @@ fn kepler62f_merge_periods() {
             "{name}: merge at P_rot = {p:.6} d (closed form {p_cf:.6} d); alpha(1 d) = {:.4}\"/yr",
             alpha_k62f(1.0).to_degrees() * 3600.0
         );
-        assert!(p > lo && p < hi, "{name}: {p}");
+        assert!(
+            (p - paper).abs() <= reading,
+            "{name}: {p} vs the caption's ~{paper}"
+        );
         assert!((p / p_cf - 1.0).abs() < 1e-8);
         assert_eq!(count_states(alpha_k62f(p * 0.999), s, inc).unwrap(), 4);
         assert_eq!(count_states(alpha_k62f(p * 1.001), s, inc).unwrap(), 2);

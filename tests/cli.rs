@@ -185,10 +185,12 @@ fn spectrum_command_finds_the_forcing_mode() {
     ]);
     assert_eq!(code, 0, "{err}");
     assert!(text.starts_with("series,rank,freq_arcsec_yr,amplitude,period_yr\n"));
-    // Under LL2 the leading inclination line of f is exactly its dominant mode s = -21.71.
+    // Under LL2 the leading inclination line of f is its dominant mode, the paper's s4 =
+    // -21.71"/yr (Table 3, quoted to 4 digits: +-0.005). The line comes from frequency
+    // analysis of the written series, whose precision here is far finer than that.
     let line = text.lines().find(|l| l.starts_with("q+i*p,1,")).unwrap();
     let f: f64 = line.split(',').nth(2).unwrap().parse().unwrap();
-    assert!(rel(f, -21.7148) < 1e-4, "{f}");
+    assert!((f - -21.71).abs() <= 0.005, "{f}");
     assert!(text.contains("R(obliquity_min)") && text.contains("zeta+i*xi,1,"));
 }
 

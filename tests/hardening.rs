@@ -559,3 +559,48 @@ fn closed_or_full_standard_output_does_not_panic() {
         assert!(!stderr(&o).contains("panicked"), "{}", stderr(&o));
     }
 }
+
+#[test]
+fn runs_too_large_for_memory_are_refused_before_they_start() {
+    // 8 bodies every year for 4e7 yr: 14 GiB of rows, refused at once with the estimate.
+    let tmp = tempfile::tempdir().unwrap();
+    let o = milank(&[
+        "run",
+        s(&repo("validation/cases/solar_system.toml")),
+        "--out",
+        s(&tmp.path().join("o")),
+        "--model",
+        "ll2",
+        "--years",
+        "4e7",
+        "--output-years",
+        "1",
+    ]);
+    assert_eq!(code(&o), 2, "{}", stderr(&o));
+    assert!(stderr(&o).contains("GiB"), "{}", stderr(&o));
+    assert!(!tmp.path().join("o").exists());
+}
+
+#[test]
+fn eigen_on_hundreds_of_bodies_is_quick() {
+    // 300 bodies: the general eigen-solver's O(N^4) once took 27 s; the symmetric form is
+    // O(N^3) (tests/laplace_lagrange.rs checks that both agree).
+    let mut text = String::from("name = \"many\"\n[star]\nmass_msun = 1.0\n");
+    for i in 0..300 {
+        text.push_str(&format!(
+            "[[body]]\nname = \"p{i}\"\nmass_mearth = 0.01\na_au = {}\ne = 0.001\ninc_deg = 0.5\nlonga_deg = {}\nvarpi_deg = {}\n",
+            1.03f64.powi(i),
+            (37 * i) % 360,
+            (53 * i) % 360
+        ));
+    }
+    text.push_str("[run]\nyears = 1000.0\noutput_years = 100.0\n");
+    let tmp = tempfile::tempdir().unwrap();
+    let case = tmp.path().join("many.toml");
+    std::fs::write(&case, text).unwrap();
+    let t0 = std::time::Instant::now();
+    let o = milank(&["eigen", s(&case)]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    assert_eq!(String::from_utf8_lossy(&o.stdout).lines().count(), 301);
+    assert!(t0.elapsed().as_secs() < 20, "eigen took {:?}", t0.elapsed());
+}

@@ -30,7 +30,10 @@ fn libration(r: &RunResult) -> milank::analysis::libration::Libration {
 #[test]
 fn point_b_is_pumped_to_about_20_degrees_and_librates() {
     // Paper point b (Prot 1.091 d, eps0 7.5 deg): "a secular spin-orbit resonance that pumps its
-    // obliquity to ~20 deg, and psi + Omega librates about 0".
+    // obliquity to ~20 deg, and psi + Omega librates about 0". The paper's "~20" has one
+    // significant figure, and its figures were made with VPLanet's constants (J2 0.55% above
+    // the paper's text, which milank uses here): the window is the wording's. The precise
+    // comparison, with VPLanet's set-up reproduced, is tests/peers_vplanet.rs (0.013 deg).
     let r = run_point(7.5, 1.091, 1.0e6);
     let (lo, hi) = obliquity_range(&r);
     eprintln!(

@@ -204,3 +204,61 @@ fn gr_term_on_the_diagonal() {
     let d = (ll_gr.a_matrix[(0, 0)] - ll.a_matrix[(0, 0)]) * milank::constants::ARCSEC_PER_RAD;
     assert!((d - 0.4298).abs() < 0.002, "Mercury GR: {d} arcsec/yr");
 }
+
+/// The symmetric form used above `SYMMETRIC_SOLVER_ABOVE` bodies and the general solver give
+/// the same eigenvalues and mode shapes (a second method: Murray & Dermott's matrices are
+/// similar to symmetric ones), on the solar system (8 bodies, GR on) and on a chain of 12
+/// planets; and a 300-body system is solved (it took 27 s by the general path alone).
+#[test]
+fn symmetric_and_general_eigen_solvers_agree() {
+    use milank::orbit::ll2::{eigen_decompose, eigen_decompose_symmetric, ll_matrices, LlInput};
+    let check = |inp: &LlInput| {
+        let (a, b) = ll_matrices(inp);
+        let n = inp.a_au.len();
+        let d: Vec<f64> = (0..n)
+            .map(|j| {
+                let m = inp.masses_msun[j];
+                let nj = milank::orbit::ll2::mean_motion_rad_yr(inp.star_mass_msun, m, inp.a_au[j]);
+                m * (inp.star_mass_msun + m) / (nj * inp.a_au[j])
+            })
+            .collect();
+        for m in [&a, &b] {
+            let (v1, e1) = eigen_decompose(m, "test").unwrap();
+            let (v2, e2) = eigen_decompose_symmetric(m, &d).unwrap();
+            let scale = v1.iter().fold(0.0f64, |x, v| x.max(v.abs()));
+            for (i, l) in v1.iter().enumerate() {
+                // The same eigenvalue in the other list, and the same vector up to sign.
+                let (k, l2) = v2
+                    .iter()
+                    .enumerate()
+                    .min_by(|x, y| (x.1 - l).abs().total_cmp(&(y.1 - l).abs()))
+                    .unwrap();
+                assert!((l2 - l).abs() <= 1e-10 * scale, "eigenvalue {l} vs {l2}");
+                if l.abs() < 1e-9 * scale {
+                    continue; // the zero mode of B: both unit vectors of one null space
+                }
+                let dot: f64 = (0..n).map(|j| e1[(j, i)] * e2[(j, k)]).sum();
+                assert!(
+                    (dot.abs() - 1.0).abs() < 1e-8,
+                    "mode {i}: |v1 . v2| = {dot}"
+                );
+            }
+        }
+    };
+    check(&milank::orbit::ll2::LlInput::from_system(&system(
+        "solar_system.toml",
+    )));
+    let chain = |n: usize| LlInput {
+        star_mass_msun: 1.0,
+        masses_msun: (0..n).map(|i| 1e-5 * (1.0 + (i % 3) as f64)).collect(),
+        a_au: (0..n).map(|i| 0.5 * 1.3f64.powi(i as i32)).collect(),
+        hkpq: (0..n)
+            .map(|i| [0.01, 0.02 * (i as f64).cos(), 0.003, 0.002])
+            .collect(),
+        gr: vec![false; n],
+    };
+    check(&chain(12));
+    let big = milank::orbit::ll2::LaplaceLagrange::new(chain(300)).unwrap();
+    assert_eq!(big.g_arcsec_yr().len(), 300);
+    assert!(big.g_arcsec_yr().iter().all(|g| g.is_finite() && *g > 0.0));
+}

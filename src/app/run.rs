@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use crate::error::Result;
-use crate::io::run_output::{body_csv, summary_json};
+use crate::io::run_output::{summary_json, write_body_csv};
 use crate::simulate::RunResult;
 
 use super::SpanArgs;
@@ -33,16 +33,16 @@ pub fn execute(a: Args) -> Result<()> {
     let model = super::parse_model(a.model.as_deref())?;
     let c = super::load_case(&a.case, model, &a.span)?;
     let sys = c.prepare()?;
+    crate::simulate::check_output_size(&sys, &c.run).map_err(|e| e.in_file(&c.path))?;
     let out = super::open_output(&a.out, &c.path)?;
     let before = c.preflight_warnings(&sys);
     super::print_warnings(&before);
     let res = c.run_prepared(&sys, !a.quiet)?;
     super::print_warnings(&super::new_warnings(&res.warnings, &before));
-    let mut files: Vec<(String, Vec<u8>)> = res
-        .bodies
-        .iter()
-        .map(|b| (format!("{}.csv", b.name), body_csv(b).into_bytes()))
-        .collect();
+    for b in &res.bodies {
+        out.write_with(&format!("{}.csv", b.name), |w| write_body_csv(w, b))?;
+    }
+    let mut files: Vec<(String, Vec<u8>)> = Vec::new();
     let mut summary = summary_json(&c.name, &c.path, &res);
     summary["provenance"] = super::provenance_json(&c);
     summary["derived"] = derived_json(&sys, &res)?;

@@ -166,6 +166,7 @@ impl Case {
 
     /// Runs the prepared system `sys` of this case (see [`Case::run`]).
     pub fn run_prepared(&self, sys: &System, progress: bool) -> Result<RunResult> {
+        crate::simulate::check_output_size(sys, &self.run).map_err(|e| e.in_file(&self.path))?;
         let mut res =
             crate::simulate::run(sys, &self.run, progress).map_err(|e| e.in_file(&self.path))?;
         let mut w = self.warnings.clone();

@@ -235,6 +235,22 @@ impl OutputDir {
         f.sync_all().map_err(|e| io_err(&p, e))
     }
 
+    /// Writes a file through a buffered writer (large tables are streamed, not built in
+    /// memory first).
+    pub fn write_with(
+        &self,
+        name: &str,
+        fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+    ) -> Result<()> {
+        self.write(name, b"")?;
+        let p = self.file(name);
+        let f = fs::File::create(&p).map_err(|e| io_err(&p, e))?;
+        let mut w = std::io::BufWriter::with_capacity(1 << 20, f);
+        fill(&mut w).map_err(|e| io_err(&p, e))?;
+        let f = w.into_inner().map_err(|e| io_err(&p, e.into_error()))?;
+        f.sync_all().map_err(|e| io_err(&p, e))
+    }
+
     /// Moves the finished directory onto its final name (replacing an older one that milank
     /// wrote). Returns the directory and, when the replaced directory could not be removed,
     /// a warning naming it (the new output is in place).

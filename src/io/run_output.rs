@@ -71,15 +71,24 @@ pub fn summary_json(case_name: &str, case_file: &Path, res: &RunResult) -> Value
 
 /// CSV text of one body's table.
 pub fn body_csv(b: &BodySeries) -> String {
-    let mut s = String::with_capacity(b.orbit.len() * 240);
-    s.push_str("time_yr,a_au,e,inc_deg,longa_deg,varpi_deg,h,k,p,q");
+    let mut out = Vec::with_capacity(b.orbit.len() * 240);
+    write_body_csv(&mut out, b).expect("writing to memory");
+    String::from_utf8(out).expect("ASCII")
+}
+
+/// Writes one body's table to `w` row by row (a run's output is never held twice in memory).
+pub fn write_body_csv(w: &mut dyn std::io::Write, b: &BodySeries) -> std::io::Result<()> {
+    let mut head = String::from("time_yr,a_au,e,inc_deg,longa_deg,varpi_deg,h,k,p,q");
     if b.spin.is_some() {
-        s.push_str(
+        head.push_str(
             ",obliquity_deg,precession_angle_deg,psi_plus_longa_deg,precession_rate_arcsec_yr",
         );
     }
-    s.push('\n');
+    head.push('\n');
+    w.write_all(head.as_bytes())?;
+    let mut line = String::with_capacity(320);
     for (i, r) in b.orbit.iter().enumerate() {
+        line.clear();
         let (e, inc, longa, varpi) = r.elements();
         let cols = [
             r.t_yr,
@@ -93,18 +102,28 @@ pub fn body_csv(b: &BodySeries) -> String {
             r.hkpq[2],
             r.hkpq[3],
         ];
-        let mut line: Vec<String> = cols.iter().map(|x| fmt_f64(*x)).collect();
+        for (k, x) in cols.iter().enumerate() {
+            if k > 0 {
+                line.push(',');
+            }
+            line.push_str(&fmt_f64(*x));
+        }
         if let Some(sp) = &b.spin {
             let x = &sp[i];
-            line.push(fmt_f64(x.obliquity_rad * DEG_PER_RAD));
-            line.push(fmt_f64(x.psi_rad * DEG_PER_RAD));
-            line.push(fmt_f64(wrap_pi(x.psi_rad + longa) * DEG_PER_RAD));
-            line.push(fmt_f64(x.precession_rate_rad_yr * ARCSEC_PER_RAD));
+            for v in [
+                x.obliquity_rad * DEG_PER_RAD,
+                x.psi_rad * DEG_PER_RAD,
+                wrap_pi(x.psi_rad + longa) * DEG_PER_RAD,
+                x.precession_rate_rad_yr * ARCSEC_PER_RAD,
+            ] {
+                line.push(',');
+                line.push_str(&fmt_f64(v));
+            }
         }
-        s.push_str(&line.join(","));
-        s.push('\n');
+        line.push('\n');
+        w.write_all(line.as_bytes())?;
     }
-    s
+    Ok(())
 }
 
 /// Libration of an angle series (rad) as JSON: librates about a centre with a half-width, or

@@ -151,7 +151,9 @@ pub struct LaplaceLagrange {
     pub inc: Modes,
 }
 
-fn eigen_decompose(m: &DMatrix<f64>, what: &str) -> Result<(Vec<f64>, DMatrix<f64>)> {
+/// The eigen-decomposition of a Laplace-Lagrange matrix by the general solver (eigenvalues)
+/// and a polished null vector of `M - lambda I` per eigenvalue (no symmetry assumed).
+pub fn eigen_decompose(m: &DMatrix<f64>, what: &str) -> Result<(Vec<f64>, DMatrix<f64>)> {
     let n = m.nrows();
     let vals = m.clone().eigenvalues().ok_or_else(|| Error::Physics {
         context: "Laplace-Lagrange".into(),
@@ -246,9 +248,59 @@ fn permute(perm: &mut Vec<usize>, k: usize, score: &DMatrix<f64>, best: &mut (f6
     }
 }
 
-fn build_modes(m: &DMatrix<f64>, x0: &[f64], y0: &[f64], what: &str) -> Result<Modes> {
+/// Systems above this many bodies are solved through the symmetric form of the matrices
+/// ([`eigen_decompose_symmetric`], O(N^3) once); smaller ones by the general eigen-solver
+/// with a null-vector per eigenvalue ([`eigen_decompose`], O(N^4): 300 bodies took 27 s).
+pub const SYMMETRIC_SOLVER_ABOVE: usize = 16;
+
+/// The eigen-decomposition of a Laplace-Lagrange matrix `M` through its symmetric form:
+/// with `d_j = m_j (M* + m_j) / (n_j a_j)`, `d_j M_jk = d_k M_kj` (Murray & Dermott 7.128-7.131:
+/// the off-diagonal factor `n_j m_k / (M* + m_j) alpha alpha-bar` obeys it), so
+/// `S = D^(1/2) M D^(-1/2)` is symmetric with the eigenvalues of `M`, and the eigenvectors of
+/// `M` are `D^(-1/2)` times those of `S` (normalised). The GR terms are diagonal and keep the
+/// symmetry.
+pub fn eigen_decompose_symmetric(m: &DMatrix<f64>, d: &[f64]) -> Result<(Vec<f64>, DMatrix<f64>)> {
     let n = m.nrows();
-    let (vals, vecs) = eigen_decompose(m, what)?;
+    let sq: Vec<f64> = d.iter().map(|x| x.sqrt()).collect();
+    let mut s = DMatrix::zeros(n, n);
+    for j in 0..n {
+        for k in 0..n {
+            s[(j, k)] = sq[j] / sq[k] * m[(j, k)];
+        }
+    }
+    let s = (&s + s.transpose()) * 0.5;
+    let eig = nalgebra::SymmetricEigen::new(s);
+    let mut vecs = DMatrix::zeros(n, n);
+    for i in 0..n {
+        let mut v: DVector<f64> = eig.eigenvectors.column(i).clone_owned();
+        for j in 0..n {
+            v[j] /= sq[j];
+        }
+        let nv = v.norm();
+        if !(nv.is_finite() && nv > 0.0) {
+            return Err(Error::Physics {
+                context: "Laplace-Lagrange".into(),
+                message: "a degenerate eigenvector".into(),
+            });
+        }
+        vecs.set_column(i, &(v / nv));
+    }
+    Ok((eig.eigenvalues.iter().copied().collect(), vecs))
+}
+
+fn build_modes(
+    m: &DMatrix<f64>,
+    weights: &[f64],
+    x0: &[f64],
+    y0: &[f64],
+    what: &str,
+) -> Result<Modes> {
+    let n = m.nrows();
+    let (vals, vecs) = if n > SYMMETRIC_SOLVER_ABOVE {
+        eigen_decompose_symmetric(m, weights)?
+    } else {
+        eigen_decompose(m, what)?
+    };
     let order = assign_modes(&vecs);
     let mut freq = vec![0.0; n];
     let mut v = DMatrix::zeros(n, n);
@@ -302,8 +354,15 @@ impl LaplaceLagrange {
         let k: Vec<f64> = inp.hkpq.iter().map(|x| x[1]).collect();
         let p: Vec<f64> = inp.hkpq.iter().map(|x| x[2]).collect();
         let q: Vec<f64> = inp.hkpq.iter().map(|x| x[3]).collect();
-        let ecc = build_modes(&a, &h, &k, "A")?;
-        let inc = build_modes(&b, &p, &q, "B")?;
+        let d: Vec<f64> = (0..n)
+            .map(|j| {
+                let m = inp.masses_msun[j];
+                let nj = mean_motion_rad_yr(inp.star_mass_msun, m, inp.a_au[j]);
+                m * (inp.star_mass_msun + m) / (nj * inp.a_au[j])
+            })
+            .collect();
+        let ecc = build_modes(&a, &d, &h, &k, "A")?;
+        let inc = build_modes(&b, &d, &p, &q, "B")?;
         Ok(LaplaceLagrange {
             input: inp,
             a_matrix: a,

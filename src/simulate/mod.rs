@@ -186,6 +186,38 @@ pub fn preflight_warnings(sys: &System, settings: &RunSettings) -> Vec<Warning> 
     w
 }
 
+/// Bytes a run holds for its output rows: per body and output time an orbit row (48 B), and
+/// a spin sample (64 B) for a spin body.
+pub fn output_bytes(sys: &System, settings: &RunSettings) -> f64 {
+    let rows = (settings.years.abs() / settings.output_years).floor() + 2.0;
+    let spins = sys.bodies.iter().filter(|b| b.spin.is_some()).count() as f64;
+    rows * (48.0 * sys.bodies.len() as f64 + 64.0 * spins)
+}
+
+/// Most output memory a run may hold, bytes (a fifth of this machine class's 24 GiB; the
+/// CSV is streamed to disk, so this is the whole output cost).
+pub const MAX_OUTPUT_BYTES: f64 = 4.0 * 1024.0 * 1024.0 * 1024.0;
+
+/// Refuses a run whose outputs would not fit in [`MAX_OUTPUT_BYTES`], before it starts.
+pub fn check_output_size(sys: &System, settings: &RunSettings) -> Result<()> {
+    let b = output_bytes(sys, settings);
+    if b > MAX_OUTPUT_BYTES {
+        return Err(Error::Invalid {
+            key: "run.output_years".into(),
+            message: format!(
+                "{} yr over {} yr for {} bodies is {:.1} GiB of output rows, more than {:.0} \
+                 GiB: choose a longer cadence",
+                settings.output_years,
+                settings.years.abs(),
+                sys.bodies.len(),
+                b / 1024f64.powi(3),
+                MAX_OUTPUT_BYTES / 1024f64.powi(3)
+            ),
+        });
+    }
+    Ok(())
+}
+
 /// Output times 0, T, 2T, ... up to and including `years` (sign of `years`).
 pub fn output_times(years: f64, output_years: f64) -> Vec<f64> {
     let n = (years.abs() / output_years + 1e-9).floor() as usize;

@@ -568,6 +568,10 @@ fn check_crossing(bodies: &[BodySpec]) -> Result<Vec<Warning>> {
             } else {
                 (ej, ei, &bj.name, &bi.name)
             };
+            // Radial ranges that do not overlap cannot cross (most pairs of a large system).
+            if inner.a_au * (1.0 + inner.e) < outer.a_au * (1.0 - outer.e) {
+                continue;
+            }
             let mut min_gap = f64::INFINITY;
             for s in 0..N_LON {
                 let lon = s as f64 * std::f64::consts::TAU / N_LON as f64;
