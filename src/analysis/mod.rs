@@ -4,9 +4,14 @@
 //!   Section 2.3): exact roots, Ward & Hamilton (2004) approximations, merging of states 1 and 4.
 //! - [`spectrum`]: Hann-window periodograms and frequency analysis (NAFF) of complex series.
 //! - [`libration`]: libration or circulation of an angle such as `psi + Omega`.
+//! - [`insolation`]: the stellar flux at each latitude (Berger 1978): daily, peak, annual,
+//!   caloric half-years, summer energy.
+//! - [`obliquity_map`]: obliquity amplitude over a grid of spins on one stored orbit;
+//!   [`compare`]: the three-model comparison.
 
 pub mod cassini;
 pub mod compare;
+pub mod insolation;
 pub mod libration;
 pub mod obliquity_map;
 pub mod spectrum;

@@ -1,0 +1,228 @@
+//! Insolation (src/analysis/insolation.rs) against closed forms and against an independent
+//! brute-force oracle written here (hour-angle and time quadrature with its own Kepler
+//! solver; it never calls the library):
+//! - the global annual mean is S / (4 sqrt(1 - e^2)) and the annual mean at a pole is
+//!   S sin(eps) / (pi sqrt(1 - e^2)) (Berger 1978; Ward 1974);
+//! - at an equinox the equator receives S / pi (a/r)^2;
+//! - polar night is exactly zero;
+//! - daily means, annual and caloric means, and the peak agree with the oracle.
+
+use std::f64::consts::{PI, TAU};
+
+use milank::analysis::insolation::{
+    annual_mean_w_m2, caloric_half_year_w_m2, daily_mean_w_m2, peak_daily_w_m2,
+    solar_longitude_at, summer_energy_gj_m2, Geometry, Season,
+};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+const S: f64 = 1361.0;
+
+fn earth() -> Geometry {
+    // J2000 (La2004): e = 0.016702, eps = 23.439 deg, varpi = 102.92 deg from the equinox.
+    Geometry {
+        e: 0.016_702_362_254_922_88,
+        obliquity_rad: 0.409_092_804_222_341_5,
+        varpi_rad: 1.796_256_991_128_036,
+    }
+}
+
+/// Oracle: the daily mean of S (a/r)^2 max(0, cos zenith) over the hour angle, by the
+/// midpoint rule on 20000 hour angles.
+fn oracle_daily(g: &Geometry, lat: f64, lambda: f64) -> f64 {
+    oracle_daily_n(g, lat, lambda, 20_000)
+}
+
+fn oracle_daily_n(g: &Geometry, lat: f64, lambda: f64, n: usize) -> f64 {
+    let sd = g.obliquity_rad.sin() * lambda.sin();
+    let cd = (1.0 - sd * sd).sqrt();
+    let ar = (1.0 - g.e * (lambda - g.varpi_rad).cos()) / (1.0 - g.e * g.e);
+    let mut sum = 0.0;
+    for i in 0..n {
+        let h = -PI + TAU * (i as f64 + 0.5) / n as f64;
+        sum += (lat.sin() * sd + lat.cos() * cd * h.cos()).max(0.0);
+    }
+    S * ar * ar * sum / n as f64
+}
+
+/// Oracle: solar longitude at a fraction f of the year after the vernal equinox, by
+/// bisection on the mean anomaly (its own Kepler solver).
+fn oracle_longitude(g: &Geometry, f: f64) -> f64 {
+    let e = g.e;
+    let mean_of_true = |nu: f64| {
+        let ea = 2.0 * (((1.0 - e) / (1.0 + e)).sqrt() * (nu / 2.0).tan()).atan();
+        ea - e * ea.sin()
+    };
+    // True anomaly of the equinox (lambda = 0).
+    let nu0 = (-g.varpi_rad - PI).rem_euclid(TAU);
+    let nu0s = if nu0 > PI { nu0 - TAU } else { nu0 };
+    let m0 = mean_of_true(nu0s);
+    let m = m0 + TAU * f;
+    // Solve M(nu) = m by bisection on nu in [m - 1, m + 1] (e small), unwrapped.
+    let unwrap = |nu: f64| {
+        let k = ((nu - PI) / TAU).ceil();
+        mean_of_true(nu - k * TAU) + k * TAU
+    };
+    let (mut a, mut b) = (m - 1.0, m + 1.0);
+    for _ in 0..200 {
+        let c = 0.5 * (a + b);
+        if unwrap(c) < m {
+            a = c;
+        } else {
+            b = c;
+        }
+    }
+    0.5 * (a + b) + g.varpi_rad + PI
+}
+
+/// Oracle: the time mean of the daily insolation over fractions [f0, f1] of the year.
+fn oracle_time_mean(g: &Geometry, lat: f64, f0: f64, f1: f64, n: usize) -> f64 {
+    let mut sum = 0.0;
+    for i in 0..n {
+        let f = f0 + (f1 - f0) * (i as f64 + 0.5) / n as f64;
+        sum += oracle_daily_n(g, lat, oracle_longitude(g, f), 4000);
+    }
+    sum / n as f64
+}
+
+#[test]
+fn daily_insolation_matches_the_hour_angle_oracle() {
+    let mut rng = ChaCha8Rng::seed_from_u64(1978);
+    for _ in 0..300 {
+        let g = Geometry {
+            e: rng.gen_range(0.0..0.3),
+            obliquity_rad: rng.gen_range(0.0..1.5),
+            varpi_rad: rng.gen_range(0.0..TAU),
+        };
+        let lat = rng.gen_range(-FRAC_PI_2_..FRAC_PI_2_);
+        let l = rng.gen_range(0.0..TAU);
+        let got = daily_mean_w_m2(S, &g, lat, l);
+        let want = oracle_daily(&g, lat, l);
+        // Midpoint rule on a function with a kink at sunrise: error ~ (2 pi / n)^2 S.
+        assert!((got - want).abs() < 1e-5 * S, "{g:?} {lat} {l}: {got} vs {want}");
+        assert!(got >= 0.0);
+    }
+}
+
+const FRAC_PI_2_: f64 = std::f64::consts::FRAC_PI_2;
+
+#[test]
+fn closed_forms() {
+    let mut rng = ChaCha8Rng::seed_from_u64(19);
+    for _ in 0..20 {
+        let g = Geometry {
+            e: rng.gen_range(0.0..0.4),
+            obliquity_rad: rng.gen_range(0.05..1.5),
+            varpi_rad: rng.gen_range(0.0..TAU),
+        };
+        let root = (1.0 - g.e * g.e).sqrt();
+        // Pole: S sin(eps) / (pi sqrt(1 - e^2)), both poles.
+        let pole = S * g.obliquity_rad.sin() / (PI * root);
+        for lat in [FRAC_PI_2_, -FRAC_PI_2_] {
+            let a = annual_mean_w_m2(S, &g, lat);
+            assert!((a / pole - 1.0).abs() < 1e-10, "pole {a} vs {pole}");
+        }
+        // Global mean: the cos(latitude)-weighted mean of the annual means, by
+        // Gauss-Legendre-like dense midpoint quadrature in sin(latitude).
+        let n = 2000;
+        let mut glob = 0.0;
+        for i in 0..n {
+            let mu = -1.0 + 2.0 * (i as f64 + 0.5) / n as f64;
+            glob += annual_mean_w_m2(S, &g, mu.asin()) / n as f64;
+        }
+        let want = S / (4.0 * root);
+        assert!((glob / want - 1.0).abs() < 2e-6, "global {glob} vs {want}");
+    }
+    // Equator at the vernal equinox: S / pi (a/r)^2.
+    let g = earth();
+    let ar = (1.0 - g.e * (0.0 - g.varpi_rad).cos()) / (1.0 - g.e * g.e);
+    let q = daily_mean_w_m2(S, &g, 0.0, 0.0);
+    assert!((q / (S / PI * ar * ar) - 1.0).abs() < 1e-14);
+    // Polar night: exactly zero, e.g. the north pole from the autumn to the spring equinox.
+    for l in [3.2, 4.0, 4.712, 6.2] {
+        assert_eq!(daily_mean_w_m2(S, &g, FRAC_PI_2_, l), 0.0);
+    }
+    // At 80 N: night while the star is more than 10 deg south (lambda in (3.59, 5.83)).
+    for l in [3.7, 4.712, 5.7] {
+        assert_eq!(daily_mean_w_m2(S, &g, 80f64.to_radians(), l), 0.0);
+    }
+}
+
+#[test]
+fn time_averages_and_peak_match_the_oracle() {
+    for g in [
+        earth(),
+        Geometry {
+            e: 0.2,
+            obliquity_rad: 0.9,
+            varpi_rad: 4.0,
+        },
+    ] {
+        for lat_deg in [-80.0, -45.0, 0.0, 30.0, 65.0, 89.0] {
+            let lat = f64::to_radians(lat_deg);
+            let n = 1000;
+            let a = annual_mean_w_m2(S, &g, lat);
+            let want = oracle_time_mean(&g, lat, 0.0, 1.0, n);
+            assert!((a - want).abs() < 2e-4 * S, "annual {lat_deg}: {a} vs {want}");
+            // Caloric summer: the half year centred on the local summer solstice.
+            let sol = if lat >= 0.0 { 0.5 * PI } else { 1.5 * PI };
+            // The solstice's fraction of the year, by bisection (the longitude grows with f
+            // from 0 at the equinox to 2 pi a year later).
+            let (mut fa, mut fb) = (0.0, 1.0);
+            for _ in 0..60 {
+                let fm = 0.5 * (fa + fb);
+                if (oracle_longitude(&g, fm) - oracle_longitude(&g, 0.0)) < sol {
+                    fa = fm;
+                } else {
+                    fb = fm;
+                }
+            }
+            let f_sol = 0.5 * (fa + fb);
+            let c = caloric_half_year_w_m2(S, &g, lat, Season::Summer);
+            let want = oracle_time_mean(&g, lat, f_sol - 0.25, f_sol + 0.25, n);
+            assert!((c - want).abs() < 2e-4 * S, "caloric {lat_deg}: {c} vs {want}");
+            // Peak: no daily value of the oracle's year exceeds it, and one comes close.
+            let (p, _) = peak_daily_w_m2(S, &g, lat);
+            let best = (0..3600)
+                .map(|i| oracle_daily_n(&g, lat, TAU * i as f64 / 3600.0, 4000))
+                .fold(0.0, f64::max);
+            assert!(p >= best - 1e-4 * S && p - best < 2e-3 * S, "peak {lat_deg}: {p} vs {best}");
+        }
+    }
+}
+
+#[test]
+fn solar_longitude_follows_keplers_second_law() {
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    for _ in 0..200 {
+        let g = Geometry {
+            e: rng.gen_range(0.0..0.5),
+            obliquity_rad: 0.4,
+            varpi_rad: rng.gen_range(0.0..TAU),
+        };
+        let f = rng.gen_range(0.0..1.0);
+        let got = solar_longitude_at(&g, f).rem_euclid(TAU);
+        let want = oracle_longitude(&g, f).rem_euclid(TAU);
+        let d = (got - want).abs().min(TAU - (got - want).abs());
+        assert!(d < 1e-9, "{g:?} f {f}: {got} vs {want}");
+    }
+    // The equinox is at f = 0.
+    let g = earth();
+    assert!(solar_longitude_at(&g, 0.0).rem_euclid(TAU).min(TAU - solar_longitude_at(&g, 0.0).rem_euclid(TAU)) < 1e-12);
+}
+
+#[test]
+fn summer_energy_counts_days_above_the_threshold() {
+    // Threshold 0: the whole year's energy = annual mean x year; above the peak: nothing.
+    let g = earth();
+    let lat = 65f64.to_radians();
+    let year = 365.25 * 86400.0;
+    let all = summer_energy_gj_m2(S, &g, lat, 0.0, year);
+    let want = annual_mean_w_m2(S, &g, lat) * year * 1e-9;
+    assert!((all / want - 1.0).abs() < 1e-4, "{all} vs {want}");
+    let (peak, _) = peak_daily_w_m2(S, &g, lat);
+    assert_eq!(summer_energy_gj_m2(S, &g, lat, peak + 1.0, year), 0.0);
+    // Huybers (2006) 275 W/m^2 at 65 N today: a few GJ/m^2.
+    let j = summer_energy_gj_m2(S, &g, lat, 275.0, year);
+    assert!((3.0..8.0).contains(&j), "{j}");
+}
