@@ -33,9 +33,7 @@
 
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
-/// The mean total solar irradiance at 1 au, W/m^2: IAU 2015 Resolution B3 nominal value
-/// (Prsa et al. 2016, AJ 152, 41; Kopp & Lean 2011, GRL 38, L01706).
-pub const SOLAR_CONSTANT_W_M2: f64 = 1361.0;
+pub use crate::constants::SOLAR_CONSTANT_W_M2;
 
 /// The orbit and spin that set a planet's insolation at one time.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -279,8 +277,9 @@ pub fn peak_daily_w_m2(s_w_m2: f64, g: &Geometry, lat_rad: f64) -> (f64, f64) {
     }
 }
 
-/// Days sampled per year by [`summer_energy_gj_m2`].
-pub const ENERGY_SAMPLES: usize = 3600;
+/// Times sampled per year by [`summer_energy_gj_m2`]: one per day of a 365-day year, as
+/// Huybers (2006) sums daily means.
+pub const ENERGY_SAMPLES: usize = 365;
 
 /// Integrated summer energy (Huybers 2006): the sum of the daily-mean insolation over the
 /// times of the year when it is at least `threshold_w_m2`, for a year of `year_s` seconds,
@@ -292,14 +291,123 @@ pub fn summer_energy_gj_m2(
     threshold_w_m2: f64,
     year_s: f64,
 ) -> f64 {
-    let dt = year_s / ENERGY_SAMPLES as f64;
+    let longitudes: Vec<f64> = (0..ENERGY_SAMPLES)
+        .map(|i| solar_longitude_at(g, (i as f64 + 0.5) / ENERGY_SAMPLES as f64))
+        .collect();
+    energy_over(s_w_m2, g, lat_rad, threshold_w_m2, year_s, &longitudes)
+}
+
+/// The summer energy over the year's sampled `longitudes` (uniform in time), GJ/m^2.
+fn energy_over(
+    s_w_m2: f64,
+    g: &Geometry,
+    lat_rad: f64,
+    threshold_w_m2: f64,
+    year_s: f64,
+    longitudes: &[f64],
+) -> f64 {
+    let dt = year_s / longitudes.len() as f64;
     let mut sum = 0.0;
-    for i in 0..ENERGY_SAMPLES {
-        let l = solar_longitude_at(g, (i as f64 + 0.5) / ENERGY_SAMPLES as f64);
+    for &l in longitudes {
         let q = daily_mean_w_m2(s_w_m2, g, lat_rad, l);
         if q >= threshold_w_m2 {
             sum += q * dt;
         }
     }
     sum * 1e-9
+}
+
+/// What to compute at each time and latitude.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Quantity {
+    /// Daily mean at a true solar longitude (rad, from the vernal equinox).
+    DailyAtLongitude(f64),
+    /// Daily mean at a fraction of the year after the vernal equinox (a calendar day).
+    DailyAtFraction(f64),
+    /// The largest daily mean of the year.
+    Peak,
+    /// The annual mean.
+    Annual,
+    /// The caloric summer half-year mean.
+    CaloricSummer,
+    /// The caloric winter half-year mean.
+    CaloricWinter,
+    /// The energy of the days above a threshold (W/m^2), for a year of `year_s` seconds, GJ/m^2.
+    SummerEnergy {
+        /// Threshold, W/m^2.
+        threshold_w_m2: f64,
+        /// Length of the planet's year, s.
+        year_s: f64,
+    },
+}
+
+/// The quantity at one time and latitude: the value (W/m^2, or GJ/m^2 for the summer
+/// energy) and the solar longitude it refers to (daily means and the peak), rad.
+pub fn evaluate(q: Quantity, s_w_m2: f64, g: &Geometry, lat_rad: f64) -> (f64, Option<f64>) {
+    match q {
+        Quantity::DailyAtLongitude(l) => (daily_mean_w_m2(s_w_m2, g, lat_rad, l), Some(l)),
+        Quantity::DailyAtFraction(f) => {
+            let l = solar_longitude_at(g, f);
+            (daily_mean_w_m2(s_w_m2, g, lat_rad, l), Some(l.rem_euclid(TAU)))
+        }
+        Quantity::Peak => {
+            let (v, l) = peak_daily_w_m2(s_w_m2, g, lat_rad);
+            (v, Some(l))
+        }
+        Quantity::Annual => (annual_mean_w_m2(s_w_m2, g, lat_rad), None),
+        Quantity::CaloricSummer => (
+            caloric_half_year_w_m2(s_w_m2, g, lat_rad, Season::Summer),
+            None,
+        ),
+        Quantity::CaloricWinter => (
+            caloric_half_year_w_m2(s_w_m2, g, lat_rad, Season::Winter),
+            None,
+        ),
+        Quantity::SummerEnergy {
+            threshold_w_m2,
+            year_s,
+        } => (
+            summer_energy_gj_m2(s_w_m2, g, lat_rad, threshold_w_m2, year_s),
+            None,
+        ),
+    }
+}
+
+/// The quantity over a history: `geometries[t]` with stellar flux `fluxes_w_m2[t]` at the
+/// semi-major axis, at every latitude (rad); `result[t][latitude]`. Times run in parallel.
+pub fn field(
+    q: Quantity,
+    geometries: &[Geometry],
+    fluxes_w_m2: &[f64],
+    latitudes_rad: &[f64],
+) -> Vec<Vec<(f64, Option<f64>)>> {
+    use rayon::prelude::*;
+    geometries
+        .par_iter()
+        .zip(fluxes_w_m2)
+        .map(|(g, &s)| match q {
+            // The year's longitudes are the same at every latitude: solve Kepler once.
+            Quantity::SummerEnergy {
+                threshold_w_m2,
+                year_s,
+            } => {
+                let longitudes: Vec<f64> = (0..ENERGY_SAMPLES)
+                    .map(|i| solar_longitude_at(g, (i as f64 + 0.5) / ENERGY_SAMPLES as f64))
+                    .collect();
+                latitudes_rad
+                    .iter()
+                    .map(|&lat| {
+                        (
+                            energy_over(s, g, lat, threshold_w_m2, year_s, &longitudes),
+                            None,
+                        )
+                    })
+                    .collect()
+            }
+            _ => latitudes_rad
+                .iter()
+                .map(|&lat| evaluate(q, s, g, lat))
+                .collect(),
+        })
+        .collect()
 }

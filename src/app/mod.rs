@@ -8,6 +8,7 @@
 pub mod cassini;
 pub mod compare;
 pub mod eigen;
+pub mod insolation;
 pub mod map;
 pub mod run;
 pub mod spectrum;
@@ -47,6 +48,10 @@ pub enum Command {
     /// Leading spectral lines of zeta + i xi and q + i p of a body in a `run` output
     /// directory, and R(eps) at the obliquity's min and max. CSV on standard output.
     Spectrum(spectrum::Args),
+    /// Insolation of a body over a `run` output (Berger 1978): daily, peak, annual, caloric
+    /// half-years or summer energy at each output time and latitude: DIR/insolation.csv,
+    /// climate.csv, insolation.svg, insolation.png, insolation.json.
+    Insolation(insolation::Args),
 }
 
 impl Command {
@@ -59,6 +64,7 @@ impl Command {
             Command::Compare(a) => compare::execute(a),
             Command::Map(a) => map::execute(a),
             Command::Spectrum(a) => spectrum::execute(a),
+            Command::Insolation(a) => insolation::execute(a),
         }
     }
 }

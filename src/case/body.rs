@@ -7,8 +7,8 @@ use crate::error::Result;
 use crate::system::{limits, validate_name, BodySpec, Spin, SpinOrientation, SpinPhysics};
 
 const BODY_KEYS: &str = "name, mass_mearth | mass_mjup | mass_msun, a_au, e, inc_deg, longa_deg, \
-varpi_deg, mean_anomaly_deg, gr, radius_rearth, spin";
-pub(crate) const STATE_BODY_KEYS: &str = "name, row, gr, a_au, radius_rearth, spin";
+varpi_deg, mean_anomaly_deg, gr, radius_rearth, flux_w_m2, spin";
+pub(crate) const STATE_BODY_KEYS: &str = "name, row, gr, a_au, radius_rearth, flux_w_m2, spin";
 const SPIN_KEYS: &str =
     "obliquity_deg, rot_period_days, psi_plus_longa_deg | precession_angle_deg | \
 pole_ra_deg + pole_dec_deg, moi, j2, forced_precession_arcsec_yr, forced_precession_scaling";
@@ -159,6 +159,7 @@ pub(crate) fn read_element_body(ctx: &Ctx, i: usize, bt: &toml::Table) -> Result
     if let Some(r) = radius {
         t.check("radius_rearth", r, &limits::RADIUS_REARTH)?;
     }
+    let flux = parse_flux(&mut t)?;
     let spin = parse_spin(&mut t, radius.is_some())?;
     t.finish(BODY_KEYS)?;
     Ok(BodySpec {
@@ -176,6 +177,15 @@ pub(crate) fn read_element_body(ctx: &Ctx, i: usize, bt: &toml::Table) -> Result
         secular_a_au: None,
         gr,
         radius_rearth: radius,
+        flux_w_m2: flux,
         spin,
     })
+}
+
+/// `flux_w_m2`: the stellar flux at the body's semi-major axis, W/m^2 (insolation).
+pub(crate) fn parse_flux(t: &mut Table) -> Result<Option<f64>> {
+    match t.opt_f64("flux_w_m2")? {
+        Some(f) => Ok(Some(t.check("flux_w_m2", f, &limits::FLUX_W_M2)?)),
+        None => Ok(None),
+    }
 }

@@ -106,6 +106,7 @@ impl Case {
             SystemSpec {
                 star_mass_msun: m,
                 star_state: Some(ss),
+                star_luminosity_lsun: None,
                 bodies,
             }
         } else {
@@ -115,7 +116,11 @@ impl Case {
             let mut s = Table::new(&ctx, "star", st);
             let m = s.req_f64("mass_msun", "> 0, solar masses")?;
             s.check("mass_msun", m, &limits::STAR_MASS_MSUN)?;
-            s.finish("mass_msun")?;
+            let lum = s.opt_f64("luminosity_lsun")?;
+            if let Some(l) = lum {
+                s.check("luminosity_lsun", l, &limits::LUMINOSITY_LSUN)?;
+            }
+            s.finish("mass_msun, luminosity_lsun")?;
             let Some(arr) = body_arr else {
                 return Err(ctx.err("body", "no bodies: give at least one [[body]] table"));
             };
@@ -129,6 +134,7 @@ impl Case {
             SystemSpec {
                 star_mass_msun: m,
                 star_state: None,
+                star_luminosity_lsun: lum,
                 bodies,
             }
         };

@@ -144,6 +144,7 @@ pub(crate) fn read_states_case(
         gr: bool,
         a: Option<f64>,
         radius: Option<f64>,
+        flux: Option<f64>,
         spin: Option<Spin>,
     }
     let mut extras: Vec<Extra> = Vec::new();
@@ -181,6 +182,7 @@ pub(crate) fn read_states_case(
         if let Some(r) = radius {
             b.check("radius_rearth", r, &limits::RADIUS_REARTH)?;
         }
+        let flux = super::body::parse_flux(&mut b)?;
         let spin = super::body::parse_spin(&mut b, radius.is_some())?;
         if extras.iter().any(|e| e.row == row) {
             return Err(b.err(
@@ -195,6 +197,7 @@ pub(crate) fn read_states_case(
             gr,
             a,
             radius,
+            flux,
             spin,
         });
     }
@@ -263,6 +266,7 @@ pub(crate) fn read_states_case(
             secular_a_au: ex.and_then(|e| e.a),
             gr: ex.map(|e| e.gr).unwrap_or(false),
             radius_rearth: ex.and_then(|e| e.radius),
+            flux_w_m2: ex.and_then(|e| e.flux),
             spin: ex.and_then(|e| e.spin.clone()),
         });
     }

@@ -11,6 +11,7 @@
 //! (`tests/compare.rs` does); axes and grid are grey.
 
 pub mod compare;
+pub mod insolation;
 pub mod map;
 
 use plotters::prelude::*;

@@ -121,6 +121,13 @@ limit!(
     /// A comparison tolerance.
     POSITIVE, "> 0", |x| x > 0.0);
 
+limit!(
+    /// Stellar luminosity, solar units.
+    LUMINOSITY_LSUN, "> 0 solar luminosities", |x| x > 0.0);
+limit!(
+    /// Stellar flux, W/m^2.
+    FLUX_W_M2, "> 0 W/m^2", |x| x > 0.0);
+
 /// Most output rows per body a run may write.
 pub const MAX_OUTPUT_ROWS: f64 = 5.0e7;
 

@@ -175,6 +175,9 @@ pub struct BodySpec {
     pub gr: bool,
     /// Radius, Earth radii (needed by a spin).
     pub radius_rearth: Option<f64>,
+    /// Stellar flux at the body's semi-major axis, W/m^2 (for insolation; default from the
+    /// star's luminosity).
+    pub flux_w_m2: Option<f64>,
     /// The spin, if its obliquity evolves.
     pub spin: Option<Spin>,
 }
@@ -190,6 +193,7 @@ impl BodySpec {
             secular_a_au: None,
             gr: false,
             radius_rearth: None,
+            flux_w_m2: None,
             spin: None,
         }
     }
@@ -225,6 +229,8 @@ pub struct SystemSpec {
     pub star_mass_msun: f64,
     /// Barycentric state of the star (au, au/yr) for a state-vector system.
     pub star_state: Option<(Vec3, Vec3)>,
+    /// Luminosity of the star, solar units (for insolation).
+    pub star_luminosity_lsun: Option<f64>,
     /// Bodies, innermost first.
     pub bodies: Vec<BodySpec>,
 }
@@ -256,6 +262,7 @@ impl SystemSpec {
         SystemSpec {
             star_mass_msun,
             star_state: None,
+            star_luminosity_lsun: None,
             bodies: Vec::new(),
         }
     }
@@ -273,6 +280,9 @@ impl SystemSpec {
     /// [`SystemSpec::prepare`] runs it too.
     pub fn validate(&self) -> Result<Vec<Warning>> {
         limits::STAR_MASS_MSUN.check("star", "mass_msun", self.star_mass_msun)?;
+        if let Some(l) = self.star_luminosity_lsun {
+            limits::LUMINOSITY_LSUN.check("star", "luminosity_lsun", l)?;
+        }
         for b in &self.bodies {
             let k = b.key();
             validate_name(&limits::join(&k, "name"), &b.name)?;
@@ -289,6 +299,9 @@ impl SystemSpec {
             }
             if let Some(r) = b.radius_rearth {
                 limits::RADIUS_REARTH.check(&k, "radius_rearth", r)?;
+            }
+            if let Some(f) = b.flux_w_m2 {
+                limits::FLUX_W_M2.check(&k, "flux_w_m2", f)?;
             }
             if let Some(s) = &b.spin {
                 let sk = limits::join(&k, "spin");
@@ -509,6 +522,7 @@ impl SystemSpec {
                 state: b.state.map(|(r, v)| (rotation.apply(r), rotation.apply(v))),
                 gr: b.gr,
                 radius_au: b.radius_rearth.map(|r| r * REARTH_AU),
+                flux_w_m2: b.flux_w_m2,
                 spin,
             });
         }
@@ -517,6 +531,7 @@ impl SystemSpec {
             star_state: self
                 .star_state
                 .map(|(r, v)| (rotation.apply(r), rotation.apply(v))),
+            star_luminosity_lsun: self.star_luminosity_lsun,
             bodies,
             rotation,
         })
@@ -628,6 +643,8 @@ pub struct Body {
     pub gr: bool,
     /// Radius, au.
     pub radius_au: Option<f64>,
+    /// Stellar flux at the semi-major axis, W/m^2, if given.
+    pub flux_w_m2: Option<f64>,
     /// The spin, if any.
     pub spin: Option<SpinInit>,
 }
@@ -639,6 +656,8 @@ pub struct System {
     pub star_mass_msun: f64,
     /// Barycentric state of the star (au, au/yr), for a state-vector system.
     pub star_state: Option<(Vec3, Vec3)>,
+    /// Luminosity of the star, solar units, if given.
+    pub star_luminosity_lsun: Option<f64>,
     /// Bodies, innermost first.
     pub bodies: Vec<Body>,
     /// Rotation from the input frame to the run's frame.
@@ -655,6 +674,20 @@ pub enum BodyLookup {
 }
 
 impl System {
+    /// The stellar flux at body `i`'s semi-major axis `a_au`, W/m^2: its `flux_w_m2` (given
+    /// at its initial a, scaled by (a0/a)^2), else the solar constant times the star's
+    /// luminosity over a^2 (None when neither is known).
+    pub fn flux_at_w_m2(&self, i: usize, a_au: f64) -> Option<f64> {
+        let b = &self.bodies[i];
+        match (b.flux_w_m2, self.star_luminosity_lsun) {
+            (Some(f), _) => Some(f * (b.elements.a_au / a_au).powi(2)),
+            (None, Some(l)) => {
+                Some(crate::constants::SOLAR_CONSTANT_W_M2 * l / (a_au * a_au))
+            }
+            _ => None,
+        }
+    }
+
     /// G (M* + m) of body `i`, au^3/yr^2.
     pub fn mu(&self, i: usize) -> f64 {
         G_AU3_MSUN_YR2 * (self.star_mass_msun + self.bodies[i].mass_msun)
