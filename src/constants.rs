@@ -80,6 +80,10 @@ pub fn arcsec_yr_to_rad_yr(x: f64) -> f64 {
     x / ARCSEC_PER_RAD
 }
 
+/// The mean total solar irradiance at 1 au, W/m^2: IAU 2015 Resolution B3 nominal value
+/// (Prsa et al. 2016, AJ 152, 41; Kopp & Lean 2011, GRL 38, L01706).
+pub const SOLAR_CONSTANT_W_M2: f64 = 1361.0;
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -96,7 +100,3 @@ mod tests {
         assert!((1.0 / MJUP_MSUN - 1047.565).abs() < 0.01);
     }
 }
-
-/// The mean total solar irradiance at 1 au, W/m^2: IAU 2015 Resolution B3 nominal value
-/// (Prsa et al. 2016, AJ 152, 41; Kopp & Lean 2011, GRL 38, L01706).
-pub const SOLAR_CONSTANT_W_M2: f64 = 1361.0;

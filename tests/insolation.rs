@@ -10,8 +10,8 @@
 use std::f64::consts::{PI, TAU};
 
 use milank::analysis::insolation::{
-    annual_mean_w_m2, caloric_half_year_w_m2, daily_mean_w_m2, peak_daily_w_m2,
-    solar_longitude_at, summer_energy_gj_m2, Geometry, Season,
+    annual_mean_w_m2, caloric_half_year_w_m2, daily_mean_w_m2, peak_daily_w_m2, solar_longitude_at,
+    summer_energy_gj_m2, Geometry, Season,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -99,7 +99,10 @@ fn daily_insolation_matches_the_hour_angle_oracle() {
         let got = daily_mean_w_m2(S, &g, lat, l);
         let want = oracle_daily(&g, lat, l);
         // Midpoint rule on a function with a kink at sunrise: error ~ (2 pi / n)^2 S.
-        assert!((got - want).abs() < 1e-5 * S, "{g:?} {lat} {l}: {got} vs {want}");
+        assert!(
+            (got - want).abs() < 1e-5 * S,
+            "{g:?} {lat} {l}: {got} vs {want}"
+        );
         assert!(got >= 0.0);
     }
 }
@@ -163,7 +166,10 @@ fn time_averages_and_peak_match_the_oracle() {
             let n = 1000;
             let a = annual_mean_w_m2(S, &g, lat);
             let want = oracle_time_mean(&g, lat, 0.0, 1.0, n);
-            assert!((a - want).abs() < 2e-4 * S, "annual {lat_deg}: {a} vs {want}");
+            assert!(
+                (a - want).abs() < 2e-4 * S,
+                "annual {lat_deg}: {a} vs {want}"
+            );
             // Caloric summer: the half year centred on the local summer solstice.
             let sol = if lat >= 0.0 { 0.5 * PI } else { 1.5 * PI };
             // The solstice's fraction of the year, by bisection (the longitude grows with f
@@ -180,13 +186,19 @@ fn time_averages_and_peak_match_the_oracle() {
             let f_sol = 0.5 * (fa + fb);
             let c = caloric_half_year_w_m2(S, &g, lat, Season::Summer);
             let want = oracle_time_mean(&g, lat, f_sol - 0.25, f_sol + 0.25, n);
-            assert!((c - want).abs() < 2e-4 * S, "caloric {lat_deg}: {c} vs {want}");
+            assert!(
+                (c - want).abs() < 2e-4 * S,
+                "caloric {lat_deg}: {c} vs {want}"
+            );
             // Peak: no daily value of the oracle's year exceeds it, and one comes close.
             let (p, _) = peak_daily_w_m2(S, &g, lat);
             let best = (0..3600)
                 .map(|i| oracle_daily_n(&g, lat, TAU * i as f64 / 3600.0, 4000))
                 .fold(0.0, f64::max);
-            assert!(p >= best - 1e-4 * S && p - best < 2e-3 * S, "peak {lat_deg}: {p} vs {best}");
+            assert!(
+                p >= best - 1e-4 * S && p - best < 2e-3 * S,
+                "peak {lat_deg}: {p} vs {best}"
+            );
         }
     }
 }
@@ -208,7 +220,12 @@ fn solar_longitude_follows_keplers_second_law() {
     }
     // The equinox is at f = 0.
     let g = earth();
-    assert!(solar_longitude_at(&g, 0.0).rem_euclid(TAU).min(TAU - solar_longitude_at(&g, 0.0).rem_euclid(TAU)) < 1e-12);
+    assert!(
+        solar_longitude_at(&g, 0.0)
+            .rem_euclid(TAU)
+            .min(TAU - solar_longitude_at(&g, 0.0).rem_euclid(TAU))
+            < 1e-12
+    );
 }
 
 #[test]
@@ -225,4 +242,297 @@ fn summer_energy_counts_days_above_the_threshold() {
     // Huybers (2006) 275 W/m^2 at 65 N today: a few GJ/m^2.
     let j = summer_energy_gj_m2(S, &g, lat, 275.0, year);
     assert!((3.0..8.0).contains(&j), "{j}");
+}
+
+/// Against the independent `inso` package (data/peers/inso_reference.json, made by
+/// validation/peers/insolation_inso.py): Earth's J2000 orbit at 20 latitudes x 24 solar
+/// longitudes, and 65 N at the June solstice every kyr over the past and next 1 Myr from
+/// La2004's elements, within 1e-6 relative (both evaluate Berger's closed form; the
+/// difference is rounding); inso's caloric summer at 65 N within 1e-6 too (it integrates with
+/// elliptic integrals, milank by Gauss-Legendre quadrature).
+#[test]
+fn matches_the_inso_package() {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/peers/inso_reference.json");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let s0 = v["solar_constant_w_m2"].as_f64().unwrap();
+    let j = &v["earth_j2000"];
+    let g = Geometry {
+        e: j["e"].as_f64().unwrap(),
+        obliquity_rad: j["obliquity_rad"].as_f64().unwrap(),
+        varpi_rad: j["varpi_rad"].as_f64().unwrap(),
+    };
+    let rel = |a: f64, b: f64| (a - b).abs() / b.abs().max(1.0);
+    let daily = v["earth_daily"].as_array().unwrap();
+    assert_eq!(daily.len(), 480);
+    let mut worst: f64 = 0.0;
+    for d in daily {
+        let lat = d["lat_deg"].as_f64().unwrap().to_radians();
+        let lon = d["lon_deg"].as_f64().unwrap().to_radians();
+        let want = d["q_w_m2"].as_f64().unwrap();
+        let got = daily_mean_w_m2(s0, &g, lat, lon);
+        worst = worst.max(rel(got, want));
+    }
+    assert!(worst < 1e-6, "daily: worst relative difference {worst:.2e}");
+    let la = |file: &str| -> Vec<(f64, Geometry)> {
+        let text =
+            std::fs::read_to_string(std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(file))
+                .unwrap();
+        text.lines()
+            .filter(|l| !l.starts_with('#') && !l.starts_with("t_kyr"))
+            .map(|l| {
+                let x: Vec<f64> = l.split(',').map(|c| c.trim().parse().unwrap()).collect();
+                (
+                    x[0],
+                    Geometry {
+                        e: x[1],
+                        obliquity_rad: x[2],
+                        varpi_rad: x[3],
+                    },
+                )
+            })
+            .collect()
+    };
+    for (key, file) in [
+        ("june_65n_past", "data/la2004_earth_past_1myr.csv"),
+        ("june_65n_future", "data/la2004_earth_future_1myr.csv"),
+    ] {
+        let rows = la(file);
+        let refs = v[key].as_array().unwrap();
+        assert_eq!(rows.len(), refs.len());
+        let mut worst: f64 = 0.0;
+        for ((t, g), r) in rows.iter().zip(refs) {
+            assert_eq!(*t, r["t_kyr"].as_f64().unwrap());
+            let got = daily_mean_w_m2(s0, g, 65f64.to_radians(), std::f64::consts::FRAC_PI_2);
+            worst = worst.max(rel(got, r["q_w_m2"].as_f64().unwrap()));
+        }
+        assert!(worst < 1e-6, "{key}: worst relative difference {worst:.2e}");
+    }
+    let rows = la("data/la2004_earth_past_1myr.csv");
+    let mut worst: f64 = 0.0;
+    for ((_, g), r) in rows
+        .iter()
+        .zip(v["caloric_summer_65n_past"].as_array().unwrap())
+    {
+        let got = caloric_half_year_w_m2(s0, g, 65f64.to_radians(), Season::Summer);
+        worst = worst.max(rel(got, r["q_w_m2"].as_f64().unwrap()));
+    }
+    assert!(
+        worst < 1e-6,
+        "caloric summer: worst relative difference {worst:.2e}"
+    );
+}
+
+/// The seed paper's Fig. 19 (Sect. 5.3): peak insolation of Kepler-62 f at every latitude,
+/// stellar constant 573.18 W/m^2, for point b (Prot 1.091 d, eps0 7.5 deg) and for Prot
+/// 0.6 d, eps0 52.5 deg, over 1 Myr (RD4). The paper states that at point b "the annual
+/// insolation changes dramatically ..., especially for the poles, as the obliquity
+/// oscillates", and that in the high-obliquity case "the poles receive more intense seasonal
+/// insolation than the equator" and "undergo variations in peak stellar flux of ~40 W/m^2".
+/// Measured here: point b's poles vary by 205 (N) and 170 (S) W/m^2; at 0.6 d both poles
+/// peak above the equator at every time, and vary by ~320-360 W/m^2 over the Myr, most of it
+/// from e (0.075-0.159) and the perihelion's longitude against the solstice (the (a/r)^2 of
+/// the solstice moves between (1 - e)^-2 and (1 + e)^-2); the obliquity's own part (52.5 to
+/// 62.1 deg at fixed orbit) is 63 W/m^2, the order of the paper's ~40.
+#[test]
+fn kepler62f_fig19_peak_insolation() {
+    use milank::analysis::insolation::{field, Quantity};
+    let base = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("validation/cases/kepler62_A.toml"),
+    )
+    .unwrap();
+    assert!(base.contains("flux_w_m2 = 573.18"));
+    let run = |obl: &str, prot: &str| {
+        let text = base
+            .replace("obliquity_deg = 15.0", &format!("obliquity_deg = {obl}"))
+            .replace(
+                "rot_period_days = 1.091",
+                &format!("rot_period_days = {prot}"),
+            );
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("validation/cases/kepler62_A.toml");
+        let overrides = milank::case::RunOverrides {
+            output_years: Some(1000.0),
+            ..Default::default()
+        };
+        let case = milank::case::Case::from_str(&text, &path, &overrides).unwrap();
+        let sys = case.prepare().unwrap();
+        let res = case.run_prepared(&sys, false).unwrap();
+        let j = sys.index_of("f").unwrap();
+        let f = res.body("f").unwrap().clone();
+        let s: Vec<f64> = f
+            .orbit
+            .iter()
+            .map(|o| sys.flux_at_w_m2(j, o.a_au).unwrap())
+            .collect();
+        let g: Vec<Geometry> = f
+            .orbit
+            .iter()
+            .zip(f.spin.as_ref().unwrap())
+            .map(|(o, sp)| {
+                let (e, _, _, varpi) = o.elements();
+                Geometry {
+                    e,
+                    obliquity_rad: sp.obliquity_rad,
+                    varpi_rad: varpi + sp.psi_rad,
+                }
+            })
+            .collect();
+        (g, s)
+    };
+    let lats: Vec<f64> = [-90.0f64, 0.0, 90.0]
+        .iter()
+        .map(|x| x.to_radians())
+        .collect();
+    let range = |v: &[Vec<(f64, Option<f64>)>], k: usize| {
+        v.iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), r| {
+                (a.min(r[k].0), b.max(r[k].0))
+            })
+    };
+    let (g, s) = run("7.5", "1.091");
+    let b = field(Quantity::Peak, &g, &s, &lats);
+    let (south, north) = (range(&b, 0), range(&b, 2));
+    eprintln!(
+        "point b: south pole {south:?}, north pole {north:?}, equator {:?} W/m^2",
+        range(&b, 1)
+    );
+    assert!(north.1 - north.0 > 100.0 && south.1 - south.0 > 100.0);
+    let (g, s) = run("52.5", "0.6");
+    let h = field(Quantity::Peak, &g, &s, &lats);
+    assert!(
+        h.iter().all(|r| r[0].0 > r[1].0 && r[2].0 > r[1].0),
+        "poles above the equator"
+    );
+    let (south, north) = (range(&h, 0), range(&h, 2));
+    eprintln!(
+        "Prot 0.6 d, eps0 52.5: south pole {south:?}, north pole {north:?}, equator {:?} W/m^2",
+        range(&h, 1)
+    );
+    // The obliquity's own part: the north pole's peak at the first orbit, over the run's
+    // obliquity range.
+    let (lo, hi) = g
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+            (a.min(x.obliquity_rad), b.max(x.obliquity_rad))
+        });
+    let at = |obl: f64| {
+        let g0 = Geometry {
+            obliquity_rad: obl,
+            ..g[0]
+        };
+        milank::analysis::insolation::peak_daily_w_m2(s[0], &g0, lats[2]).0
+    };
+    let obl_part = at(hi) - at(lo);
+    eprintln!(
+        "obliquity {:.1}-{:.1} deg alone: {obl_part:.1} W/m^2 at the north pole",
+        lo.to_degrees(),
+        hi.to_degrees()
+    );
+    assert!((20.0..100.0).contains(&obl_part), "{obl_part}");
+}
+
+/// The command on a run output: the files, the long-form columns the scripts depend on, the
+/// flux from the run's case (f's 573.18 W/m^2), and the required argument forms.
+#[test]
+fn insolation_command_writes_its_files() {
+    let tmp = tempfile::tempdir().unwrap();
+    let exe = env!("CARGO_BIN_EXE_milank");
+    let case =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("validation/cases/kepler62_A.toml");
+    let run = tmp.path().join("run");
+    let st = std::process::Command::new(exe)
+        .args([
+            "run",
+            case.to_str().unwrap(),
+            "--out",
+            run.to_str().unwrap(),
+            "--quiet",
+            "--years",
+            "20000",
+        ])
+        .status()
+        .unwrap();
+    assert!(st.success());
+    for (q, extra, col) in [
+        ("daily", vec!["--solar-longitude", "90"], "insolation_w_m2"),
+        ("peak", vec![], "insolation_w_m2"),
+        ("annual", vec![], "insolation_w_m2"),
+        ("summer-energy", vec!["--threshold", "150"], "energy_gj_m2"),
+    ] {
+        let out = tmp.path().join(q);
+        let mut args = vec![
+            "insolation",
+            run.to_str().unwrap(),
+            "--body",
+            "f",
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+            "--latitudes",
+            "-90:90:19",
+            "--quantity",
+            q,
+        ];
+        args.extend(extra.iter());
+        let o = std::process::Command::new(exe)
+            .args(&args)
+            .output()
+            .unwrap();
+        assert!(
+            o.status.success(),
+            "{q}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let csv = std::fs::read_to_string(out.join("insolation.csv")).unwrap();
+        let header = csv.lines().next().unwrap();
+        assert!(
+            header.starts_with(&format!("time_yr,latitude_deg,{col}")),
+            "{header}"
+        );
+        assert_eq!(csv.lines().count(), 1 + 201 * 19);
+        for f in [
+            "climate.csv",
+            "insolation.svg",
+            "insolation.png",
+            "insolation.json",
+        ] {
+            assert!(out.join(f).is_file(), "{q}: {f}");
+        }
+        let png = std::fs::read(out.join("insolation.png")).unwrap();
+        assert_eq!(&png[1..4], b"PNG");
+    }
+    let climate = std::fs::read_to_string(tmp.path().join("peak/climate.csv")).unwrap();
+    let first: Vec<&str> = climate.lines().nth(1).unwrap().split(',').collect();
+    assert_eq!(first[5], "573.18", "the flux of the case");
+    // daily needs its position; a latitude outside [-90, 90] is refused.
+    let o = std::process::Command::new(exe)
+        .args([
+            "insolation",
+            run.to_str().unwrap(),
+            "--body",
+            "f",
+            "--out",
+            tmp.path().join("x").to_str().unwrap(),
+            "--quantity",
+            "daily",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let o = std::process::Command::new(exe)
+        .args([
+            "insolation",
+            run.to_str().unwrap(),
+            "--body",
+            "f",
+            "--out",
+            tmp.path().join("x").to_str().unwrap(),
+            "--latitudes",
+            "-100:90:3",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
 }

@@ -348,7 +348,10 @@ pub fn evaluate(q: Quantity, s_w_m2: f64, g: &Geometry, lat_rad: f64) -> (f64, O
         Quantity::DailyAtLongitude(l) => (daily_mean_w_m2(s_w_m2, g, lat_rad, l), Some(l)),
         Quantity::DailyAtFraction(f) => {
             let l = solar_longitude_at(g, f);
-            (daily_mean_w_m2(s_w_m2, g, lat_rad, l), Some(l.rem_euclid(TAU)))
+            (
+                daily_mean_w_m2(s_w_m2, g, lat_rad, l),
+                Some(l.rem_euclid(TAU)),
+            )
         }
         Quantity::Peak => {
             let (v, l) = peak_daily_w_m2(s_w_m2, g, lat_rad);

@@ -136,7 +136,10 @@ pub fn execute(a: Args) -> Result<()> {
         (Some(s), Some(j)) => s.period_yr(j) * DAYS_PER_YEAR * 86400.0,
         _ => {
             // Kepler's third law around a solar-mass star when the case is unknown.
-            std::f64::consts::TAU * (a_au[0].powi(3) / G_AU3_MSUN_YR2).sqrt() * DAYS_PER_YEAR * 86400.0
+            std::f64::consts::TAU
+                * (a_au[0].powi(3) / G_AU3_MSUN_YR2).sqrt()
+                * DAYS_PER_YEAR
+                * 86400.0
         }
     };
     let quantity = match a.quantity {
@@ -171,7 +174,9 @@ pub fn execute(a: Args) -> Result<()> {
     let lats: Vec<f64> = lats_deg.iter().map(|l| l.to_radians()).collect();
     let values = field(quantity, &geoms, &fluxes, &lats);
     let compute_s = start.elapsed().as_secs_f64();
-    let files = output_files(&a, quantity, &time, &lats_deg, &geoms, &fluxes, &values, compute_s)?;
+    let files = output_files(
+        &a, quantity, &time, &lats_deg, &geoms, &fluxes, &values, compute_s,
+    )?;
     let dir = super::write_output(out, &files)?;
     if !a.quiet {
         eprintln!(
@@ -205,14 +210,23 @@ fn output_files(
     );
     let peak = q == Quantity::Peak;
     let mut csv = String::from("time_yr,latitude_deg,");
-    csv.push_str(if energy { "energy_gj_m2" } else { "insolation_w_m2" });
+    csv.push_str(if energy {
+        "energy_gj_m2"
+    } else {
+        "insolation_w_m2"
+    });
     if daily || peak {
         csv.push_str(",solar_longitude_deg");
     }
     csv.push('\n');
     for (k, row) in values.iter().enumerate() {
         for (lat, (v, l)) in lats_deg.iter().zip(row) {
-            csv.push_str(&format!("{},{},{}", fmt_f64(time[k]), fmt_f64(*lat), fmt_f64(*v)));
+            csv.push_str(&format!(
+                "{},{},{}",
+                fmt_f64(time[k]),
+                fmt_f64(*lat),
+                fmt_f64(*v)
+            ));
             if daily || peak {
                 csv.push(',');
                 csv.push_str(&l.map(|x| fmt_f64(x.to_degrees())).unwrap_or_default());

@@ -92,7 +92,11 @@ pub fn render_svg(f: &Field) -> Result<String> {
     let (xe, ye, cells) = binned(f);
     let (lo, hi) = range(&cells);
     let span = (xe[xe.len() - 1] - xe[0]).abs();
-    let (scale, unit) = if span > 1e4 { (1e-3, "kyr") } else { (1.0, "yr") };
+    let (scale, unit) = if span > 1e4 {
+        (1e-3, "kyr")
+    } else {
+        (1.0, "yr")
+    };
     let xe: Vec<f64> = xe.iter().map(|x| x * scale).collect();
     let (x0, x1) = (xe[0].min(xe[xe.len() - 1]), xe[0].max(xe[xe.len() - 1]));
     let mut svg = String::new();

@@ -681,9 +681,7 @@ impl System {
         let b = &self.bodies[i];
         match (b.flux_w_m2, self.star_luminosity_lsun) {
             (Some(f), _) => Some(f * (b.elements.a_au / a_au).powi(2)),
-            (None, Some(l)) => {
-                Some(crate::constants::SOLAR_CONSTANT_W_M2 * l / (a_au * a_au))
-            }
+            (None, Some(l)) => Some(crate::constants::SOLAR_CONSTANT_W_M2 * l / (a_au * a_au)),
             _ => None,
         }
     }
