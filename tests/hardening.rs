@@ -604,3 +604,38 @@ fn eigen_on_hundreds_of_bodies_is_quick() {
     assert_eq!(String::from_utf8_lossy(&o.stdout).lines().count(), 301);
     assert!(t0.elapsed().as_secs() < 20, "eigen took {:?}", t0.elapsed());
 }
+
+#[test]
+fn outputs_record_how_they_were_made() {
+    // summary.json: version, commit, the case's SHA-256 and command line; derived quantities
+    // the user did not give; a copy of the case beside the outputs.
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("o");
+    let case = repo("validation/cases/kepler62_A.toml");
+    let o = short_run(&case, &out, &[]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let p = &v["provenance"];
+    assert_eq!(p["milank_version"], env!("CARGO_PKG_VERSION"));
+    let sha = milank::io::provenance::sha256_hex(&std::fs::read(&case).unwrap());
+    assert_eq!(p["case_sha256"], serde_json::json!(sha));
+    assert!(p["command_line"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|a| a == "--years"));
+    let f = &v["derived"]["spins"]["f"];
+    // Hydrostatic J2 of f (seed paper Eq. 25 with the paper's constants): 6.9513e-4.
+    assert!(
+        (f["j2"].as_f64().unwrap() / 6.951305e-4 - 1.0).abs() < 1e-5,
+        "{f}"
+    );
+    assert!(f["precession_constant_arcsec_yr"].as_f64().unwrap() > 0.0);
+    assert_eq!(v["derived"]["tolerance"], serde_json::json!(1e-10));
+    assert_eq!(
+        std::fs::read(out.join("case.toml")).unwrap(),
+        std::fs::read(&case).unwrap()
+    );
+    assert!(out.join(milank::io::MARKER).is_file());
+}

@@ -536,3 +536,91 @@ fn insolation_command_writes_its_files() {
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
 }
+
+/// A case's `[insolation]` makes `run` write `<body>_insolation.csv`: the same table as the
+/// `insolation` command gives on that run, to 1e-12 (the command reads the angles back from
+/// the CSV in degrees: varpi + psi differs by rounding); a case without a flux is refused
+/// before the run.
+#[test]
+fn run_writes_the_insolation_of_its_case() {
+    let tmp = tempfile::tempdir().unwrap();
+    let exe = env!("CARGO_BIN_EXE_milank");
+    let base = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("validation/cases/kepler62_A.toml"),
+    )
+    .unwrap();
+    let case = tmp.path().join("k62.toml");
+    std::fs::write(
+        &case,
+        format!("{base}\n[insolation]\nquantity = \"daily\"\nsolar_longitude_deg = 90.0\nlatitudes_deg = [60, 70, 3]\n"),
+    )
+    .unwrap();
+    let run = tmp.path().join("run");
+    let o = std::process::Command::new(exe)
+        .args([
+            "run",
+            case.to_str().unwrap(),
+            "--out",
+            run.to_str().unwrap(),
+            "--quiet",
+            "--years",
+            "5000",
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let from_run = std::fs::read_to_string(run.join("f_insolation.csv")).unwrap();
+    let cmd = tmp.path().join("cmd");
+    let o = std::process::Command::new(exe)
+        .args([
+            "insolation",
+            run.to_str().unwrap(),
+            "--body",
+            "f",
+            "--out",
+            cmd.to_str().unwrap(),
+            "--quiet",
+            "--quantity",
+            "daily",
+            "--solar-longitude",
+            "90",
+            "--latitudes",
+            "60:70:3",
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let from_cmd = std::fs::read_to_string(cmd.join("insolation.csv")).unwrap();
+    assert_eq!(from_run.lines().count(), from_cmd.lines().count());
+    assert_eq!(from_run.lines().next(), from_cmd.lines().next());
+    for (a, b) in from_run.lines().zip(from_cmd.lines()).skip(1) {
+        for (x, y) in a.split(',').zip(b.split(',')) {
+            let (x, y): (f64, f64) = (x.parse().unwrap(), y.parse().unwrap());
+            assert!((x - y).abs() <= 1e-12 * y.abs().max(1.0), "{a} vs {b}");
+        }
+    }
+    // Without flux_w_m2 nor luminosity_lsun: refused, nothing written.
+    std::fs::write(
+        &case,
+        format!(
+            "{}\n[insolation]\nquantity = \"peak\"\n",
+            base.replace("flux_w_m2 = 573.18", "")
+        ),
+    )
+    .unwrap();
+    let o = std::process::Command::new(exe)
+        .args([
+            "run",
+            case.to_str().unwrap(),
+            "--out",
+            tmp.path().join("none").to_str().unwrap(),
+            "--quiet",
+            "--years",
+            "5000",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("luminosity_lsun"));
+    assert!(!tmp.path().join("none").exists());
+}

@@ -414,3 +414,55 @@ pub fn field(
         })
         .collect()
 }
+
+/// What a case's `[insolation]` table asks `run` to write for each spin body.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Request {
+    /// The quantity (`SummerEnergy`'s `year_s` is replaced by the body's own year).
+    pub quantity: Quantity,
+    /// Latitudes, deg.
+    pub latitudes_deg: Vec<f64>,
+}
+
+/// The long-form CSV of a field: `time_yr,latitude_deg,insolation_w_m2` (`energy_gj_m2` for
+/// the summer energy), plus `solar_longitude_deg` for daily means and the peak.
+pub fn field_csv(
+    q: Quantity,
+    times_yr: &[f64],
+    latitudes_deg: &[f64],
+    values: &[Vec<(f64, Option<f64>)>],
+    fmt: impl Fn(f64) -> String,
+) -> String {
+    let energy = matches!(q, Quantity::SummerEnergy { .. });
+    let with_lon = matches!(
+        q,
+        Quantity::DailyAtLongitude(_) | Quantity::DailyAtFraction(_) | Quantity::Peak
+    );
+    let mut csv = String::from("time_yr,latitude_deg,");
+    csv.push_str(if energy {
+        "energy_gj_m2"
+    } else {
+        "insolation_w_m2"
+    });
+    if with_lon {
+        csv.push_str(",solar_longitude_deg");
+    }
+    csv.push('\n');
+    for (k, row) in values.iter().enumerate() {
+        for (lat, (v, l)) in latitudes_deg.iter().zip(row) {
+            csv.push_str(&fmt(times_yr[k]));
+            csv.push(',');
+            csv.push_str(&fmt(*lat));
+            csv.push(',');
+            csv.push_str(&fmt(*v));
+            if with_lon {
+                csv.push(',');
+                if let Some(x) = l {
+                    csv.push_str(&fmt(x.to_degrees()));
+                }
+            }
+            csv.push('\n');
+        }
+    }
+    csv
+}

@@ -204,36 +204,7 @@ fn output_files(
     compute_s: f64,
 ) -> Result<Vec<(String, Vec<u8>)>> {
     let energy = matches!(q, Quantity::SummerEnergy { .. });
-    let daily = matches!(
-        q,
-        Quantity::DailyAtLongitude(_) | Quantity::DailyAtFraction(_)
-    );
-    let peak = q == Quantity::Peak;
-    let mut csv = String::from("time_yr,latitude_deg,");
-    csv.push_str(if energy {
-        "energy_gj_m2"
-    } else {
-        "insolation_w_m2"
-    });
-    if daily || peak {
-        csv.push_str(",solar_longitude_deg");
-    }
-    csv.push('\n');
-    for (k, row) in values.iter().enumerate() {
-        for (lat, (v, l)) in lats_deg.iter().zip(row) {
-            csv.push_str(&format!(
-                "{},{},{}",
-                fmt_f64(time[k]),
-                fmt_f64(*lat),
-                fmt_f64(*v)
-            ));
-            if daily || peak {
-                csv.push(',');
-                csv.push_str(&l.map(|x| fmt_f64(x.to_degrees())).unwrap_or_default());
-            }
-            csv.push('\n');
-        }
-    }
+    let csv = crate::analysis::insolation::field_csv(q, time, lats_deg, values, fmt_f64);
     let mut climate = String::from(
         "time_yr,e,obliquity_deg,varpi_from_equinox_deg,climatic_precession,flux_w_m2\n",
     );

@@ -35,12 +35,20 @@ pub fn execute(a: Args) -> Result<()> {
     let sys = c.prepare()?;
     crate::simulate::check_output_size(&sys, &c.run).map_err(|e| e.in_file(&c.path))?;
     let out = super::open_output(&a.out, &c.path)?;
+    if c.insolation.is_some() {
+        check_flux(&c, &sys)?;
+    }
     let before = c.preflight_warnings(&sys);
     super::print_warnings(&before);
     let res = c.run_prepared(&sys, !a.quiet)?;
     super::print_warnings(&super::new_warnings(&res.warnings, &before));
     for b in &res.bodies {
         out.write_with(&format!("{}.csv", b.name), |w| write_body_csv(w, b))?;
+    }
+    if let Some(req) = &c.insolation {
+        for (name, csv) in insolation_tables(&sys, &res, req) {
+            out.write(&name, csv.as_bytes())?;
+        }
     }
     let mut files: Vec<(String, Vec<u8>)> = Vec::new();
     let mut summary = summary_json(&c.name, &c.path, &res);
@@ -103,4 +111,69 @@ pub fn derived_json(sys: &crate::system::System, res: &RunResult) -> Result<serd
         "nbody_dt_days": res.nbody.as_ref().map(|d| d.dt_days),
         "nbody_filter_years": res.nbody.as_ref().map(|d| d.filter_years),
     }))
+}
+
+/// `[insolation]` needs the stellar flux of every spin body: refused before the run when
+/// neither the body's `flux_w_m2` nor the star's `luminosity_lsun` is given.
+fn check_flux(c: &crate::case::Case, sys: &crate::system::System) -> Result<()> {
+    for (j, b) in sys.bodies.iter().enumerate() {
+        if b.spin.is_some() && sys.flux_at_w_m2(j, b.elements.a_au).is_none() {
+            return Err(crate::Error::Config {
+                file: c.path.clone(),
+                key: "insolation".into(),
+                message: format!(
+                    "needs the stellar flux of \"{}\": give its flux_w_m2 or [star] \
+                     luminosity_lsun",
+                    b.name
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// `<body>_insolation.csv` of every spin body for a case's `[insolation]`.
+fn insolation_tables(
+    sys: &crate::system::System,
+    res: &RunResult,
+    req: &crate::analysis::insolation::Request,
+) -> Vec<(String, String)> {
+    use crate::analysis::insolation::{field, field_csv, Geometry, Quantity};
+    let mut out = Vec::new();
+    for (j, b) in res.bodies.iter().enumerate() {
+        let Some(spin) = &b.spin else { continue };
+        let q = match req.quantity {
+            Quantity::SummerEnergy { threshold_w_m2, .. } => Quantity::SummerEnergy {
+                threshold_w_m2,
+                year_s: sys.period_yr(j) * crate::constants::DAYS_PER_YEAR * 86400.0,
+            },
+            other => other,
+        };
+        let geoms: Vec<Geometry> = b
+            .orbit
+            .iter()
+            .zip(spin)
+            .map(|(o, s)| {
+                let (e, _, _, varpi) = o.elements();
+                Geometry {
+                    e,
+                    obliquity_rad: s.obliquity_rad,
+                    varpi_rad: varpi + s.psi_rad,
+                }
+            })
+            .collect();
+        let fluxes: Vec<f64> = b
+            .orbit
+            .iter()
+            .map(|o| sys.flux_at_w_m2(j, o.a_au).unwrap_or(f64::NAN))
+            .collect();
+        let lats: Vec<f64> = req.latitudes_deg.iter().map(|l| l.to_radians()).collect();
+        let values = field(q, &geoms, &fluxes, &lats);
+        let times: Vec<f64> = b.orbit.iter().map(|o| o.t_yr).collect();
+        out.push((
+            format!("{}_insolation.csv", b.name),
+            field_csv(q, &times, &req.latitudes_deg, &values, crate::io::fmt_f64),
+        ));
+    }
+    out
 }

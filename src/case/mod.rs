@@ -13,6 +13,7 @@
 
 pub mod body;
 pub mod compare;
+pub mod insolation;
 mod reader;
 pub mod run;
 pub mod states;
@@ -44,10 +45,12 @@ pub struct Case {
     pub warnings: Vec<Warning>,
     /// `[compare]`: tolerances of the `compare` command (absent: its defaults).
     pub compare: Option<Tolerances>,
+    /// `[insolation]`: what `run` writes as `<body>_insolation.csv` for each spin body.
+    pub insolation: Option<crate::analysis::insolation::Request>,
 }
 
 /// The top-level keys of a case.
-const ROOT_KEYS: &str = "name, star, body, states, run, compare";
+const ROOT_KEYS: &str = "name, star, body, states, run, compare, insolation";
 
 impl Case {
     /// Reads and checks a case file.
@@ -67,7 +70,15 @@ impl Case {
         let mut r = Table::new(&ctx, "", &root);
         // `[Run]` for `[run]`: name the fix, not a missing table.
         for k in root.keys() {
-            let top = ["name", "star", "body", "states", "run", "compare"];
+            let top = [
+                "name",
+                "star",
+                "body",
+                "states",
+                "run",
+                "compare",
+                "insolation",
+            ];
             if let Some(want) = top.iter().find(|t| **t != k && t.eq_ignore_ascii_case(k)) {
                 return Err(ctx.err(
                     k,
@@ -91,6 +102,10 @@ impl Case {
         };
         let compare = match r.opt_table("compare")? {
             Some(ct) => Some(compare::parse_compare(&ctx, ct)?),
+            None => None,
+        };
+        let insolation = match r.opt_table("insolation")? {
+            Some(it) => Some(insolation::parse_insolation(&ctx, it)?),
             None => None,
         };
         r.finish(ROOT_KEYS)?;
@@ -146,6 +161,7 @@ impl Case {
             run,
             warnings,
             compare,
+            insolation,
         })
     }
 
