@@ -236,14 +236,46 @@ const PEAK_SAMPLES: usize = 96;
 
 /// The largest daily-mean insolation of the year at `lat_rad`, W/m^2, and the solar
 /// longitude (rad) where it occurs: a coarse scan of the year, then golden-section
-/// refinement of the best bracket (to 1e-9 rad).
+/// refinement of the best bracket (to [`PEAK_TOLERANCE_RAD`]).
 pub fn peak_daily_w_m2(s_w_m2: f64, g: &Geometry, lat_rad: f64) -> (f64, f64) {
+    peak_on(s_w_m2, g, lat_rad, &CoarseYear::new(g))
+}
+
+/// The declination and distance factor of the coarse scan of [`peak_daily_w_m2`], shared by
+/// every latitude at one time.
+struct CoarseYear {
+    sin_delta: [f64; PEAK_SAMPLES],
+    ar2: [f64; PEAK_SAMPLES],
+}
+
+impl CoarseYear {
+    fn new(g: &Geometry) -> Self {
+        let h = TAU / PEAK_SAMPLES as f64;
+        let mut c = CoarseYear {
+            sin_delta: [0.0; PEAK_SAMPLES],
+            ar2: [0.0; PEAK_SAMPLES],
+        };
+        for i in 0..PEAK_SAMPLES {
+            let l = i as f64 * h;
+            c.sin_delta[i] = g.obliquity_rad.sin() * l.sin();
+            let ar = (1.0 - g.e * (l - g.varpi_rad).cos()) / (1.0 - g.e * g.e);
+            c.ar2[i] = ar * ar;
+        }
+        c
+    }
+}
+
+/// Golden-section tolerance of the peak's solar longitude, rad (the value is stationary
+/// there: its error is ~ Q'' tol^2, below 1e-12 relative).
+const PEAK_TOLERANCE_RAD: f64 = 1e-7;
+
+fn peak_on(s_w_m2: f64, g: &Geometry, lat_rad: f64, coarse: &CoarseYear) -> (f64, f64) {
     let q = |l: f64| daily_mean_w_m2(s_w_m2, g, lat_rad, l);
     let mut best = (f64::NEG_INFINITY, 0.0);
     let h = TAU / PEAK_SAMPLES as f64;
     let mut best_i = 0;
     for i in 0..PEAK_SAMPLES {
-        let v = q(i as f64 * h);
+        let v = s_w_m2 / PI * coarse.ar2[i] * bracket(lat_rad, coarse.sin_delta[i]);
         if v > best.0 {
             best = (v, i as f64 * h);
             best_i = i;
@@ -253,7 +285,7 @@ pub fn peak_daily_w_m2(s_w_m2: f64, g: &Geometry, lat_rad: f64) -> (f64, f64) {
     let r = 0.5 * (5f64.sqrt() - 1.0);
     let (mut c, mut d) = (b - r * (b - a), a + r * (b - a));
     let (mut fc, mut fd) = (q(c), q(d));
-    while b - a > 1e-9 {
+    while b - a > PEAK_TOLERANCE_RAD {
         if fc > fd {
             b = d;
             d = c;
@@ -404,6 +436,16 @@ pub fn field(
                             energy_over(s, g, lat, threshold_w_m2, year_s, &longitudes),
                             None,
                         )
+                    })
+                    .collect()
+            }
+            Quantity::Peak => {
+                let coarse = CoarseYear::new(g);
+                latitudes_rad
+                    .iter()
+                    .map(|&lat| {
+                        let (v, l) = peak_on(s, g, lat, &coarse);
+                        (v, Some(l))
                     })
                     .collect()
             }
