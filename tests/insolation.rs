@@ -366,19 +366,7 @@ fn kepler62f_fig19_peak_insolation() {
             .iter()
             .map(|o| sys.flux_at_w_m2(j, o.a_au).unwrap())
             .collect();
-        let g: Vec<Geometry> = f
-            .orbit
-            .iter()
-            .zip(f.spin.as_ref().unwrap())
-            .map(|(o, sp)| {
-                let (e, _, _, varpi) = o.elements();
-                Geometry {
-                    e,
-                    obliquity_rad: sp.obliquity_rad,
-                    varpi_rad: varpi + sp.psi_rad,
-                }
-            })
-            .collect();
+        let g = Geometry::of_series(&f).unwrap();
         (g, s)
     };
     let lats: Vec<f64> = [-90.0f64, 0.0, 90.0]

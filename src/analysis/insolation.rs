@@ -48,6 +48,28 @@ pub struct Geometry {
 }
 
 impl Geometry {
+    /// The geometry of every sample of a run's body series (None for a body without a
+    /// spin): e and varpi from the orbit rows, obliquity and psi from the spin, the
+    /// perihelion from the moving equinox `varpi + psi`.
+    pub fn of_series(series: &crate::simulate::BodySeries) -> Option<Vec<Geometry>> {
+        let spin = series.spin.as_ref()?;
+        Some(
+            series
+                .orbit
+                .iter()
+                .zip(spin)
+                .map(|(o, s)| {
+                    let (e, _, _, varpi) = o.elements();
+                    Geometry {
+                        e,
+                        obliquity_rad: s.obliquity_rad,
+                        varpi_rad: varpi + s.psi_rad,
+                    }
+                })
+                .collect(),
+        )
+    }
+
     /// The climatic precession `e sin(varpi)`.
     pub fn climatic_precession(&self) -> f64 {
         self.e * self.varpi_rad.sin()

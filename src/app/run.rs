@@ -141,7 +141,9 @@ fn insolation_tables(
     use crate::analysis::insolation::{field, field_csv, Geometry, Quantity};
     let mut out = Vec::new();
     for (j, b) in res.bodies.iter().enumerate() {
-        let Some(spin) = &b.spin else { continue };
+        let Some(geoms) = Geometry::of_series(b) else {
+            continue;
+        };
         let q = match req.quantity {
             Quantity::SummerEnergy { threshold_w_m2, .. } => Quantity::SummerEnergy {
                 threshold_w_m2,
@@ -149,19 +151,6 @@ fn insolation_tables(
             },
             other => other,
         };
-        let geoms: Vec<Geometry> = b
-            .orbit
-            .iter()
-            .zip(spin)
-            .map(|(o, s)| {
-                let (e, _, _, varpi) = o.elements();
-                Geometry {
-                    e,
-                    obliquity_rad: s.obliquity_rad,
-                    varpi_rad: varpi + s.psi_rad,
-                }
-            })
-            .collect();
         let fluxes: Vec<f64> = b
             .orbit
             .iter()
