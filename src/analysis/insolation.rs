@@ -289,7 +289,7 @@ impl CoarseYear {
 
 /// Golden-section tolerance of the peak's solar longitude, rad (the value is stationary
 /// there: its error is ~ Q'' tol^2, below 1e-12 relative).
-const PEAK_TOLERANCE_RAD: f64 = 1e-7;
+pub const PEAK_TOLERANCE_RAD: f64 = 1e-7;
 
 fn peak_on(s_w_m2: f64, g: &Geometry, lat_rad: f64, coarse: &CoarseYear) -> (f64, f64) {
     let q = |l: f64| daily_mean_w_m2(s_w_m2, g, lat_rad, l);
