@@ -639,3 +639,45 @@ fn outputs_record_how_they_were_made() {
     );
     assert!(out.join(milank::io::MARKER).is_file());
 }
+
+#[test]
+fn sigint_and_sigterm_remove_the_temporary_output() {
+    for sig in ["-INT", "-TERM"] {
+        let tmp = tempfile::tempdir().unwrap();
+        let out = tmp.path().join("out");
+        let mut child = Command::new(env!("CARGO_BIN_EXE_milank"))
+            .args([
+                "run",
+                s(&repo("validation/cases/kepler62_A.toml")),
+                "--out",
+                s(&out),
+                "--model",
+                "nbody",
+                "--years",
+                "1e6",
+                "--quiet",
+            ])
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        // Wait for the temporary directory (the run has started), then signal.
+        let t0 = std::time::Instant::now();
+        let has_tmp = || {
+            std::fs::read_dir(tmp.path())
+                .unwrap()
+                .any(|e| e.unwrap().file_name().to_string_lossy().contains(".tmp-"))
+        };
+        while !has_tmp() && t0.elapsed().as_secs() < 30 {
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+        assert!(has_tmp(), "the run never started");
+        let st = Command::new("kill")
+            .args([sig, &child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(st.success());
+        let status = child.wait().unwrap();
+        assert_eq!(status.code(), Some(130), "{sig}");
+        assert!(!has_tmp() && !out.exists(), "{sig}: temporaries left");
+    }
+}
