@@ -215,8 +215,14 @@ fn bracket_integral(lat: f64, sin_eps: f64, l0: f64, l1: f64) -> f64 {
 }
 
 /// Annual-mean insolation at latitude `lat_rad`, W/m^2 (time average over one orbit).
+/// The bracket depends on `lambda` through `sin(lambda)` alone, and `B(phi, -x) =
+/// B(-phi, x)`, so the year's integral is `2 int_0^(pi/2) [B(phi, s sin u) + B(-phi, s sin u)]
+/// du`: one quarter of the longitudes, at most one kink per latitude.
 pub fn annual_mean_w_m2(s_w_m2: f64, g: &Geometry, lat_rad: f64) -> f64 {
-    let b = bracket_integral(lat_rad, g.obliquity_rad.sin(), 0.0, TAU);
+    let s = g.obliquity_rad.sin();
+    let b = 2.0
+        * (bracket_integral(lat_rad, s, 0.0, FRAC_PI_2)
+            + bracket_integral(-lat_rad, s, 0.0, FRAC_PI_2));
     s_w_m2 / (PI * (1.0 - g.e * g.e).sqrt()) * b / TAU
 }
 
