@@ -147,6 +147,11 @@ pub enum Error {
         /// Values and limits.
         message: String,
     },
+    /// A computation was interrupted on request ([`crate::interrupt`]).
+    Interrupted {
+        /// The time reached, yr.
+        t_yr: f64,
+    },
     /// A run stopped early or failed after its partial output was written (`where_` says
     /// where); the exit status is that of `cause`.
     Partial {
@@ -197,6 +202,7 @@ impl fmt::Display for Error {
                 write!(f, "comparison outside its tolerance ({name}): {message}")
             }
             Error::Partial { cause, where_ } => write!(f, "{cause}; {where_}"),
+            Error::Interrupted { t_yr } => write!(f, "interrupted at t = {t_yr:.6e} yr"),
         }
     }
 }
@@ -224,6 +230,8 @@ pub enum ErrorKind {
     Stopped,
     /// A comparison outside its tolerances; report written (exit 6).
     Tolerance,
+    /// Interrupted on request (exit 130, as for SIGINT).
+    Interrupted,
 }
 
 impl ErrorKind {
@@ -235,6 +243,7 @@ impl ErrorKind {
             ErrorKind::Io => 4,
             ErrorKind::Stopped => 5,
             ErrorKind::Tolerance => 6,
+            ErrorKind::Interrupted => 130,
         }
     }
 }
@@ -255,6 +264,7 @@ impl Error {
             Error::Stopped { .. } => ErrorKind::Stopped,
             Error::Tolerance { .. } => ErrorKind::Tolerance,
             Error::Partial { cause, .. } => cause.kind(),
+            Error::Interrupted { .. } => ErrorKind::Interrupted,
         }
     }
 

@@ -5,8 +5,8 @@
 //! (a module imports only modules of its own layer or below; `tests/architecture.rs` checks
 //! it):
 //!
-//! 1. [`constants`], [`elements`], [`error`], [`warning`]: units, orbital elements and
-//!    frames, typed errors and warnings;
+//! 1. [`constants`], [`elements`], [`error`], [`warning`], [`interrupt`]: units, orbital
+//!    elements and frames, typed errors and warnings, cancellation;
 //! 2. [`system`]: the domain types: a star, its bodies, their orbits and spins, built by code
 //!    or by the case reader, and the allowed range of every value ([`system::limits`]);
 //! 3. [`integrate`] (Dormand-Prince 5(4)); the physics: [`orbit`] (Laplace-Lagrange LL2, the
@@ -43,6 +43,7 @@ pub mod constants;
 pub mod elements;
 pub mod error;
 pub mod integrate;
+pub mod interrupt;
 pub mod io;
 pub mod nbody;
 pub mod orbit;

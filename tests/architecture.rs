@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 
 /// The layers, lowest first; a top-level module may use modules of its layer or below.
 const LAYERS: &[&[&str]] = &[
-    &["constants", "elements", "error", "warning"],
+    &["constants", "elements", "error", "warning", "interrupt"],
     &["system"],
     &["integrate"],
     &["orbit", "spin", "nbody"],

@@ -76,49 +76,73 @@ pub fn body_csv(b: &BodySeries) -> String {
     String::from_utf8(out).expect("ASCII")
 }
 
+/// The column names of a body's table (with the spin columns for a spin body).
+pub fn body_columns_names(spin: bool) -> Vec<&'static str> {
+    let mut v = vec![
+        "time_yr",
+        "a_au",
+        "e",
+        "inc_deg",
+        "longa_deg",
+        "varpi_deg",
+        "h",
+        "k",
+        "p",
+        "q",
+    ];
+    if spin {
+        v.extend([
+            "obliquity_deg",
+            "precession_angle_deg",
+            "psi_plus_longa_deg",
+            "precession_rate_arcsec_yr",
+        ]);
+    }
+    v
+}
+
+/// The values of row `i` of a body's table, in [`body_columns_names`] order: the numbers
+/// the CSV holds (and the Python bindings' arrays), computed in one place.
+pub fn body_row(b: &BodySeries, i: usize) -> Vec<f64> {
+    let r = &b.orbit[i];
+    let (e, inc, longa, varpi) = r.elements();
+    let mut v = vec![
+        r.t_yr,
+        r.a_au,
+        e,
+        inc * DEG_PER_RAD,
+        longa * DEG_PER_RAD,
+        varpi * DEG_PER_RAD,
+        r.hkpq[0],
+        r.hkpq[1],
+        r.hkpq[2],
+        r.hkpq[3],
+    ];
+    if let Some(sp) = &b.spin {
+        let x = &sp[i];
+        v.extend([
+            x.obliquity_rad * DEG_PER_RAD,
+            x.psi_rad * DEG_PER_RAD,
+            wrap_pi(x.psi_rad + longa) * DEG_PER_RAD,
+            x.precession_rate_rad_yr * ARCSEC_PER_RAD,
+        ]);
+    }
+    v
+}
+
 /// Writes one body's table to `w` row by row (a run's output is never held twice in memory).
 pub fn write_body_csv(w: &mut dyn std::io::Write, b: &BodySeries) -> std::io::Result<()> {
-    let mut head = String::from("time_yr,a_au,e,inc_deg,longa_deg,varpi_deg,h,k,p,q");
-    if b.spin.is_some() {
-        head.push_str(
-            ",obliquity_deg,precession_angle_deg,psi_plus_longa_deg,precession_rate_arcsec_yr",
-        );
-    }
+    let mut head = body_columns_names(b.spin.is_some()).join(",");
     head.push('\n');
     w.write_all(head.as_bytes())?;
     let mut line = String::with_capacity(320);
-    for (i, r) in b.orbit.iter().enumerate() {
+    for i in 0..b.orbit.len() {
         line.clear();
-        let (e, inc, longa, varpi) = r.elements();
-        let cols = [
-            r.t_yr,
-            r.a_au,
-            e,
-            inc * DEG_PER_RAD,
-            longa * DEG_PER_RAD,
-            varpi * DEG_PER_RAD,
-            r.hkpq[0],
-            r.hkpq[1],
-            r.hkpq[2],
-            r.hkpq[3],
-        ];
-        for (k, x) in cols.iter().enumerate() {
+        for (k, x) in body_row(b, i).iter().enumerate() {
             if k > 0 {
                 line.push(',');
             }
             line.push_str(&fmt_f64(*x));
-        }
-        if let Some(sp) = &b.spin {
-            let x = &sp[i];
-            for v in [
-                x.obliquity_rad * DEG_PER_RAD,
-                x.psi_rad * DEG_PER_RAD,
-                wrap_pi(x.psi_rad + longa) * DEG_PER_RAD,
-                x.precession_rate_rad_yr * ARCSEC_PER_RAD,
-            ] {
-                line.push(',');
-                line.push_str(&fmt_f64(v));
-            }
         }
         line.push('\n');
         w.write_all(line.as_bytes())?;

@@ -270,6 +270,7 @@ impl NBodyHistory {
             }
             blocks.push(b.mean(&rotation));
             progress((bi + 1) as f64 / total_blocks as f64);
+            crate::interrupt::check(fwd.t_yr())?;
         }
         let de = ((fwd.energy() - e0) / e0).abs();
         energy_max = energy_max.max(de);

@@ -171,6 +171,7 @@ pub fn integrate_spin(
             return Err(e);
         }
         let t_now = r?;
+        crate::interrupt::check(t_now)?;
         steps += 1;
         if steps > opts.max_steps {
             return Err(Error::Integration {
