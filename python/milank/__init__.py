@@ -25,6 +25,7 @@ __all__ = [
     "eigen",
     "obliquity_map",
     "compare",
+    "insolation",
     "Result",
     "System",
     "MilankError",
@@ -153,3 +154,19 @@ def compare(case, years=None, output_years=None):
     report.json (``report["passed"]``, ``report["frequencies"]``, ``report["checks"]``)."""
     text, path = _case_text(case)
     return json.loads(_milank.compare(text, path, years, output_years))
+
+
+def insolation(case, body, quantity="peak", latitudes_deg=None, solar_longitude_deg=None,
+               threshold_w_m2=275.0, model=None, years=None, output_years=None):
+    """Runs the case and returns the insolation of spin body ``body`` (Berger 1978) as
+    ``(times_yr, latitudes_deg, values[time, latitude])``: W/m^2 (GJ/m^2 for
+    ``"summer_energy"``). ``quantity``: "daily" (at ``solar_longitude_deg``), "peak",
+    "annual", "caloric_summer", "caloric_winter", "summer_energy" (days at or above
+    ``threshold_w_m2``). The flux: the body's ``flux_w_m2`` or the star's
+    ``luminosity_lsun``."""
+    text, path = _case_text(case)
+    lats = np.linspace(-90.0, 90.0, 181) if latitudes_deg is None else np.atleast_1d(latitudes_deg)
+    lats = [float(x) for x in lats]
+    t, flat = _milank.insolation(text, path, body, quantity, lats, solar_longitude_deg,
+                                 float(threshold_w_m2), model, years, output_years)
+    return t, np.array(lats), flat.reshape(len(t), len(lats))

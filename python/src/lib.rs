@@ -209,6 +209,84 @@ fn compare(
     Ok(milank::report::compare::report_json(&cmp, &figures).to_string())
 }
 
+/// Insolation of a spin body over a run of the case (the rules of `milank insolation`: the
+/// body's `flux_w_m2` or the star's `luminosity_lsun`): (times, 2-D values [time, latitude]
+/// flattened). `quantity`: daily | peak | annual | caloric_summer | caloric_winter |
+/// summer_energy.
+#[pyfunction]
+#[pyo3(signature = (toml_text, path, body, quantity, latitudes_deg, solar_longitude_deg=None, threshold_w_m2=275.0, model=None, years=None, output_years=None))]
+#[allow(clippy::too_many_arguments)]
+fn insolation<'py>(
+    py: Python<'py>,
+    toml_text: &str,
+    path: &str,
+    body: String,
+    quantity: &str,
+    latitudes_deg: Vec<f64>,
+    solar_longitude_deg: Option<f64>,
+    threshold_w_m2: f64,
+    model: Option<&str>,
+    years: Option<f64>,
+    output_years: Option<f64>,
+) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+    use milank::analysis::insolation::{field, Geometry, Quantity};
+    let case = load(toml_text, path, model, years, output_years)?;
+    let q = match quantity {
+        "daily" => Quantity::DailyAtLongitude(
+            solar_longitude_deg
+                .ok_or_else(|| PyValueError::new_err("quantity \"daily\" needs solar_longitude_deg"))?
+                .to_radians(),
+        ),
+        "peak" => Quantity::Peak,
+        "annual" => Quantity::Annual,
+        "caloric_summer" => Quantity::CaloricSummer,
+        "caloric_winter" => Quantity::CaloricWinter,
+        "summer_energy" => Quantity::SummerEnergy {
+            threshold_w_m2,
+            year_s: f64::NAN,
+        },
+        other => return Err(PyValueError::new_err(format!("quantity {other:?}: not one of daily, peak, annual, caloric_summer, caloric_winter, summer_energy"))),
+    };
+    if latitudes_deg.iter().any(|l| !(-90.0..=90.0).contains(l)) {
+        return Err(PyValueError::new_err("latitudes must lie in [-90, 90] deg"));
+    }
+    let (times, values) = guarded(py, move || {
+        let sys = case.prepare()?;
+        let j = sys.spin_body(&body)?;
+        let res = case.run_prepared(&sys, false)?;
+        let b = &res.bodies[j];
+        let geoms = Geometry::of_series(b).expect("a spin body");
+        let fluxes: Vec<f64> = b
+            .orbit
+            .iter()
+            .map(|o| {
+                sys.flux_at_w_m2(j, o.a_au).ok_or_else(|| milank::Error::Invalid {
+                    key: "insolation".into(),
+                    message: "the stellar flux is unknown: give the body's flux_w_m2 or [star] luminosity_lsun".into(),
+                })
+            })
+            .collect::<milank::Result<_>>()?;
+        let q = match q {
+            Quantity::SummerEnergy { threshold_w_m2, .. } => Quantity::SummerEnergy {
+                threshold_w_m2,
+                year_s: sys.period_yr(j) * milank::constants::DAYS_PER_YEAR * 86400.0,
+            },
+            other => other,
+        };
+        let lats: Vec<f64> = latitudes_deg.iter().map(|l| l.to_radians()).collect();
+        let v = field(q, &geoms, &fluxes, &lats);
+        let times: Vec<f64> = b.orbit.iter().map(|o| o.t_yr).collect();
+        Ok((
+            times,
+            v.into_iter().flatten().map(|x| x.0).collect::<Vec<f64>>(),
+        ))
+    })?;
+    Ok((
+        PyArray1::from_vec_bound(py, times),
+        PyArray1::from_vec_bound(py, values),
+    ))
+}
+
 /// The `_milank` extension module.
 #[pymodule]
 fn _milank(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -216,6 +294,7 @@ fn _milank(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(eigen, m)?)?;
     m.add_function(wrap_pyfunction!(obliquity_map, m)?)?;
     m.add_function(wrap_pyfunction!(compare, m)?)?;
+    m.add_function(wrap_pyfunction!(insolation, m)?)?;
     m.add_function(wrap_pyfunction!(json_to_toml, m)?)?;
     m.add("MilankError", m.py().get_type_bound::<MilankError>())?;
     m.add("RunStopped", m.py().get_type_bound::<RunStopped>())?;

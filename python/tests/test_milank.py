@@ -36,19 +36,25 @@ def read_csv(path):
     return {h: np.array([float(r[i]) for r in body]) for i, h in enumerate(head)}
 
 
-@pytest.mark.parametrize("model,years", [("ll2", "20000"), ("rd4", "20000"), ("nbody", "2000")])
-def test_run_equals_the_cli_bit_for_bit(model, years):
+@pytest.mark.parametrize("case,model,years", [
+    ("kepler62_A.toml", "ll2", "20000"), ("kepler62_A.toml", "rd4", "20000"),
+    ("kepler62_A.toml", "nbody", "2000"), ("tsys.toml", "rd4", "20000"),
+    ("solar_system.toml", "ll2", "20000"), ("earth_forced_precession.toml", "rd4", "20000"),
+    ("mars_past.toml", "nbody", "-2000"),
+])
+def test_run_equals_the_cli_bit_for_bit(case, model, years):
+    path = os.path.join(CASES, case)
     with tempfile.TemporaryDirectory() as d:
-        cli_run(K62, os.path.join(d, "o"), "--model", model, "--years", years)
-        res = milank.run(K62, model=model, years=float(years))
-        for body in ["b", "c", "d", "e", "f"]:
+        cli_run(path, os.path.join(d, "o"), "--model", model, "--years", years)
+        res = milank.run(path, model=model, years=float(years))
+        for body in res.bodies:
             want = read_csv(os.path.join(d, "o", f"{body}.csv"))
             got = res.bodies[body]
             assert list(got) == list(want), body
             for col in want:
                 assert np.array_equal(got[col], want[col]), (model, body, col)
         assert res.summary["model"] == model
-        assert res.summary["bodies"]["f"]["obliquity_amplitude_deg"] > 0
+        assert set(res.summary["bodies"]) == set(res.bodies)
 
 
 def test_cases_from_text_dict_and_code_agree():
@@ -119,3 +125,15 @@ def test_ctrl_c_interrupts_a_long_nbody_run_within_a_second():
     assert p.wait(timeout=30) == 0
     assert line[0] == "interrupted"
     assert float(line[1]) - t_sig < 1.0, float(line[1]) - t_sig
+
+
+def test_insolation_equals_the_cli():
+    with tempfile.TemporaryDirectory() as d:
+        cli_run(K62, os.path.join(d, "o"), "--years", "5000")
+        cli("insolation", os.path.join(d, "o"), "--body", "f", "--out", os.path.join(d, "i"),
+            "--quiet", "--quantity", "annual", "--latitudes", "-90:90:7")
+        want = read_csv(os.path.join(d, "i", "insolation.csv"))["insolation_w_m2"].reshape(-1, 7)
+    t, lats, got = milank.insolation(K62, "f", "annual", np.linspace(-90, 90, 7), years=5000)
+    assert got.shape == want.shape == (51, 7)
+    # The CLI reads the angles back from the CSV in degrees: equal to rounding.
+    assert np.allclose(got, want, rtol=1e-12, atol=0)
