@@ -2,7 +2,7 @@
 RD4 + f's spin, 1 Myr) run alternately by `milank run` (a process, writing its CSVs) and by
 `milank.run` (in this process, arrays in memory), best of N each; CPU and wall time.
 
-    python python/bench_overhead.py [N]     (after `pip install ./python`, `cargo build --release`)
+    python examples/python/bench_overhead.py [N]     (after `pip install ./python`, `cargo build --release`)
 """
 import os
 import resource
@@ -13,7 +13,7 @@ import time
 
 import milank
 
-ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
+ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 CASE = os.path.join(ROOT, "validation", "cases", "kepler62_A.toml")
 BIN = os.environ.get("MILANK_BIN", os.path.join(ROOT, "target", "release", "milank"))
 
