@@ -26,6 +26,8 @@ __all__ = [
     "obliquity_map",
     "compare",
     "insolation",
+    "cassini",
+    "spectrum",
     "Result",
     "System",
     "MilankError",
@@ -116,13 +118,14 @@ class Result:
         return f"<milank.Result {self.summary.get('case')!r}, model {self.summary.get('model')}, bodies {list(self.bodies)}>"
 
 
-def run(case, model=None, years=None, output_years=None):
+def run(case, model=None, years=None, output_years=None, progress=False):
     """Runs a case under ``model`` ("ll2", "rd4", "nbody"; default the case's) for ``years``
     with outputs every ``output_years`` (defaults: the case's ``[run]``). Returns a
     :class:`Result`; raises :class:`RunStopped` (``e.args[1]`` is the partial Result) when
-    an N-body run stops early."""
+    an N-body run stops early. ``progress=True`` shows a progress bar on a terminal's
+    standard error."""
     text, path = _case_text(case)
-    summary, bodies, stop = _milank.run(text, path, model, years, output_years)
+    summary, bodies, stop = _milank.run(text, path, model, years, output_years, bool(progress))
     res = Result(json.loads(summary), bodies)
     if stop is not None:
         raise RunStopped(stop, res)
@@ -130,11 +133,57 @@ def run(case, model=None, years=None, output_years=None):
 
 
 def eigen(case):
-    """The Laplace-Lagrange eigenfrequencies: ``{"g_arcsec_yr": array, "s_arcsec_yr":
-    array, "bodies": [...]}`` (mode i dominated by body i)."""
+    """The Laplace-Lagrange solution: ``{"g_arcsec_yr", "s_arcsec_yr": arrays by mode,
+    "bodies": names, "ecc_amplitude", "inc_amplitude_deg": [body, mode] arrays}`` (mode i
+    dominated by body i; the paper's Table 5 for the inclination amplitudes)."""
     text, path = _case_text(case)
-    g, s, names = _milank.eigen(text, path)
-    return {"g_arcsec_yr": g, "s_arcsec_yr": s, "bodies": names}
+    g, s, names, ea, ia = _milank.eigen(text, path)
+    n = len(names)
+    return {"g_arcsec_yr": g, "s_arcsec_yr": s, "bodies": names,
+            "ecc_amplitude": ea.reshape(n, n), "inc_amplitude_deg": ia.reshape(n, n)}
+
+
+def _parse_csv(text):
+    """A CSV text as {column: numpy array} (empty cells become NaN)."""
+    lines = text.strip().splitlines()
+    head = lines[0].split(",")
+    cols = {h: [] for h in head}
+    for line in lines[1:]:
+        for h, x in zip(head, line.split(",")):
+            cols[h].append(x)
+    out = {}
+    for h, v in cols.items():
+        try:
+            out[h] = np.array([float(x) if x != "" else np.nan for x in v])
+        except ValueError:
+            out[h] = np.array(v)
+    return out
+
+
+def cassini(case, body, periods_days, approx=False):
+    """Cassini states of ``body``'s spin axis (seed paper Sect. 2.3) at rotation periods
+    (days), for every forcing inclination mode: ``{column: array}`` with the columns of
+    ``milank cassini`` (theta1_deg..theta4_deg NaN where a state does not exist)."""
+    text, path = _case_text(case)
+    p = [float(x) for x in np.atleast_1d(periods_days)]
+    return _parse_csv(_milank.cassini_csv(text, path, body, p, bool(approx)))
+
+
+def spectrum(run, body, peaks=5):
+    """The leading spectral lines of ``body``'s obliquity variables and inclination (as
+    ``milank spectrum``): ``{column: array}``. ``run`` is a :class:`Result` or a directory
+    written by ``milank run``."""
+    import tempfile
+    if isinstance(run, Result):
+        with tempfile.TemporaryDirectory() as d:
+            cols = run.bodies[body]
+            names = list(cols)
+            with open(os.path.join(d, f"{body}.csv"), "w") as f:
+                f.write(",".join(names) + "\n")
+                for i in range(len(cols[names[0]])):
+                    f.write(",".join(repr(float(cols[n][i])) for n in names) + "\n")
+            return _parse_csv(_milank.spectrum_csv(d, body, int(peaks)))
+    return _parse_csv(_milank.spectrum_csv(os.fspath(run), body, int(peaks)))
 
 
 def obliquity_map(case, body, periods_days, obliquities_deg, psi_plus_longa_deg=0.0,

@@ -102,7 +102,7 @@ fn json_to_toml(json: &str) -> PyResult<String> {
 
 /// Runs a case: returns (summary JSON text, {body: {column: array}}, stop message or None).
 #[pyfunction]
-#[pyo3(signature = (toml_text, path, model=None, years=None, output_years=None))]
+#[pyo3(signature = (toml_text, path, model=None, years=None, output_years=None, progress=false))]
 fn run<'py>(
     py: Python<'py>,
     toml_text: &str,
@@ -110,10 +110,11 @@ fn run<'py>(
     model: Option<&str>,
     years: Option<f64>,
     output_years: Option<f64>,
+    progress: bool,
 ) -> PyResult<(String, Bound<'py, PyDict>, Option<String>)> {
     let case = load(toml_text, path, model, years, output_years)?;
     let (case, res) = guarded(py, move || {
-        let r = case.run(false)?;
+        let r = case.run(progress)?;
         Ok((case, r))
     })?;
     let summary = milank::io::run_output::summary_json(&case.name, &case.path, &res);
@@ -139,8 +140,10 @@ fn run<'py>(
     Ok((summary.to_string(), bodies, stop))
 }
 
-/// The Laplace-Lagrange solution: (g arcsec/yr array, s arcsec/yr array, body names).
+/// The Laplace-Lagrange solution: (g arcsec/yr, s arcsec/yr, body names, eccentricity
+/// amplitudes [body * mode] flat, inclination amplitudes in deg [body * mode] flat).
 #[pyfunction]
+#[allow(clippy::type_complexity)]
 fn eigen<'py>(
     py: Python<'py>,
     toml_text: &str,
@@ -149,15 +152,50 @@ fn eigen<'py>(
     Bound<'py, PyArray1<f64>>,
     Bound<'py, PyArray1<f64>>,
     Vec<String>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
 )> {
     let case = load(toml_text, path, None, None, None)?;
     let sys = case.prepare().map_err(py_err)?;
     let ll = milank::orbit::ll2::LaplaceLagrange::from_system(&sys).map_err(py_err)?;
+    let n = ll.len();
+    let mut ea = Vec::with_capacity(n * n);
+    let mut ia = Vec::with_capacity(n * n);
+    for b in 0..n {
+        for m in 0..n {
+            ea.push(ll.ecc_amplitude(b, m));
+            ia.push(ll.inc_amplitude_rad(b, m).to_degrees());
+        }
+    }
     Ok((
         PyArray1::from_vec_bound(py, ll.g_arcsec_yr()),
         PyArray1::from_vec_bound(py, ll.s_arcsec_yr()),
         sys.bodies.iter().map(|b| b.name.clone()).collect(),
+        PyArray1::from_vec_bound(py, ea),
+        PyArray1::from_vec_bound(py, ia),
     ))
+}
+
+/// The `cassini` command's CSV text for body `body` at rotation periods (days).
+#[pyfunction]
+#[pyo3(signature = (toml_text, path, body, periods_days, approx=false))]
+fn cassini_csv(
+    toml_text: &str,
+    path: &str,
+    body: &str,
+    periods_days: Vec<f64>,
+    approx: bool,
+) -> PyResult<String> {
+    let case = load(toml_text, path, None, None, None)?;
+    let sys = case.prepare().map_err(py_err)?;
+    milank::app::cassini::cassini_text(&sys, body, &periods_days, approx).map_err(py_err)
+}
+
+/// The `spectrum` command's CSV text on a run directory.
+#[pyfunction]
+fn spectrum_csv(dir: &str, body: &str, peaks: usize) -> PyResult<String> {
+    milank::system::validate_name("body", body).map_err(py_err)?;
+    milank::app::spectrum::spectrum_text(std::path::Path::new(dir), body, peaks).map_err(py_err)
 }
 
 /// An obliquity-amplitude map: (amplitude_deg flat array, obliquity min, max) in
@@ -295,6 +333,8 @@ fn _milank(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(obliquity_map, m)?)?;
     m.add_function(wrap_pyfunction!(compare, m)?)?;
     m.add_function(wrap_pyfunction!(insolation, m)?)?;
+    m.add_function(wrap_pyfunction!(cassini_csv, m)?)?;
+    m.add_function(wrap_pyfunction!(spectrum_csv, m)?)?;
     m.add_function(wrap_pyfunction!(json_to_toml, m)?)?;
     m.add("MilankError", m.py().get_type_bound::<MilankError>())?;
     m.add("RunStopped", m.py().get_type_bound::<RunStopped>())?;

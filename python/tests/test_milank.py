@@ -137,3 +137,18 @@ def test_insolation_equals_the_cli():
     assert got.shape == want.shape == (51, 7)
     # The CLI reads the angles back from the CSV in degrees: equal to rounding.
     assert np.allclose(got, want, rtol=1e-12, atol=0)
+
+
+def test_eigen_amplitudes_cassini_and_spectrum_equal_the_cli():
+    e = milank.eigen(K62)
+    out = cli("eigen", K62, "--body", "f").stdout.strip().splitlines()[1:]
+    assert np.array_equal(e["inc_amplitude_deg"][4], np.array([float(l.split(",")[4]) for l in out]))
+    c = milank.cassini(K62, "f", [0.5, 1.0, 2.0])
+    want = cli("cassini", K62, "--body", "f", "--periods", "0.5:2:3").stdout
+    assert np.array_equal(c["theta2_deg"], milank._parse_csv(want)["theta2_deg"], equal_nan=True)
+    with tempfile.TemporaryDirectory() as d:
+        cli_run(K62, os.path.join(d, "o"), "--years", "20000")
+        res = milank.run(K62, years=20000)
+        s_cli = milank._parse_csv(cli("spectrum", os.path.join(d, "o"), "--body", "f").stdout)
+        for s in (milank.spectrum(res, "f"), milank.spectrum(os.path.join(d, "o"), "f")):
+            assert np.array_equal(s["freq_arcsec_yr"], s_cli["freq_arcsec_yr"], equal_nan=True)
