@@ -112,9 +112,11 @@ pub fn execute(a: Args) -> Result<()> {
     let case = run_case(&a.dir);
     let sys = case.as_ref().and_then(|c| c.prepare().ok());
     let j = sys.as_ref().and_then(|s| s.index_of(&a.body));
+    if let Some(f) = a.flux {
+        crate::system::limits::FLUX_W_M2.check("", "--flux", f)?;
+    }
     let flux_at = |k: usize| -> Result<f64> {
         if let Some(f) = a.flux {
-            crate::system::limits::FLUX_W_M2.check("", "--flux", f)?;
             return Ok(f * (a_au[0] / a_au[k]).powi(2));
         }
         match (&sys, j) {

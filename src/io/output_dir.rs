@@ -222,14 +222,19 @@ impl OutputDir {
         self.tmp_path.join(name)
     }
 
-    /// Writes a whole file (`name` must be a plain file name).
-    pub fn write(&self, name: &str, bytes: &[u8]) -> Result<()> {
+    /// The path of output file `name`, which must be a plain file name.
+    fn checked_file(&self, name: &str) -> Result<PathBuf> {
         if name.is_empty() || name.contains(['/', '\\']) || name == "." || name == ".." {
             return Err(Error::Argument(format!(
                 "\"{name}\" is not a plain file name for an output file"
             )));
         }
-        let p = self.file(name);
+        Ok(self.file(name))
+    }
+
+    /// Writes a whole file (`name` must be a plain file name).
+    pub fn write(&self, name: &str, bytes: &[u8]) -> Result<()> {
+        let p = self.checked_file(name)?;
         let mut f = fs::File::create(&p).map_err(|e| io_err(&p, e))?;
         f.write_all(bytes).map_err(|e| io_err(&p, e))?;
         f.sync_all().map_err(|e| io_err(&p, e))
@@ -242,8 +247,7 @@ impl OutputDir {
         name: &str,
         fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
     ) -> Result<()> {
-        self.write(name, b"")?;
-        let p = self.file(name);
+        let p = self.checked_file(name)?;
         let f = fs::File::create(&p).map_err(|e| io_err(&p, e))?;
         let mut w = std::io::BufWriter::with_capacity(1 << 20, f);
         fill(&mut w).map_err(|e| io_err(&p, e))?;

@@ -218,6 +218,27 @@ pub fn check_output_size(sys: &System, settings: &RunSettings) -> Result<()> {
     Ok(())
 }
 
+/// Orbit rows of `n_bodies` bodies at `times` from `sample(body, t)` (a stored or filtered
+/// history), rows per body.
+pub fn sample_rows(
+    n_bodies: usize,
+    times: &[f64],
+    mut sample: impl FnMut(usize, f64) -> Result<crate::orbit::OrbitSample>,
+) -> Result<Vec<Vec<OrbitRow>>> {
+    let mut rows: Vec<Vec<OrbitRow>> = vec![Vec::with_capacity(times.len()); n_bodies];
+    for &t in times {
+        for (j, r) in rows.iter_mut().enumerate() {
+            let o = sample(j, t)?;
+            r.push(OrbitRow {
+                t_yr: t,
+                a_au: o.a_au,
+                hkpq: [o.h, o.k, o.p, o.q],
+            });
+        }
+    }
+    Ok(rows)
+}
+
 /// Output times 0, T, 2T, ... up to and including `years` (sign of `years`).
 pub fn output_times(years: f64, output_years: f64) -> Vec<f64> {
     let n = (years.abs() / output_years + 1e-9).floor() as usize;
@@ -263,6 +284,8 @@ pub fn spin_params(sys: &System, j: usize) -> Result<(SpinParams, SpinState)> {
 /// `progress` shows a bar on a terminal. A run that stops early (N-body) returns the rows up
 /// to then, with [`RunResult::stop`] set.
 pub fn run(sys: &System, settings: &RunSettings, progress: bool) -> Result<RunResult> {
+    // Settings built in code get the checks the case reader applies as it reads.
+    settings.validate()?;
     let mut tick = progress_fn(progress, settings.years);
     let start = Instant::now();
     let mut source = match OrbitSource::new(sys, settings, Reuse::Once, tick.as_mut()) {

@@ -234,16 +234,7 @@ fn filtered_or_osculating(
     let mut orbit: Vec<Vec<OrbitRow>> = vec![Vec::with_capacity(usable.len()); nb];
     match settings.nbody.output {
         NbodyOutput::Filtered => {
-            for &t in usable {
-                for (j, o) in orbit.iter_mut().enumerate() {
-                    let smp = hist.sample_at(j, t)?;
-                    o.push(OrbitRow {
-                        t_yr: t,
-                        a_au: smp.a_au,
-                        hkpq: [smp.h, smp.k, smp.p, smp.q],
-                    });
-                }
-            }
+            orbit = super::sample_rows(nb, usable, |j, t| hist.sample_at(j, t))?;
         }
         NbodyOutput::Osculating => {
             for (t, els) in osculating.iter().take(usable.len()) {

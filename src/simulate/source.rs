@@ -257,16 +257,7 @@ impl OrbitSource {
             }
             OrbitSource::StoredRd4(s) => {
                 let mut h = s.clone();
-                for &t in times {
-                    for (j, r) in rows.iter_mut().enumerate() {
-                        let o = h.sample(j, t)?;
-                        r.push(OrbitRow {
-                            t_yr: t,
-                            a_au: o.a_au,
-                            hkpq: [o.h, o.k, o.p, o.q],
-                        });
-                    }
-                }
+                rows = super::sample_rows(nb, times, |j, t| h.sample(j, t))?;
             }
             OrbitSource::Nbody(n) => rows = std::mem::take(&mut n.orbit),
         }
