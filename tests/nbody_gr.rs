@@ -26,7 +26,9 @@ fn mercury(coords: Coordinates, gr: bool) -> Simulation {
     let mut o = WhOptions::new(period / 50.0);
     o.gr = vec![gr];
     o.map = if coords == Coordinates::Jacobi {
-        NbodyMap::default()
+        NbodyMap::Jacobi {
+            corrector: milank::nbody::Corrector::default(),
+        }
     } else {
         NbodyMap::Democratic
     };

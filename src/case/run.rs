@@ -104,13 +104,13 @@ pub(crate) fn parse_run(
             "nbody_map",
             s,
             &[
-                ("jacobi", NbodyMap::default()),
                 (
-                    "jacobi_lanes",
-                    NbodyMap::JacobiLanes {
+                    "jacobi",
+                    NbodyMap::Jacobi {
                         corrector: Corrector::default(),
                     },
                 ),
+                ("jacobi_lanes", NbodyMap::default()),
                 ("democratic", NbodyMap::Democratic),
                 ("democratic_lanes", NbodyMap::DemocraticLanes),
             ],

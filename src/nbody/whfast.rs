@@ -197,16 +197,19 @@ pub enum NbodyMap {
     },
 }
 
-/// The default: Jacobi with corrector 11, scalar kernels. [`NbodyMap::JacobiLanes`] is the
-/// same map at close to the democratic lanes' cost (Sun + 8 at 8 d, AVX2: 523 ns/step
-/// against 1259 for the scalar kernels and 415 for `DemocraticLanes`, |dE/E| 6e-11 over
-/// 1e5 yr; `examples/nbody_maps.rs`).
+/// The default: Jacobi with corrector 11 on SIMD lanes ([`NbodyMap::JacobiLanes`]), the
+/// same map as the scalar kernels ([`NbodyMap::Jacobi`]) at close to the democratic lanes'
+/// cost (Sun + 8 at 8 d, AVX2: 552 ns/step against 1704 for the scalar kernels and 424 for
+/// `DemocraticLanes`, |dE/E| 5.8e-11 over 1e4 yr; `examples/nbody_maps.rs`).
 impl Default for NbodyMap {
-    /// Scalar Jacobi with corrector 11. The same map on lanes ([`NbodyMap::JacobiLanes`],
-    /// `nbody_map = "jacobi_lanes"`) is 1.2-2.4x faster with the same energy error, but is not
-    /// the default until the Mars 10-Myr and Earth N-body validations have run on it.
+    /// Jacobi with corrector 11 on lanes. The validations were rerun on it before it became
+    /// the default: Mars over the past 10 Myr (tests/validation_mars.rs: mean obliquity 35.16
+    /// and 26.36 deg, RMS 0.76 deg against La2004, every outer frequency to the digits of the
+    /// scalar map, energy error 1.07e-10, in 368 s) and Earth over 1 Myr
+    /// (tests/nbody_earth.rs: obliquity RMS 0.0037 deg, e RMS 0.00092), the same numbers as
+    /// on the scalar kernels.
     fn default() -> Self {
-        NbodyMap::Jacobi {
+        NbodyMap::JacobiLanes {
             corrector: Corrector::default(),
         }
     }
