@@ -13,7 +13,7 @@ use milank::constants::{DAYS_PER_YEAR, G_AU3_MSUN_YR2};
 use milank::elements::{norm, sub, wrap_pi, Elements, Vec3};
 use milank::nbody::coords::{
     democratic_to_inertial, heliocentric_to_barycentric, inertial_to_democratic,
-    inertial_to_heliocentric, inertial_to_jacobi, jacobi_to_inertial,
+    inertial_to_heliocentric, inertial_to_jacobi, jacobi_to_heliocentric, jacobi_to_inertial,
 };
 use milank::nbody::diagnostics::linear_trend;
 use milank::nbody::{Corrector, ElementFrame, NbodyMap, Simulation, WhOptions};
@@ -367,6 +367,17 @@ fn coordinate_round_trips() {
             "jacobi {:.2e}",
             max_rel_diff(&back, &x)
         );
+        // Jacobi -> heliocentric by the running sum, against r_i - r_0 of the inertial
+        // vectors (weights m_j / eta_j written out here, not taken from the library).
+        let w: Vec<f64> = (0..n).map(|j| m[j] / m[..=j].iter().sum::<f64>()).collect();
+        let mut hel = vec![[0.0; 3]; n - 1];
+        jacobi_to_heliocentric(&w, &xj, &mut hel);
+        let want: Vec<Vec3> = (1..n).map(|i| sub(x[i], x[0])).collect();
+        assert!(
+            max_rel_diff(&hel, &want) < 1e-13,
+            "jacobi -> heliocentric {:.2e}",
+            max_rel_diff(&hel, &want)
+        );
         let (mut dx, mut du) = (vec![[0.0; 3]; n], vec![[0.0; 3]; n]);
         let (mut bx, mut bv) = (vec![[0.0; 3]; n], vec![[0.0; 3]; n]);
         inertial_to_democratic(&m, &x, &v, &mut dx, &mut du);
@@ -467,4 +478,55 @@ fn invalid_input_is_refused() {
     .unwrap_err();
     assert!(e.to_string().contains("e = 1.2 must be in [0, 1)"), "{e}");
     assert!(matches!(e, Error::Physics { .. }));
+}
+
+/// `raw_heliocentric` (the orbit filter's per-step input) is `raw_state` less the star, in
+/// both coordinate systems, after some lazy (unsynchronised) steps.
+#[test]
+fn raw_heliocentric_is_raw_state_less_the_star() {
+    let el = |a: f64, e: f64| Elements {
+        a_au: a,
+        e,
+        inc: 0.02 * a,
+        longa: 0.3 * a,
+        varpi: 1.0 + a,
+        mean_anomaly: 2.0 * a,
+    };
+    let planets = [
+        (1.7e-7, el(0.39, 0.2)),
+        (3e-6, el(1.0, 0.017)),
+        (9.5e-4, el(5.2, 0.05)),
+        (2.9e-4, el(9.5, 0.06)),
+    ];
+    let maps = [
+        NbodyMap::Jacobi {
+            corrector: Corrector::default(),
+        },
+        NbodyMap::default(),
+        NbodyMap::Democratic,
+        NbodyMap::DemocraticLanes,
+    ];
+    for map in maps {
+        let o = WhOptions::new(0.01).with_map(map);
+        let mut sim = Simulation::from_elements(1.0, &planets, ElementFrame::Jacobi, o).unwrap();
+        for _ in 0..37 {
+            sim.step();
+        }
+        let (mut r, mut v) = (vec![[0.0; 3]; 4], vec![[0.0; 3]; 4]);
+        sim.raw_heliocentric(&mut r, &mut v);
+        let (pos, vel) = sim.raw_state();
+        let want_r: Vec<Vec3> = (1..5).map(|i| sub(pos[i], pos[0])).collect();
+        let want_v: Vec<Vec3> = (1..5).map(|i| sub(vel[i], vel[0])).collect();
+        // Both are sums of the same few terms in another order: rounding only.
+        assert!(
+            max_rel_diff(&r, &want_r) < 1e-14,
+            "{map:?} r {:.2e}",
+            max_rel_diff(&r, &want_r)
+        );
+        assert!(
+            max_rel_diff(&v, &want_v) < 1e-14,
+            "{map:?} v {:.2e}",
+            max_rel_diff(&v, &want_v)
+        );
+    }
 }

@@ -187,6 +187,27 @@ pub fn heliocentric_to_barycentric(
     }
 }
 
+/// `m_i / eta_i` per slot (slot 0: 1): the weights of [`jacobi_to_heliocentric`].
+pub fn jacobi_weights(masses: &[f64]) -> Vec<f64> {
+    let eta = interior_masses(masses);
+    masses.iter().zip(&eta).map(|(m, e)| m / e).collect()
+}
+
+/// Jacobi vectors -> heliocentric vectors of the planets (positions, velocities or
+/// accelerations: the map is linear), `out[i - 1]` for body `i`, with `w` from
+/// [`jacobi_weights`]. From `R_j = R_{j-1} + (m_j / eta_j) r'_j` and `R_0 = r_0`:
+/// `r_i - r_0 = r'_i + sum_{j < i} (m_j / eta_j) r'_j`, a forward running sum with no
+/// division (cheap enough for every step: the orbit filter of [`super::history`]).
+#[inline]
+pub fn jacobi_to_heliocentric(w: &[f64], xj: &[Vec3], out: &mut [Vec3]) {
+    let mut s = [0.0; 3];
+    for i in 1..xj.len() {
+        let xi = xj[i];
+        out[i - 1] = [xi[0] + s[0], xi[1] + s[1], xi[2] + s[2]];
+        axpy(&mut s, w[i], xi);
+    }
+}
+
 /// Cumulative interior masses `eta_i = m_0 + ... + m_i`.
 pub fn interior_masses(masses: &[f64]) -> Vec<f64> {
     let mut eta = Vec::with_capacity(masses.len());

@@ -28,6 +28,7 @@
 
 use crate::elements::{cross, dot, norm, scale, sub, Rotation, Vec3};
 use crate::error::{Error, Result};
+use crate::nbody::lanes::{kernels_for_cpu, LaneIsa};
 use crate::nbody::Simulation;
 use crate::orbit::{OrbitHistory, OrbitSample};
 
@@ -68,41 +69,70 @@ pub fn default_block_yr(periods_yr: &[f64], secular_min_period_yr: f64) -> f64 {
     (10.0 * longest).min(secular_min_period_yr / 50.0)
 }
 
-/// Accumulates the per-step vectors of one block.
+/// Planets per lane of the filter's per-step element work (one planet per SIMD lane, as in
+/// [`crate::nbody::lanes`]).
+const FL: usize = 8;
+
+/// Per-step scratch of the filter: the planets' heliocentric states, `1 / mu` per lane
+/// chunk, and the kernels this CPU runs.
+struct StepScratch {
+    r: Vec<Vec3>,
+    v: Vec<Vec3>,
+    inv_mu: Vec<[f64; FL]>,
+    isa: LaneIsa,
+}
+
+impl StepScratch {
+    /// For planets with `gm_star_plus[i] = G (m_0 + m_{i+1})`.
+    fn new(gm_star_plus: &[f64]) -> Self {
+        let nb = gm_star_plus.len();
+        let inv_mu = (0..nb.div_ceil(FL))
+            .map(|c| std::array::from_fn(|l| gm_star_plus.get(c * FL + l).map_or(1.0, |m| 1.0 / m)))
+            .collect();
+        StepScratch {
+            r: vec![[0.0; 3]; nb],
+            v: vec![[0.0; 3]; nb],
+            inv_mu,
+            isa: kernels_for_cpu(),
+        }
+    }
+}
+
+/// Sums over one block of the per-step `r x v` (3), eccentricity vector (3) and `a`, per
+/// chunk of [`FL`] planets: `sums[c][k][l]` for planet `c FL + l + 1`.
 #[derive(Clone)]
 struct Block {
-    hsum: Vec<Vec3>,
-    esum: Vec<Vec3>,
-    asum: Vec<f64>,
+    sums: Vec<[[f64; FL]; 7]>,
+    nb: usize,
     n: usize,
 }
 
 impl Block {
     fn new(nb: usize) -> Self {
         Block {
-            hsum: vec![[0.0; 3]; nb],
-            esum: vec![[0.0; 3]; nb],
-            asum: vec![0.0; nb],
+            sums: vec![[[0.0; FL]; 7]; nb.div_ceil(FL)],
+            nb,
             n: 0,
         }
     }
 
-    fn add(&mut self, sim: &mut Simulation, gm_star_plus: &[f64]) {
-        let (pos, vel) = sim.raw_state();
-        let (r0, v0) = (pos[0], vel[0]);
-        for i in 0..self.asum.len() {
-            let r = sub(pos[i + 1], r0);
-            let v = sub(vel[i + 1], v0);
-            let mu = gm_star_plus[i];
-            let rn = norm(r);
-            let h = cross(r, v);
-            let e = sub(scale(cross(v, h), 1.0 / mu), scale(r, 1.0 / rn));
-            let inv_a = 2.0 / rn - dot(v, v) / mu;
-            for c in 0..3 {
-                self.hsum[i][c] += h[c];
-                self.esum[i][c] += e[c];
+    /// Adds the current step's osculating heliocentric vectors of every planet.
+    fn add(&mut self, sim: &mut Simulation, sc: &mut StepScratch) {
+        sim.raw_heliocentric(&mut sc.r, &mut sc.v);
+        for (c, sums) in self.sums.iter_mut().enumerate() {
+            // Unused lanes: a unit circular orbit about mu = 1 (finite, ignored).
+            let mut x = [[0.0; FL]; 3];
+            let mut u = [[0.0; FL]; 3];
+            x[0] = [1.0; FL];
+            u[1] = [1.0; FL];
+            for l in 0..FL.min(self.nb - c * FL) {
+                let (r, v) = (sc.r[c * FL + l], sc.v[c * FL + l]);
+                for k in 0..3 {
+                    x[k][l] = r[k];
+                    u[k][l] = v[k];
+                }
             }
-            self.asum[i] += 1.0 / inv_a;
+            accumulate(sc.isa, &x, &u, &sc.inv_mu[c], sums);
         }
         self.n += 1;
     }
@@ -110,15 +140,84 @@ impl Block {
     /// Mean (a, h, k, p, q) per body, in the frame of `rot`.
     fn mean(&self, rot: &Rotation) -> Vec<[f64; 5]> {
         let w = 1.0 / self.n as f64;
-        (0..self.asum.len())
+        (0..self.nb)
             .map(|i| {
-                mean_elements(
-                    rot.apply(scale(self.hsum[i], w)),
-                    rot.apply(scale(self.esum[i], w)),
-                    self.asum[i] * w,
-                )
+                let s = &self.sums[i / FL];
+                let l = i % FL;
+                let h = [s[0][l] * w, s[1][l] * w, s[2][l] * w];
+                let e = [s[3][l] * w, s[4][l] * w, s[5][l] * w];
+                mean_elements(rot.apply(h), rot.apply(e), s[6][l] * w)
             })
             .collect()
+    }
+}
+
+/// [`accumulate_body`] compiled for the best instruction set of this CPU.
+#[inline]
+fn accumulate(
+    isa: LaneIsa,
+    x: &[[f64; FL]; 3],
+    u: &[[f64; FL]; 3],
+    inv_mu: &[f64; FL],
+    s: &mut [[f64; FL]; 7],
+) {
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn avx512(
+        x: &[[f64; FL]; 3],
+        u: &[[f64; FL]; 3],
+        im: &[f64; FL],
+        s: &mut [[f64; FL]; 7],
+    ) {
+        accumulate_body(x, u, im, s)
+    }
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn avx2(x: &[[f64; FL]; 3], u: &[[f64; FL]; 3], im: &[f64; FL], s: &mut [[f64; FL]; 7]) {
+        accumulate_body(x, u, im, s)
+    }
+    match isa {
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: `isa` comes from `kernels_for_cpu`, which checked this CPU.
+        LaneIsa::Avx512 => unsafe { avx512(x, u, inv_mu, s) },
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: as above.
+        LaneIsa::Avx2 => unsafe { avx2(x, u, inv_mu, s) },
+        _ => accumulate_body(x, u, inv_mu, s),
+    }
+}
+
+/// Adds, lane by lane, `h = r x v`, the eccentricity vector `v x h / mu - r / |r|` and
+/// `a = 1 / (2 / |r| - v^2 / mu)` to the sums (the same expressions as [`mean_elements`]'s
+/// inputs in [`NBodyHistory::run`]'s osculating records). No branches: the compiler
+/// vectorises it across the lanes.
+#[inline(always)]
+fn accumulate_body(
+    x: &[[f64; FL]; 3],
+    u: &[[f64; FL]; 3],
+    inv_mu: &[f64; FL],
+    s: &mut [[f64; FL]; 7],
+) {
+    for l in 0..FL {
+        let (rx, ry, rz) = (x[0][l], x[1][l], x[2][l]);
+        let (vx, vy, vz) = (u[0][l], u[1][l], u[2][l]);
+        let rn = (rx * rx + ry * ry + rz * rz).sqrt();
+        let inv_r = 1.0 / rn;
+        let im = inv_mu[l];
+        let hx = ry * vz - rz * vy;
+        let hy = rz * vx - rx * vz;
+        let hz = rx * vy - ry * vx;
+        let cx = vy * hz - vz * hy;
+        let cy = vz * hx - vx * hz;
+        let cz = vx * hy - vy * hx;
+        let inv_a = 2.0 * inv_r - (vx * vx + vy * vy + vz * vz) * im;
+        s[0][l] += hx;
+        s[1][l] += hy;
+        s[2][l] += hz;
+        s[3][l] += cx * im - rx * inv_r;
+        s[4][l] += cy * im - ry * inv_r;
+        s[5][l] += cz * im - rz * inv_r;
+        s[6][l] += 1.0 / inv_a;
     }
 }
 
@@ -199,6 +298,7 @@ impl NBodyHistory {
         } else {
             Rotation::IDENTITY
         };
+        let mut scratch = StepScratch::new(&gm);
         let mut energy_max: f64 = 0.0;
         let mut steps = 0u64;
         // Backward pad.
@@ -210,7 +310,7 @@ impl NBodyHistory {
             for _ in 0..steps_per_block {
                 back.step();
                 steps += 1;
-                b.add(&mut back, &gm);
+                b.add(&mut back, &mut scratch);
             }
             back.check()?;
             pad.push(b.mean(&rotation));
@@ -250,7 +350,7 @@ impl NBodyHistory {
             for s in 0..steps_per_block {
                 fwd.step();
                 steps += 1;
-                b.add(&mut fwd, &gm);
+                b.add(&mut fwd, &mut scratch);
                 if s % 16 == 15 {
                     if let Err(e) = fwd.check() {
                         stop = Some(e);

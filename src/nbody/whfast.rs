@@ -79,7 +79,8 @@ use crate::error::{Error, Result, StopReason};
 
 use super::coords::{
     democratic_to_inertial, democratic_to_inertial_pos, heliocentric_to_barycentric,
-    inertial_to_democratic, inertial_to_jacobi, interior_masses, jacobi_to_inertial, Coordinates,
+    inertial_to_democratic, inertial_to_jacobi, interior_masses, jacobi_to_heliocentric,
+    jacobi_to_inertial, jacobi_weights, Coordinates,
 };
 use super::diagnostics::{angular_momentum, mutual_hill_radius, total_energy};
 use super::gr::gr_acc_prefactor;
@@ -409,6 +410,8 @@ pub struct Simulation {
     gm: Vec<f64>,
     /// Interior masses `eta_i`.
     eta: Vec<f64>,
+    /// `m_i / eta_i` ([`super::coords::jacobi_weights`]).
+    jacobi_w: Vec<f64>,
     /// Kepler parameter per slot (slot 0 unused).
     mu_kep: Vec<f64>,
     /// GR flags per planet, and the acceleration prefactor per slot (0 = off).
@@ -571,6 +574,7 @@ impl Simulation {
         }
         let mut sim = Simulation {
             gm,
+            jacobi_w: jacobi_weights(&masses),
             eta,
             mu_kep,
             gr_flags,
@@ -1284,6 +1288,42 @@ impl Simulation {
             }
         }
         (&self.pos, &self.vel)
+    }
+
+    /// Heliocentric positions (au) and velocities (au/yr) of the planets of the stored,
+    /// possibly unsynchronised state (`r[i - 1]`, `v[i - 1]` for body `i`), without
+    /// allocating: what [`Simulation::raw_state`] gives less the star's, computed directly
+    /// (Jacobi: [`jacobi_to_heliocentric`]; no barycentre, no division). For the orbit
+    /// filter, every step.
+    pub fn raw_heliocentric(&mut self, r: &mut [Vec3], v: &mut [Vec3]) {
+        self.pull_lanes();
+        match self.coordinates {
+            Coordinates::Jacobi => {
+                jacobi_to_heliocentric(&self.jacobi_w, &self.x, r);
+                jacobi_to_heliocentric(&self.jacobi_w, &self.v, v);
+            }
+            Coordinates::DemocraticHeliocentric => {
+                // x_i is heliocentric; the star moves at V - sum_j m_j u_j / m_0, so the
+                // heliocentric velocity is u_i + sum_j m_j u_j / m_0.
+                let n = self.masses.len();
+                let mut p = [0.0; 3];
+                for i in 1..n {
+                    for k in 0..3 {
+                        p[k] += self.masses[i] * self.v[i][k];
+                    }
+                }
+                let m0 = self.masses[0];
+                let vs = [p[0] / m0, p[1] / m0, p[2] / m0];
+                for i in 1..n {
+                    r[i - 1] = self.x[i];
+                    v[i - 1] = [
+                        self.v[i][0] + vs[0],
+                        self.v[i][1] + vs[1],
+                        self.v[i][2] + vs[2],
+                    ];
+                }
+            }
+        }
     }
 
     /// Inertial positions (au) of the stored, possibly unsynchronised state: cheap, for
