@@ -347,12 +347,21 @@ fn case_nbody_map_lanes_matches_democratic() {
 /// at 8 d; both conserve energy alike (corrector 11: |dE/E| ~ 1e-11, Rein & Tamayo 2015).
 #[test]
 fn jacobi_lanes_match_the_scalar_jacobi_map_solar_system() {
+    // Without and with GR on every planet (the lane kick carries the GR term and the star's
+    // reaction: src/nbody/jacobi_lanes.rs).
+    for gr in [false, true] {
+        jacobi_lanes_vs_scalar(gr);
+    }
+}
+
+fn jacobi_lanes_vs_scalar(gr: bool) {
     let (names, m, x, v) = nbody_common::solar_system();
     let dt = 8.0 / DAYS_PER_YEAR;
     let c = milank::nbody::Corrector::Order11;
     let mk = |map| {
-        let mut s =
-            Simulation::from_barycentric(&m, &x, &v, WhOptions::new(dt).with_map(map)).unwrap();
+        let mut o = WhOptions::new(dt).with_map(map);
+        o.gr = vec![gr; m.len() - 1];
+        let mut s = Simulation::from_barycentric(&m, &x, &v, o).unwrap();
         s.set_names(&names).unwrap();
         s
     };
@@ -371,9 +380,9 @@ fn jacobi_lanes_match_the_scalar_jacobi_map_solar_system() {
     }
     let ea = ((a.energy() - e0) / e0).abs();
     let eb = ((b.energy() - e0) / e0).abs();
-    println!("jacobi lanes vs scalar over 100 yr: max relative state difference {worst:.3e}; |dE/E| scalar {ea:.3e}, lanes {eb:.3e}");
-    assert!(worst < 1e-9, "{worst:.3e}");
-    assert!(eb < 1e-10, "{eb:.3e}");
+    println!("jacobi lanes vs scalar over 100 yr (GR {gr}): max relative state difference {worst:.3e}; |dE/E| scalar {ea:.3e}, lanes {eb:.3e}");
+    assert!(worst < 1e-9, "GR {gr}: {worst:.3e}");
+    assert!(eb < 1e-10, "GR {gr}: {eb:.3e}");
 }
 
 /// More than 8 planets: the Sun + 8 planets + 4 massive test bodies beyond Neptune (12

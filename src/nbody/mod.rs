@@ -9,6 +9,7 @@
 //! - [`whfast`]: the WH map, symplectic correctors (orders 3-17), lazy synchronisation,
 //!   close-encounter and unbound detection: [`Simulation`];
 //! - [`lanes`]: the Kepler drifts and pair forces eight planets at a time (SIMD lanes);
+//! - [`jacobi_lanes`]: the Jacobi kick's star, GR and Jacobi terms on the same lanes;
 //! - [`gr`]: the GR potential (Nobili & Roxburgh 1986, REBOUNDx `gr_potential`);
 //! - [`ensemble`]: many independent systems in parallel (sweeps, chaos ensembles);
 //! - [`diagnostics`]: energy, angular momentum, Hill radii, trends;
@@ -32,6 +33,7 @@ pub mod diagnostics;
 pub mod ensemble;
 pub mod gr;
 pub mod history;
+pub mod jacobi_lanes;
 pub mod kepler;
 pub mod lanes;
 pub mod whfast;

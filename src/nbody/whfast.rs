@@ -84,6 +84,7 @@ use super::coords::{
 };
 use super::diagnostics::{angular_momentum, mutual_hill_radius, total_energy};
 use super::gr::gr_acc_prefactor;
+use super::jacobi_lanes::JacobiKickLanes;
 use super::kepler::kepler_drift;
 use super::lanes::{Lanes8, LANES};
 
@@ -446,6 +447,9 @@ pub struct Simulation {
     /// First body whose Kepler drift failed.
     kepler_failure: Option<usize>,
     names: Vec<String>,
+    /// The Jacobi kick's star terms on lanes ([`NbodyMap::JacobiLanes`], at most [`LANES`]
+    /// planets).
+    jacobi_kick: Option<JacobiKickLanes>,
     /// The SIMD lanes ([`NbodyMap::DemocraticLanes`]).
     lanes: Option<Box<Lanes8>>,
     /// Drift-only lane groups of [`LANES`] planets ([`NbodyMap::JacobiLanes`]): group `g`
@@ -613,6 +617,7 @@ impl Simulation {
             names: Vec::new(),
             masses,
             lanes: None,
+            jacobi_kick: None,
             drift_groups: Vec::new(),
             aos_stale: false,
             lanes_stale: true,
@@ -627,6 +632,7 @@ impl Simulation {
                 .zip(sim.gm[1..].chunks(LANES))
                 .map(|(mu, gm)| Lanes8::drift_group(sim.gm[0], mu, gm))
                 .collect();
+            sim.jacobi_kick = JacobiKickLanes::new(&sim.masses, &sim.gm, &sim.gr_k, &sim.mu_kep);
         }
         if opts.map == NbodyMap::DemocraticLanes {
             sim.lanes = Some(Box::new(Lanes8::new(
@@ -826,11 +832,17 @@ impl Simulation {
         for a in self.acc.iter_mut() {
             *a = [0.0; 3];
         }
-        if self.drift_groups.len() == 1 {
+        if let Some(kl) = &self.jacobi_kick {
+            // One lane group: pair forces, star terms, GR and the Jacobi term on lanes.
+            kl.add_star_terms(&self.pos, &mut self.acc);
             self.inertial_acc_lanes();
-        } else {
-            self.inertial_acc_scalar();
+            inertial_to_jacobi(&self.masses, &self.acc, &mut self.accj);
+            if let Some(kl) = &self.jacobi_kick {
+                kl.kick(h, &self.x, &self.accj, &mut self.v);
+            }
+            return;
         }
+        self.inertial_acc_scalar();
         self.add_gr_inertial();
         inertial_to_jacobi(&self.masses, &self.acc, &mut self.accj);
         for i in 1..n {
@@ -869,8 +881,9 @@ impl Simulation {
         }
     }
 
-    /// [`Simulation::inertial_acc_scalar`] with the planet pairs on the one lane group (at
-    /// most [`LANES`] planets): the same sums in another order.
+    /// The planet-pair part of [`Simulation::inertial_acc_scalar`] on the one lane group (at
+    /// most [`LANES`] planets): the same sums in another order (the star's pairs are in
+    /// [`JacobiKickLanes::add_star_terms`]).
     fn inertial_acc_lanes(&mut self) {
         let n = self.masses.len();
         if self.lanes_stale {
@@ -878,12 +891,6 @@ impl Simulation {
             self.lanes_stale = false;
         }
         let worst = self.drift_groups[0].pair_accelerations(&self.pos, &mut self.acc);
-        let p0 = self.pos[0];
-        for j in 2..n {
-            let d = sub3(self.pos[j], p0);
-            let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-            pair_acceleration(&mut self.acc, 0, j, d, r2, self.gm[j], self.gm[0]);
-        }
         if worst >= 1.0 {
             // Some pair is inside its threshold: find it (rare; the run stops).
             for i in 1..n {
