@@ -358,6 +358,15 @@ def main():
     else:
         print(f"not made: milank maps table ({a.maps_example} missing)", file=sys.stderr)
 
+    # Each Jacobi map against REBOUND WHFast (Jacobi, corrector 11, lazy) on the same system,
+    # fastest against fastest (milank: min of --repeats; REBOUND: best of --repeats).
+    reb_best = {r["system"]: r["rebound_whfast"]["cpu_ns_per_step_best"] for r in rows
+                if r["corrector"] == 11 and r["mode"] == "lazy"}
+    for mp in maps:
+        rb = reb_best.get(mp["system"]) if mp["map"].startswith("jacobi") else None
+        mp["rebound_whfast_corr11_lazy_best_ns"] = rb
+        mp["ratio_over_rebound_whfast"] = round(mp["ns_per_step"] / rb, 3) if rb else None
+
     cli = {}
     if not a.no_cli and os.path.exists(a.milank):
         work = tempfile.mkdtemp(prefix="milank_bench_rebound_")
@@ -416,6 +425,15 @@ def main():
         sc = f"{w['milank_dh_scalar']['cpu_ns_per_step_median']:.0f}" if w["milank_dh_scalar"] else "-"
         ra = w["ratio_milank_lanes_over_whfast512_cpu_median"]
         print(f"| {sid} | {val} | {ln} | {sc} | {ra if ra is not None else '-'} | {w['status']} |")
+    if maps:
+        print("\n| system | milank map | CPU ns/step (min) | max \\|dE/E\\| (span yr) | REBOUND WHFast corr 11 lazy (best) | milank / REBOUND |")
+        print("|---|---|---:|---:|---:|---:|")
+        for mp in maps:
+            rb = mp["rebound_whfast_corr11_lazy_best_ns"]
+            ra = mp["ratio_over_rebound_whfast"]
+            print(f"| {mp['system']} | {mp['map']} | {mp['ns_per_step']:.0f} | "
+                  f"{mp['energy_rel_error_max']:.1e} ({mp['years']:g}) | "
+                  f"{f'{rb:.0f}' if rb else '-'} | {ra if ra is not None else '-'} |")
     if cli:
         print("\n| system | milank run --model nbody: CPU ns/step (best / median) | wall ns/step (median) | steps |")
         print("|---|---:|---:|---:|")
