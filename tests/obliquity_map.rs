@@ -226,7 +226,10 @@ fn map_command_writes_its_files() {
 fn lockstep_lanes_equal_one_point_runs_to_the_tolerance() {
     use milank::orbit::sampled::SampledHistory;
     use milank::simulate::{output_times, spin_options, spin_params};
-    use milank::spin::{integrate_spin, integrate_spin_lanes, SpinLane, SpinState, LANE_METHOD};
+    use milank::spin::{
+        integrate_spin, integrate_spin_lanes, spin_lanes_obliquity_range, SpinLane, SpinState,
+        LANE_METHOD,
+    };
     let years = 3.0e5;
     let case = case_at(15.0, 1.091, "rd4", years);
     let sys = case.prepare().unwrap();
@@ -264,6 +267,24 @@ fn lockstep_lanes_equal_one_point_runs_to_the_tolerance() {
             .collect();
         let mut h = stored.clone();
         let together = integrate_spin_lanes(&mut h, j, &lanes, 0.0, &times, opts(1e-10)).unwrap();
+        // What the map calls: the same runs, only the extremes kept (bit for bit).
+        let mut h = stored.clone();
+        let ranges =
+            spin_lanes_obliquity_range(&mut h, j, &lanes, 0.0, &times, opts(1e-10)).unwrap();
+        for (s, &(lo, hi)) in together.iter().zip(&ranges) {
+            let lo_s = s
+                .iter()
+                .map(|x| x.obliquity_rad)
+                .fold(f64::INFINITY, f64::min);
+            let hi_s = s
+                .iter()
+                .map(|x| x.obliquity_rad)
+                .fold(f64::NEG_INFINITY, f64::max);
+            assert_eq!(
+                (lo.to_bits(), hi.to_bits()),
+                (lo_s.to_bits(), hi_s.to_bits())
+            );
+        }
         for (ln, lockstep) in lanes.iter().zip(&together) {
             let one = |tol: f64| {
                 let mut h = stored.clone();

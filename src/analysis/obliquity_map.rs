@@ -30,7 +30,7 @@ use crate::error::{Error, Result};
 use crate::integrate::Options;
 use crate::orbit::ll2::LaplaceLagrange;
 use crate::simulate::{spin_options, Model, OrbitSource, Reuse, RunSettings};
-use crate::spin::{integrate_spin_lanes, SpinLane, SpinSample, SpinState, LANE_METHOD};
+use crate::spin::{spin_lanes_obliquity_range, SpinLane, SpinState, LANE_METHOD};
 use crate::system::System;
 use crate::warning::Warning;
 
@@ -180,11 +180,12 @@ pub fn obliquity_map(
                 })
                 .collect();
             let mut hist = source.shared_history()?;
-            let runs = integrate_spin_lanes(hist.as_mut(), j, &lanes, 0.0, &times, lane_opts)?;
+            let ranges =
+                spin_lanes_obliquity_range(hist.as_mut(), j, &lanes, 0.0, &times, lane_opts)?;
             Ok(ios
                 .iter()
-                .zip(&runs)
-                .map(|(&io, s)| (io * np + ip, cell(p, grid.obliquities_deg[io], s)))
+                .zip(&ranges)
+                .map(|(&io, &r)| (io * np + ip, cell(p, grid.obliquities_deg[io], r)))
                 .collect())
         })
         .collect();
@@ -213,12 +214,8 @@ pub fn obliquity_map(
 }
 
 /// The cell of one point from its obliquity samples.
-fn cell(rot_period_days: f64, obliquity0_deg: f64, samples: &[SpinSample]) -> MapCell {
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for x in samples {
-        lo = lo.min(x.obliquity_rad);
-        hi = hi.max(x.obliquity_rad);
-    }
+/// The cell of one point from its smallest and largest obliquity (rad).
+fn cell(rot_period_days: f64, obliquity0_deg: f64, (lo, hi): (f64, f64)) -> MapCell {
     MapCell {
         rot_period_days,
         obliquity0_deg,

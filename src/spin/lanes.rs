@@ -97,19 +97,56 @@ pub fn integrate_spin_lanes(
     t_out_yr: &[f64],
     opts: Options,
 ) -> Result<Vec<Vec<SpinSample>>> {
+    let mut out: Vec<Vec<SpinSample>> = vec![Vec::with_capacity(t_out_yr.len()); lanes.len()];
+    drive(history, body, lanes, t0_yr, t_out_yr, opts, |sys, t, y| {
+        push_outputs(sys, lanes, &mut out, t, y)
+    })?;
+    Ok(out)
+}
+
+/// The smallest and largest obliquity (rad) of each lane over the output times `t_out_yr`:
+/// the same runs as [`integrate_spin_lanes`], and the same values as the extremes of its
+/// samples' `obliquity_rad`, without storing the samples or computing what a map does not
+/// use (psi, the precession rate, the orbit at the output times).
+pub fn spin_lanes_obliquity_range(
+    history: &mut dyn OrbitHistory,
+    body: usize,
+    lanes: &[SpinLane],
+    t0_yr: f64,
+    t_out_yr: &[f64],
+    opts: Options,
+) -> Result<Vec<(f64, f64)>> {
+    let mut range = vec![(f64::INFINITY, f64::NEG_INFINITY); lanes.len()];
+    drive(history, body, lanes, t0_yr, t_out_yr, opts, |_, _, y| {
+        for (l, r) in range.iter_mut().enumerate() {
+            let obliquity = SpinState {
+                xi: y[3 * l],
+                zeta: y[3 * l + 1],
+                chi: y[3 * l + 2],
+            }
+            .obliquity_rad();
+            r.0 = r.0.min(obliquity);
+            r.1 = r.1.max(obliquity);
+        }
+        Ok(())
+    })?;
+    Ok(range)
+}
+
+/// Checks that every lane is valid and belongs to the first lane's body.
+fn check_lanes(
+    n_bodies: usize,
+    body: usize,
+    lanes: &[SpinLane],
+    t0_yr: f64,
+    t_out_yr: &[f64],
+    opts: &Options,
+) -> Result<()> {
     let Some(first) = lanes.first() else {
-        return Ok(Vec::new());
+        return Ok(());
     };
     for ln in lanes {
-        check_inputs(
-            history.n_bodies(),
-            body,
-            &ln.params,
-            ln.init,
-            t0_yr,
-            t_out_yr,
-            &opts,
-        )?;
+        check_inputs(n_bodies, body, &ln.params, ln.init, t0_yr, t_out_yr, opts)?;
         let (p, q) = (&ln.params, &first.params);
         if p.star_mass_msun != q.star_mass_msun
             || p.body_mass_msun != q.body_mass_msun
@@ -121,11 +158,28 @@ pub fn integrate_spin_lanes(
             ));
         }
     }
-    let n_out = t_out_yr.len();
-    let mut out: Vec<Vec<SpinSample>> = vec![Vec::with_capacity(n_out); lanes.len()];
-    let Some(&t_end) = t_out_yr.last() else {
-        return Ok(out);
+    Ok(())
+}
+
+/// The lockstep integration, calling `record(sys, t, y)` with the state of every lane at
+/// each output time (dense output between steps), in order.
+fn drive<F>(
+    history: &mut dyn OrbitHistory,
+    body: usize,
+    lanes: &[SpinLane],
+    t0_yr: f64,
+    t_out_yr: &[f64],
+    opts: Options,
+    mut record: F,
+) -> Result<()>
+where
+    F: FnMut(&mut LaneSystem<'_>, f64, &[f64]) -> Result<()>,
+{
+    check_lanes(history.n_bodies(), body, lanes, t0_yr, t_out_yr, &opts)?;
+    let (Some(first), Some(&t_end)) = (lanes.first(), t_out_yr.last()) else {
+        return Ok(());
     };
+    let n_out = t_out_yr.len();
     let dir = if t_end < t0_yr { -1.0 } else { 1.0 };
     let mut opts = opts;
     opts.h_max = opts.h_max.min((t_end - t0_yr).abs());
@@ -143,11 +197,11 @@ pub fn integrate_spin_lanes(
         .collect();
     let mut idx = 0;
     while idx < n_out && t_out_yr[idx] == t0_yr {
-        push_outputs(&mut sys, lanes, &mut out, t0_yr, &y0)?;
+        record(&mut sys, t0_yr, &y0)?;
         idx += 1;
     }
     if idx == n_out {
-        return Ok(out);
+        return Ok(());
     }
     let ig = Integrator::new(&mut sys, t0_yr, &y0, dir, opts);
     if let Some(e) = sys.err.take() {
@@ -179,7 +233,7 @@ pub fn integrate_spin_lanes(
         };
         while idx < n_out && (t_out_yr[idx] - seg.t1()) * dir <= 0.0 {
             seg.eval(t_out_yr[idx], &mut yv);
-            push_outputs(&mut sys, lanes, &mut out, t_out_yr[idx], &yv)?;
+            record(&mut sys, t_out_yr[idx], &yv)?;
             idx += 1;
         }
         if idx < n_out && (t_end - t_now) * dir <= 0.0 {
@@ -190,7 +244,7 @@ pub fn integrate_spin_lanes(
         }
         sys.history.release_before(t_now);
     }
-    Ok(out)
+    Ok(())
 }
 
 /// The samples of every lane at `t` from the lockstep state `y` (one orbit sample).

@@ -71,5 +71,5 @@ mod lanes;
 mod solver;
 
 pub use equations::{orbit_rotation_terms, spin_derivatives, SpinParams, SpinState};
-pub use lanes::{integrate_spin_lanes, SpinLane, LANE_METHOD};
+pub use lanes::{integrate_spin_lanes, spin_lanes_obliquity_range, SpinLane, LANE_METHOD};
 pub use solver::{integrate_spin, SpinSample, SPIN_METHOD};
