@@ -29,13 +29,19 @@
 //!
 //! Failure modes are errors, never silent: a step size below `1e-14 |t|` and a non-finite
 //! state that halving cannot cure, as in [`super::dopri5`].
+//!
+//! This module holds the pair ([`Dop853Pair`]: tableau, error norm, controller, dense
+//! output); the step loop, starting step size and failure handling are the driver
+//! [`super::adaptive::Adaptive`] shared with [`super::dopri5`].
 
 // The coefficients keep the published digits (the compiler rounds them to f64).
 #![allow(clippy::excessive_precision)]
 
+use super::adaptive::{Adaptive, Core, EmbeddedPair};
 pub use super::dense::DenseSegment;
-use super::{OdeSystem, Options};
-use crate::error::{Error, Result};
+use super::OdeSystem;
+#[cfg(test)]
+use super::Options;
 
 // The tableau of DOP853 (Hairer, Nørsett & Wanner 1993, Sect. II.10, code DOP853), stages
 // numbered 1..16 (13 = f at the new point, 14-16 for the dense output only).
@@ -205,38 +211,16 @@ const D716: f64 = -0.14972683625798562581422125276e+03;
 const SAFETY: f64 = 0.9;
 const FAC_MIN: f64 = 1.0 / 3.0;
 const FAC_MAX: f64 = 6.0;
-/// Halvings tried on a non-finite stage before giving up.
-const MAX_NONFINITE_RETRIES: u32 = 60;
-
-/// Stage vectors k2..k16 (k1 is the derivative at the current point).
-#[derive(Debug, Clone)]
-struct Stages {
-    k: [Vec<f64>; 15],
-}
 
 /// Adaptive Dormand-Prince 8(5,3) integrator holding its state between calls.
+pub type Dop853 = Adaptive<Dop853Pair>;
+
+/// The Dormand-Prince 8(5,3) pair for the [`Adaptive`] driver: stage vectors k2..k16 (k1
+/// is the derivative at the current point, held by the driver). The controller keeps no
+/// memory.
 #[derive(Debug, Clone)]
-pub struct Dop853 {
-    n: usize,
-    t: f64,
-    y: Vec<f64>,
-    /// f(t, y) at the current point.
-    k1: Vec<f64>,
-    st: Stages,
-    ytmp: Vec<f64>,
-    ynew: Vec<f64>,
-    h: f64,
-    dir: f64,
-    opts: Options,
-    /// Components per lane of the error norm.
-    lane: usize,
-    last: Option<DenseSegment>,
-    /// Right-hand-side evaluations so far.
-    pub n_rhs: u64,
-    /// Accepted steps so far.
-    pub n_accepted: u64,
-    /// Rejected steps so far.
-    pub n_rejected: u64,
+pub struct Dop853Pair {
+    k: [Vec<f64>; 15],
 }
 
 /// `out = y + h * sum_j a_j k_j` over the given (coefficient, stage) pairs.
@@ -251,133 +235,14 @@ fn combine<const M: usize>(out: &mut [f64], y: &[f64], h: f64, terms: [(f64, &[f
     }
 }
 
-impl Dop853 {
-    /// Starts at `(t0, y0)`, integrating in the direction of `direction` (its sign).
-    pub fn new<S: OdeSystem + ?Sized>(
-        sys: &mut S,
-        t0: f64,
-        y0: &[f64],
-        direction: f64,
-        opts: Options,
-    ) -> Result<Self> {
-        let n = y0.len();
-        if y0.iter().any(|v| !v.is_finite()) || !t0.is_finite() {
-            return Err(Error::Integration {
-                t_yr: t0,
-                message: "non-finite initial state".into(),
-            });
-        }
-        let dir = if direction < 0.0 { -1.0 } else { 1.0 };
-        let lane = super::lane_width(&opts, n)?;
-        let mut k1 = vec![0.0; n];
-        sys.rhs(t0, y0, &mut k1);
-        let mut s = Dop853 {
-            lane,
-            n,
-            t: t0,
-            y: y0.to_vec(),
-            k1,
-            st: Stages {
-                k: std::array::from_fn(|_| vec![0.0; n]),
-            },
-            ytmp: vec![0.0; n],
-            ynew: vec![0.0; n],
-            h: 0.0,
-            dir,
-            opts,
-            last: None,
-            n_rhs: 1,
-            n_accepted: 0,
-            n_rejected: 0,
-        };
-        if s.k1.iter().any(|v| !v.is_finite()) {
-            return Err(Error::Integration {
-                t_yr: t0,
-                message: "non-finite derivative at the initial state".into(),
-            });
-        }
-        s.h = match opts.h_init {
-            Some(h) => h.abs().min(opts.h_max) * dir,
-            None => s.initial_step(sys),
-        };
-        Ok(s)
-    }
-
-    /// Current time.
-    pub fn t(&self) -> f64 {
-        self.t
-    }
-
-    /// Current state.
-    pub fn y(&self) -> &[f64] {
-        &self.y
-    }
-
-    /// Derivative at the current state.
-    pub fn dydt(&self) -> &[f64] {
-        &self.k1
-    }
-
-    /// Step size that the next step will try.
-    pub fn next_step_size(&self) -> f64 {
-        self.h
-    }
-
-    /// The dense output of the last accepted step.
-    pub fn last_segment(&self) -> Option<&DenseSegment> {
-        self.last.as_ref()
-    }
-
-    /// Initial step size (Hairer et al. 1993, II.4, "starting step size", order 8).
-    fn initial_step<S: OdeSystem + ?Sized>(&mut self, sys: &mut S) -> f64 {
-        let n = self.n as f64;
-        let (mut d0, mut d1) = (0.0, 0.0);
-        for i in 0..self.n {
-            let sk = self.opts.atol + self.opts.rtol * self.y[i].abs();
-            d0 += (self.y[i] / sk).powi(2);
-            d1 += (self.k1[i] / sk).powi(2);
-        }
-        d0 = (d0 / n).sqrt();
-        d1 = (d1 / n).sqrt();
-        let mut h0 = if d0 < 1e-10 || d1 < 1e-10 {
-            1e-6
-        } else {
-            0.01 * d0 / d1
-        };
-        h0 = h0.min(self.opts.h_max);
-        for i in 0..self.n {
-            self.ytmp[i] = self.y[i] + self.dir * h0 * self.k1[i];
-        }
-        let mut f1 = vec![0.0; self.n];
-        sys.rhs(self.t + self.dir * h0, &self.ytmp, &mut f1);
-        self.n_rhs += 1;
-        let mut d2 = 0.0;
-        for i in 0..self.n {
-            let sk = self.opts.atol + self.opts.rtol * self.y[i].abs();
-            d2 += ((f1[i] - self.k1[i]) / sk).powi(2);
-        }
-        d2 = (d2 / n).sqrt() / h0;
-        let h1 = if d1.max(d2) <= 1e-15 {
-            (h0 * 1e-3).max(1e-6)
-        } else {
-            (0.01 / d1.max(d2)).powf(1.0 / 8.0)
-        };
-        let h = (100.0 * h0).min(h1).min(self.opts.h_max);
-        if h.is_finite() && h > 0.0 {
-            self.dir * h
-        } else {
-            self.dir * 1e-6
-        }
-    }
-
-    /// Stages 2..12 of a step of size `h` from the current point; the 8th-order solution in
-    /// `ynew`. Returns the error norm (non-finite when a stage or the solution is).
-    fn attempt<S: OdeSystem + ?Sized>(&mut self, sys: &mut S, h: f64, t_new: f64) -> f64 {
-        let t = self.t;
-        let y = &self.y;
-        let k1 = &self.k1[..];
-        let [k2, k3, k4, k5, k6, k7, k8, k9, k10, k11, k12, ..] = &mut self.st.k;
-        let yt = &mut self.ytmp;
+impl Dop853Pair {
+    /// Stages 2..12 of a step of size `h` from the current point to `t_new`.
+    fn stages<S: OdeSystem + ?Sized>(&mut self, core: &mut Core, sys: &mut S, h: f64, t_new: f64) {
+        let t = core.t;
+        let y = &core.y;
+        let k1 = &core.k1[..];
+        let [k2, k3, k4, k5, k6, k7, k8, k9, k10, k11, k12, ..] = &mut self.k;
+        let yt = &mut core.ytmp;
         combine(yt, y, h, [(A21, k1)]);
         sys.rhs(t + C2 * h, yt, k2);
         combine(yt, y, h, [(A31, k1), (A32, k2)]);
@@ -459,11 +324,19 @@ impl Dop853 {
             ],
         );
         sys.rhs(t_new, yt, k12);
-        self.n_rhs += 11;
-        let ynew = &mut self.ynew;
-        let lane = self.lane;
+        core.n_rhs += 11;
+    }
+
+    /// The 8th-order solution of the step of size `h` in `core.ynew` and the error norm
+    /// (Hairer et al. II.10; non-finite when a stage or the solution is).
+    fn solution_and_error(&self, core: &mut Core, h: f64) -> f64 {
+        let y = &core.y;
+        let k1 = &core.k1[..];
+        let [_, _, _, _, k6, k7, k8, k9, k10, k11, k12, ..] = &self.k;
+        let ynew = &mut core.ynew;
+        let lane = core.lane;
         let mut err: f64 = 0.0;
-        for l0 in (0..self.n).step_by(lane) {
+        for l0 in (0..core.n).step_by(lane) {
             let (mut e5, mut e3) = (0.0, 0.0);
             for i in l0..l0 + lane {
                 let bk = B1 * k1[i]
@@ -475,7 +348,7 @@ impl Dop853 {
                     + B11 * k11[i]
                     + B12 * k12[i];
                 ynew[i] = y[i] + h * bk;
-                let sk = self.opts.atol + self.opts.rtol * y[i].abs().max(ynew[i].abs());
+                let sk = core.opts.atol + core.opts.rtol * y[i].abs().max(ynew[i].abs());
                 let err3 = bk - BHH1 * k1[i] - BHH2 * k9[i] - BHH3 * k12[i];
                 let err5 = ER1 * k1[i]
                     + ER6 * k6[i]
@@ -504,15 +377,21 @@ impl Dop853 {
 
     /// After an accepted step to `t_new`: f at the new point (stage 13), the three extra
     /// stages and the dense-output coefficients of the step.
-    fn dense<S: OdeSystem + ?Sized>(&mut self, sys: &mut S, h: f64, t_new: f64) -> DenseSegment {
-        let n = self.n;
-        let t = self.t;
-        let y = &self.y;
-        let ynew = &self.ynew;
-        let k1 = &self.k1[..];
-        let [_, _, _, _, k6, k7, k8, k9, k10, k11, k12, k13, k14, k15, k16] = &mut self.st.k;
+    fn dense<S: OdeSystem + ?Sized>(
+        &mut self,
+        core: &mut Core,
+        sys: &mut S,
+        h: f64,
+        t_new: f64,
+    ) -> DenseSegment {
+        let n = core.n;
+        let t = core.t;
+        let y = &core.y;
+        let ynew = &core.ynew;
+        let k1 = &core.k1[..];
+        let [_, _, _, _, k6, k7, k8, k9, k10, k11, k12, k13, k14, k15, k16] = &mut self.k;
         sys.rhs(t_new, ynew, k13);
-        let yt = &mut self.ytmp;
+        let yt = &mut core.ytmp;
         combine(
             yt,
             y,
@@ -561,7 +440,7 @@ impl Dop853 {
             ],
         );
         sys.rhs(t + C16 * h, yt, k16);
-        self.n_rhs += 4;
+        core.n_rhs += 4;
         let mut rc = vec![0.0; 8 * n];
         for i in 0..n {
             let ydiff = ynew[i] - y[i];
@@ -584,114 +463,60 @@ impl Dop853 {
         }
         DenseSegment::order7(t, h, n, rc)
     }
+}
 
-    /// Takes one accepted step, never past `t_end` (which must lie ahead in the direction
-    /// of integration). Returns the new time.
-    pub fn step<S: OdeSystem + ?Sized>(&mut self, sys: &mut S, t_end: f64) -> Result<f64> {
-        let mut nonfinite = 0u32;
-        let mut rejected_last = false;
-        loop {
-            let remaining = t_end - self.t;
-            if remaining * self.dir <= 0.0 {
-                return Ok(self.t);
-            }
-            let mut h = self.h;
-            if h.abs() > self.opts.h_max {
-                h = self.opts.h_max * self.dir;
-            }
-            let mut last_step = false;
-            if h.abs() >= remaining.abs() * (1.0 - 1e-12) {
-                h = remaining;
-                last_step = true;
-            }
-            if h.abs() < 1e-14 * self.t.abs().max(1.0) {
-                return Err(Error::Integration {
-                    t_yr: self.t,
-                    message: format!(
-                        "step size {h:e} underflow (the problem may be stiff or singular)"
-                    ),
-                });
-            }
-            let t_new = if last_step { t_end } else { self.t + h };
-            let err = self.attempt(sys, h, t_new);
-            if !err.is_finite() {
-                nonfinite += 1;
-                if nonfinite > MAX_NONFINITE_RETRIES {
-                    return Err(Error::Integration {
-                        t_yr: self.t,
-                        message: "the state became non-finite".into(),
-                    });
-                }
-                self.h = h * 0.25;
-                self.n_rejected += 1;
-                rejected_last = true;
-                continue;
-            }
-            let fac_raw = SAFETY * err.powf(-1.0 / 8.0);
-            if err <= 1.0 {
-                let fac = if err == 0.0 {
-                    FAC_MAX
-                } else {
-                    fac_raw.clamp(FAC_MIN, FAC_MAX)
-                };
-                let fac = if rejected_last { fac.min(1.0) } else { fac };
-                let seg = self.dense(sys, h, t_new);
-                if self.st.k[11].iter().any(|v| !v.is_finite()) {
-                    // f at the new point is not finite: retry shorter.
-                    nonfinite += 1;
-                    if nonfinite > MAX_NONFINITE_RETRIES {
-                        return Err(Error::Integration {
-                            t_yr: self.t,
-                            message: "the state became non-finite".into(),
-                        });
-                    }
-                    self.h = h * 0.25;
-                    self.n_rejected += 1;
-                    rejected_last = true;
-                    continue;
-                }
-                self.last = Some(seg);
-                std::mem::swap(&mut self.y, &mut self.ynew);
-                std::mem::swap(&mut self.k1, &mut self.st.k[11]);
-                self.t = t_new;
-                // Keep the controller's step when we only shortened it to hit t_end.
-                if !last_step {
-                    self.h = h * fac;
-                } else {
-                    self.h =
-                        (self.h.abs().max(h.abs() * fac.min(1.0))).min(self.opts.h_max) * self.dir;
-                }
-                self.n_accepted += 1;
-                return Ok(self.t);
-            }
-            self.h = h * fac_raw.max(FAC_MIN);
-            self.n_rejected += 1;
-            rejected_last = true;
+impl EmbeddedPair for Dop853Pair {
+    /// The combined error estimate behaves like h^8 (IORD = 8 of DOP853).
+    const ORDER: u32 = 8;
+
+    fn with_dim(n: usize) -> Self {
+        Dop853Pair {
+            k: std::array::from_fn(|_| vec![0.0; n]),
         }
     }
 
-    /// Integrates to `t_end` exactly, calling `on_step` with each accepted step's dense
-    /// segment (in order). Stops with an error after `max_steps` steps.
-    pub fn step_until<S, F>(&mut self, sys: &mut S, t_end: f64, mut on_step: F) -> Result<()>
-    where
-        S: OdeSystem + ?Sized,
-        F: FnMut(&DenseSegment, &[f64]) -> Result<()>,
-    {
-        let mut count = 0u64;
-        while (t_end - self.t) * self.dir > 0.0 {
-            self.step(sys, t_end)?;
-            count += 1;
-            if let Some(seg) = &self.last {
-                on_step(seg, &self.y)?;
-            }
-            if count > self.opts.max_steps {
-                return Err(Error::Integration {
-                    t_yr: self.t,
-                    message: format!("more than {} steps", self.opts.max_steps),
-                });
-            }
+    fn attempt<S: OdeSystem + ?Sized>(
+        &mut self,
+        core: &mut Core,
+        sys: &mut S,
+        h: f64,
+        t_new: f64,
+    ) -> f64 {
+        self.stages(core, sys, h, t_new);
+        self.solution_and_error(core, h)
+    }
+
+    /// `clamp(0.9 err^(-1/8), 1/3, 6)` (DOP853's defaults, no PI term).
+    fn accept_factor(&self, err: f64) -> f64 {
+        if err == 0.0 {
+            FAC_MAX
+        } else {
+            (SAFETY * err.powf(-1.0 / 8.0)).clamp(FAC_MIN, FAC_MAX)
         }
-        Ok(())
+    }
+
+    fn reject_factor(&self, err: f64) -> f64 {
+        (SAFETY * err.powf(-1.0 / 8.0)).max(FAC_MIN)
+    }
+
+    /// Stage 13 (f at the new point), the three extra stages and the 7th-order dense
+    /// output; `None` when stage 13 is not finite.
+    fn dense_output<S: OdeSystem + ?Sized>(
+        &mut self,
+        core: &mut Core,
+        sys: &mut S,
+        h: f64,
+        t_new: f64,
+    ) -> Option<DenseSegment> {
+        let seg = self.dense(core, sys, h, t_new);
+        if self.k[11].iter().any(|v| !v.is_finite()) {
+            return None;
+        }
+        Some(seg)
+    }
+
+    fn swap_fsal(&mut self, core: &mut Core) {
+        std::mem::swap(&mut core.k1, &mut self.k[11]);
     }
 }
 
@@ -985,7 +810,7 @@ mod tests {
                 Ok(())
             })
             .unwrap();
-            assert_eq!(ig.n_rejected, 0);
+            assert_eq!(ig.n_rejected(), 0);
             ((ig.y()[0] - 8f64.cos()).abs(), dense_err)
         };
         let (e1, d1) = run(0.4);

@@ -13,10 +13,15 @@
 //!
 //! Failure modes are errors, never silent: a step size below `1e-14 |t|`, more than
 //! `max_steps` steps in one call, and a non-finite state that halving cannot cure.
+//!
+//! This module holds the pair ([`Dopri5Pair`]: tableau, error norm, controller, dense
+//! output); the step loop, starting step size (Hairer et al. II.4 with `q = 5`) and failure
+//! handling are the driver [`super::adaptive::Adaptive`] shared with [`super::dop853`].
 
+use super::adaptive::{Adaptive, Core, EmbeddedPair};
 pub use super::dense::DenseSegment;
 pub use super::{OdeSystem, Options};
-use crate::error::{Error, Result};
+use crate::error::Result;
 
 // Butcher tableau (Dormand & Prince 1980).
 const C2: f64 = 1.0 / 5.0;
@@ -63,326 +68,162 @@ const SAFETY: f64 = 0.9;
 const FAC_MIN: f64 = 0.2;
 const FAC_MAX: f64 = 10.0;
 const BETA: f64 = 0.04;
-/// Halvings tried on a non-finite stage before giving up.
-const MAX_NONFINITE_RETRIES: u32 = 60;
+/// Floor of the remembered error norm of the PI controller (also its initial value).
+const ERR_OLD_FLOOR: f64 = 1e-4;
 
 /// Adaptive Dormand-Prince 5(4) integrator holding its state between calls.
+pub type Dopri5 = Adaptive<Dopri5Pair>;
+
+/// The Dormand-Prince 5(4) pair for the [`Adaptive`] driver: stages k2..k7 and the PI
+/// controller's previous error norm.
 #[derive(Debug, Clone)]
-pub struct Dopri5 {
-    n: usize,
-    t: f64,
-    y: Vec<f64>,
-    /// f(t, y) at the current point (first-same-as-last).
-    k1: Vec<f64>,
+pub struct Dopri5Pair {
     k: [Vec<f64>; 6],
-    ytmp: Vec<f64>,
-    ynew: Vec<f64>,
-    h: f64,
-    dir: f64,
     err_old: f64,
-    opts: Options,
-    /// Components per lane of the error norm.
-    lane: usize,
-    last: Option<DenseSegment>,
-    /// Right-hand-side evaluations so far.
-    pub n_rhs: u64,
-    /// Accepted and rejected steps so far.
-    pub n_accepted: u64,
-    /// Rejected steps so far.
-    pub n_rejected: u64,
 }
 
-impl Dopri5 {
-    /// Starts at `(t0, y0)`, integrating in the direction of `direction` (its sign).
-    pub fn new<S: OdeSystem + ?Sized>(
-        sys: &mut S,
-        t0: f64,
-        y0: &[f64],
-        direction: f64,
-        opts: Options,
-    ) -> Result<Self> {
-        let n = y0.len();
-        if y0.iter().any(|v| !v.is_finite()) || !t0.is_finite() {
-            return Err(Error::Integration {
-                t_yr: t0,
-                message: "non-finite initial state".into(),
-            });
+impl Dopri5Pair {
+    /// Stages 2..7 of a step of size `h` from the current point (k7 = f at the new point),
+    /// the 5th-order solution in `core.ynew`.
+    fn stages<S: OdeSystem + ?Sized>(&mut self, core: &mut Core, sys: &mut S, h: f64, t_new: f64) {
+        let n = core.n;
+        let t = core.t;
+        let y = &core.y;
+        let k1 = &core.k1;
+        let [k2, k3, k4, k5, k6, k7] = &mut self.k;
+        let ytmp = &mut core.ytmp;
+        for i in 0..n {
+            ytmp[i] = y[i] + h * A21 * k1[i];
         }
-        let dir = if direction < 0.0 { -1.0 } else { 1.0 };
-        let lane = super::lane_width(&opts, n)?;
-        let mut k1 = vec![0.0; n];
-        sys.rhs(t0, y0, &mut k1);
-        let mut s = Dopri5 {
-            lane,
-            n,
-            t: t0,
-            y: y0.to_vec(),
-            k1,
+        sys.rhs(t + C2 * h, ytmp, k2);
+        for i in 0..n {
+            ytmp[i] = y[i] + h * (A31 * k1[i] + A32 * k2[i]);
+        }
+        sys.rhs(t + C3 * h, ytmp, k3);
+        for i in 0..n {
+            ytmp[i] = y[i] + h * (A41 * k1[i] + A42 * k2[i] + A43 * k3[i]);
+        }
+        sys.rhs(t + C4 * h, ytmp, k4);
+        for i in 0..n {
+            ytmp[i] = y[i] + h * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i]);
+        }
+        sys.rhs(t + C5 * h, ytmp, k5);
+        for i in 0..n {
+            ytmp[i] =
+                y[i] + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]);
+        }
+        sys.rhs(t_new, ytmp, k6);
+        let ynew = &mut core.ynew;
+        for i in 0..n {
+            ynew[i] =
+                y[i] + h * (A71 * k1[i] + A73 * k3[i] + A74 * k4[i] + A75 * k5[i] + A76 * k6[i]);
+        }
+        sys.rhs(t_new, ynew, k7);
+        core.n_rhs += 6;
+    }
+
+    /// The squared error norm of the step of size `h`: the largest mean square over the
+    /// lanes (one lane by default), NaN-propagating.
+    fn error_norm_squared(&self, core: &Core, h: f64) -> f64 {
+        let n = core.n;
+        let y = &core.y;
+        let ynew = &core.ynew;
+        let k1 = &core.k1;
+        let [_, k3, k4, k5, k6, k7] = &self.k;
+        let lane = core.lane;
+        let mut err: f64 = 0.0;
+        for l0 in (0..n).step_by(lane) {
+            let mut acc = 0.0;
+            for i in l0..l0 + lane {
+                let ei = h
+                    * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
+                let sk = core.opts.atol + core.opts.rtol * y[i].abs().max(ynew[i].abs());
+                acc += (ei / sk).powi(2);
+            }
+            let e = acc / lane as f64;
+            // (NaN-propagating maximum: a non-finite lane must be seen.)
+            if e.is_nan() || e > err {
+                err = e;
+            }
+        }
+        err
+    }
+}
+
+impl EmbeddedPair for Dopri5Pair {
+    /// The 4th-order embedded solution's local error is O(h^5) (IORD = 5 of DOPRI5).
+    const ORDER: u32 = 5;
+
+    fn with_dim(n: usize) -> Self {
+        Dopri5Pair {
             k: std::array::from_fn(|_| vec![0.0; n]),
-            ytmp: vec![0.0; n],
-            ynew: vec![0.0; n],
-            h: 0.0,
-            dir,
-            err_old: 1e-4,
-            opts,
-            last: None,
-            n_rhs: 1,
-            n_accepted: 0,
-            n_rejected: 0,
-        };
-        if s.k1.iter().any(|v| !v.is_finite()) {
-            return Err(Error::Integration {
-                t_yr: t0,
-                message: "non-finite derivative at the initial state".into(),
-            });
+            err_old: ERR_OLD_FLOOR,
         }
-        s.h = match opts.h_init {
-            Some(h) => h.abs().min(opts.h_max) * dir,
-            None => s.initial_step(sys),
-        };
-        Ok(s)
     }
 
-    /// Current time.
-    pub fn t(&self) -> f64 {
-        self.t
-    }
-
-    /// Current state.
-    pub fn y(&self) -> &[f64] {
-        &self.y
-    }
-
-    /// Derivative at the current state.
-    pub fn dydt(&self) -> &[f64] {
-        &self.k1
-    }
-
-    /// Step size that the next step will try.
-    pub fn next_step_size(&self) -> f64 {
-        self.h
-    }
-
-    /// The dense output of the last accepted step.
-    pub fn last_segment(&self) -> Option<&DenseSegment> {
-        self.last.as_ref()
-    }
-
-    /// Initial step size (Hairer et al. 1993, II.4, "starting step size").
-    fn initial_step<S: OdeSystem + ?Sized>(&mut self, sys: &mut S) -> f64 {
-        let n = self.n as f64;
-        let mut d0 = 0.0;
-        let mut d1 = 0.0;
-        for i in 0..self.n {
-            let sk = self.opts.atol + self.opts.rtol * self.y[i].abs();
-            d0 += (self.y[i] / sk).powi(2);
-            d1 += (self.k1[i] / sk).powi(2);
+    fn attempt<S: OdeSystem + ?Sized>(
+        &mut self,
+        core: &mut Core,
+        sys: &mut S,
+        h: f64,
+        t_new: f64,
+    ) -> f64 {
+        self.stages(core, sys, h, t_new);
+        let err = self.error_norm_squared(core, h);
+        if !err.is_finite() || core.ynew.iter().any(|v| !v.is_finite()) {
+            return f64::NAN;
         }
-        d0 = (d0 / n).sqrt();
-        d1 = (d1 / n).sqrt();
-        let mut h0 = if d0 < 1e-10 || d1 < 1e-10 {
-            1e-6
+        err.sqrt()
+    }
+
+    /// PI controller (Hairer et al. 1993, II.4, Eq. 4.13).
+    fn accept_factor(&self, err: f64) -> f64 {
+        if err == 0.0 {
+            FAC_MAX
         } else {
-            0.01 * d0 / d1
-        };
-        h0 = h0.min(self.opts.h_max);
-        for i in 0..self.n {
-            self.ytmp[i] = self.y[i] + self.dir * h0 * self.k1[i];
-        }
-        let mut f1 = vec![0.0; self.n];
-        sys.rhs(self.t + self.dir * h0, &self.ytmp, &mut f1);
-        self.n_rhs += 1;
-        let mut d2 = 0.0;
-        for i in 0..self.n {
-            let sk = self.opts.atol + self.opts.rtol * self.y[i].abs();
-            d2 += ((f1[i] - self.k1[i]) / sk).powi(2);
-        }
-        d2 = (d2 / n).sqrt() / h0;
-        let h1 = if d1.max(d2) <= 1e-15 {
-            (h0 * 1e-3).max(1e-6)
-        } else {
-            (0.01 / d1.max(d2)).powf(0.2)
-        };
-        let h = (100.0 * h0).min(h1).min(self.opts.h_max);
-        if h.is_finite() && h > 0.0 {
-            self.dir * h
-        } else {
-            self.dir * 1e-6
+            (SAFETY * err.powf(-0.2 + 0.75 * BETA) * self.err_old.powf(BETA))
+                .clamp(FAC_MIN, FAC_MAX)
         }
     }
 
-    /// Takes one accepted step, never past `t_end` (which must lie ahead in the direction
-    /// of integration). Returns the new time.
-    pub fn step<S: OdeSystem + ?Sized>(&mut self, sys: &mut S, t_end: f64) -> Result<f64> {
-        let n = self.n;
-        let mut nonfinite = 0u32;
-        let mut rejected_last = false;
-        loop {
-            let remaining = t_end - self.t;
-            if remaining * self.dir <= 0.0 {
-                return Ok(self.t);
-            }
-            let mut h = self.h;
-            if h.abs() > self.opts.h_max {
-                h = self.opts.h_max * self.dir;
-            }
-            let mut last_step = false;
-            if (h.abs()) >= remaining.abs() * (1.0 - 1e-12) {
-                h = remaining;
-                last_step = true;
-            }
-            if h.abs() < 1e-14 * self.t.abs().max(1.0) {
-                return Err(Error::Integration {
-                    t_yr: self.t,
-                    message: format!(
-                        "step size {h:e} underflow (the problem may be stiff or singular)"
-                    ),
-                });
-            }
-            let t = self.t;
-            let y = &self.y;
-            let k1 = &self.k1;
-            let [k2, k3, k4, k5, k6, k7] = &mut self.k;
-            let ytmp = &mut self.ytmp;
-            for i in 0..n {
-                ytmp[i] = y[i] + h * A21 * k1[i];
-            }
-            sys.rhs(t + C2 * h, ytmp, k2);
-            for i in 0..n {
-                ytmp[i] = y[i] + h * (A31 * k1[i] + A32 * k2[i]);
-            }
-            sys.rhs(t + C3 * h, ytmp, k3);
-            for i in 0..n {
-                ytmp[i] = y[i] + h * (A41 * k1[i] + A42 * k2[i] + A43 * k3[i]);
-            }
-            sys.rhs(t + C4 * h, ytmp, k4);
-            for i in 0..n {
-                ytmp[i] = y[i] + h * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i]);
-            }
-            sys.rhs(t + C5 * h, ytmp, k5);
-            for i in 0..n {
-                ytmp[i] = y[i]
-                    + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]);
-            }
-            let t_new = if last_step { t_end } else { t + h };
-            sys.rhs(t_new, ytmp, k6);
-            let ynew = &mut self.ynew;
-            for i in 0..n {
-                ynew[i] = y[i]
-                    + h * (A71 * k1[i] + A73 * k3[i] + A74 * k4[i] + A75 * k5[i] + A76 * k6[i]);
-            }
-            sys.rhs(t_new, ynew, k7);
-            self.n_rhs += 6;
-            // Error estimate: the largest RMS norm over the lanes (one lane by default).
-            let lane = self.lane;
-            let mut err: f64 = 0.0;
-            let mut finite = true;
-            for l0 in (0..n).step_by(lane) {
-                let mut acc = 0.0;
-                for i in l0..l0 + lane {
-                    let ei = h
-                        * (E1 * k1[i]
-                            + E3 * k3[i]
-                            + E4 * k4[i]
-                            + E5 * k5[i]
-                            + E6 * k6[i]
-                            + E7 * k7[i]);
-                    let sk = self.opts.atol + self.opts.rtol * y[i].abs().max(ynew[i].abs());
-                    acc += (ei / sk).powi(2);
-                }
-                let e = acc / lane as f64;
-                // (NaN-propagating maximum: a non-finite lane must be seen.)
-                if e.is_nan() || e > err {
-                    err = e;
-                }
-            }
-            if !err.is_finite() || ynew.iter().any(|v| !v.is_finite()) {
-                finite = false;
-            }
-            if !finite {
-                nonfinite += 1;
-                if nonfinite > MAX_NONFINITE_RETRIES {
-                    return Err(Error::Integration {
-                        t_yr: self.t,
-                        message: "the state became non-finite".into(),
-                    });
-                }
-                self.h = h * 0.25;
-                self.n_rejected += 1;
-                rejected_last = true;
-                continue;
-            }
-            let err = err.sqrt();
-            if err <= 1.0 {
-                // Accept. PI controller.
-                let fac = if err == 0.0 {
-                    FAC_MAX
-                } else {
-                    (SAFETY * err.powf(-0.2 + 0.75 * BETA) * self.err_old.powf(BETA))
-                        .clamp(FAC_MIN, FAC_MAX)
-                };
-                let fac = if rejected_last { fac.min(1.0) } else { fac };
-                self.err_old = err.max(1e-4);
-                // Dense output coefficients.
-                let mut rc = vec![0.0; 5 * n];
-                for i in 0..n {
-                    let ydiff = ynew[i] - y[i];
-                    let bspl = h * k1[i] - ydiff;
-                    rc[i] = y[i];
-                    rc[n + i] = ydiff;
-                    rc[2 * n + i] = bspl;
-                    rc[3 * n + i] = ydiff - h * k7[i] - bspl;
-                    rc[4 * n + i] = h
-                        * (D1 * k1[i]
-                            + D3 * k3[i]
-                            + D4 * k4[i]
-                            + D5 * k5[i]
-                            + D6 * k6[i]
-                            + D7 * k7[i]);
-                }
-                self.last = Some(DenseSegment::order4(t, h, n, rc));
-                std::mem::swap(&mut self.y, &mut self.ynew);
-                std::mem::swap(&mut self.k1, &mut self.k[5]);
-                self.t = t_new;
-                // Keep the controller's step when we only shortened it to hit t_end.
-                if !last_step {
-                    self.h = h * fac;
-                } else {
-                    self.h =
-                        (self.h.abs().max(h.abs() * fac.min(1.0))).min(self.opts.h_max) * self.dir;
-                }
-                self.n_accepted += 1;
-                return Ok(self.t);
-            }
-            let fac = (SAFETY * err.powf(-0.2)).max(FAC_MIN);
-            self.h = h * fac;
-            self.n_rejected += 1;
-            rejected_last = true;
-        }
+    fn reject_factor(&self, err: f64) -> f64 {
+        (SAFETY * err.powf(-0.2)).max(FAC_MIN)
     }
 
-    /// Integrates to `t_end` exactly, calling `on_step` with each accepted step's dense
-    /// segment (in order). Stops with an error after `max_steps` steps.
-    pub fn step_until<S, F>(&mut self, sys: &mut S, t_end: f64, mut on_step: F) -> Result<()>
-    where
-        S: OdeSystem + ?Sized,
-        F: FnMut(&DenseSegment, &[f64]) -> Result<()>,
-    {
-        let mut count = 0u64;
-        while (t_end - self.t) * self.dir > 0.0 {
-            self.step(sys, t_end)?;
-            count += 1;
-            if let Some(seg) = &self.last {
-                on_step(seg, &self.y)?;
-            }
-            if count > self.opts.max_steps {
-                return Err(Error::Integration {
-                    t_yr: self.t,
-                    message: format!("more than {} steps", self.opts.max_steps),
-                });
-            }
+    fn record_accepted(&mut self, err: f64) {
+        self.err_old = err.max(ERR_OLD_FLOOR);
+    }
+
+    /// The 4th-order continuous extension (coefficients d1..d7 of DOPRI5); k7 is already
+    /// known, so this costs no right-hand side and never fails.
+    fn dense_output<S: OdeSystem + ?Sized>(
+        &mut self,
+        core: &mut Core,
+        _sys: &mut S,
+        h: f64,
+        _t_new: f64,
+    ) -> Option<DenseSegment> {
+        let n = core.n;
+        let y = &core.y;
+        let ynew = &core.ynew;
+        let k1 = &core.k1;
+        let [_, k3, k4, k5, k6, k7] = &self.k;
+        let mut rc = vec![0.0; 5 * n];
+        for i in 0..n {
+            let ydiff = ynew[i] - y[i];
+            let bspl = h * k1[i] - ydiff;
+            rc[i] = y[i];
+            rc[n + i] = ydiff;
+            rc[2 * n + i] = bspl;
+            rc[3 * n + i] = ydiff - h * k7[i] - bspl;
+            rc[4 * n + i] =
+                h * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);
         }
-        Ok(())
+        Some(DenseSegment::order4(core.t, h, n, rc))
+    }
+
+    fn swap_fsal(&mut self, core: &mut Core) {
+        std::mem::swap(&mut core.k1, &mut self.k[5]);
     }
 }
 

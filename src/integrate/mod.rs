@@ -10,8 +10,11 @@
 //!   Fewer steps at tight tolerances (12 stages per step, 3 more for dense output).
 //!
 //! [`Integrator`] holds either, chosen by [`Options::method`], behind one interface; both
-//! produce [`DenseSegment`]s.
+//! produce [`DenseSegment`]s. Both are one driver, [`adaptive::Adaptive`] (step loop,
+//! starting step size of Hairer et al. II.4, failure handling), over the pair's stages,
+//! error norm, controller and dense output.
 
+pub mod adaptive;
 pub mod dense;
 pub mod dop853;
 pub mod dopri5;
@@ -147,8 +150,8 @@ impl Integrator {
 
     fn stats_inner(&self) -> (u64, u64, u64) {
         match self {
-            Integrator::Dopri5(i) => (i.n_accepted, i.n_rejected, i.n_rhs),
-            Integrator::Dop853(i) => (i.n_accepted, i.n_rejected, i.n_rhs),
+            Integrator::Dopri5(i) => (i.n_accepted(), i.n_rejected(), i.n_rhs()),
+            Integrator::Dop853(i) => (i.n_accepted(), i.n_rejected(), i.n_rhs()),
         }
     }
 }
