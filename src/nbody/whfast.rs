@@ -57,6 +57,12 @@
 //! problems about the star (`mu = G m_0`), planet-planet interactions only in `H_I`, and the
 //! "jump" `H_J = |sum p_i|^2 / (2 m_0)`; step `D(dt/2) J(dt/2) K(dt) J(dt/2) D(dt/2)`.
 //!
+//! *Kernels*: the default map ([`NbodyMap::JacobiLanes`]) runs the Jacobi map above with its
+//! Kepler drifts on SIMD lanes ([`super::lanes`], groups of eight planets) and, for at most
+//! eight planets, the kick's pair forces ([`super::lanes`]) and its star, GR and Jacobi terms
+//! ([`super::jacobi_lanes`]) on lanes too; the transforms and the corrector's bookkeeping stay
+//! here. [`NbodyMap::Jacobi`] is the same map on scalar kernels, its oracle in the tests.
+//!
 //! # Diagnostics and stopping
 //! Every kick compares each planet pair's separation with `encounter_hill_factor` mutual Hill
 //! radii (the radii are refreshed from the current semi-major axes every
