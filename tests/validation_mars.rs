@@ -1,5 +1,5 @@
-//! Opt-in validation (validation/validate.sh; ~10 min): one 10-Myr N-body run of the Sun and
-//! eight planets into the past (DE421, GR) gives
+//! Opt-in validation (validation/validate.sh; ~6-8 min: 368 s on 2 idle cores): one 10-Myr
+//! N-body run of the Sun and eight planets into the past (DE421, GR) gives
 //! - Mars's obliquity history, driven by the N-body orbit, against La2004 Mars (Laskar et al.
 //!   2004, Icarus 170, 343), with the RD4-driven history side by side (the seed paper: the
 //!   secular orbit misses the ~5 Myr transition);
@@ -18,7 +18,7 @@ fn mean(x: &[f64]) -> f64 {
 }
 
 #[test]
-#[ignore = "validation suite: ~10 min"]
+#[ignore = "validation suite: ~6-8 min"]
 fn mars_past_10_myr_and_outer_solar_system_frequencies() {
     let case = common::case("mars_past.toml");
     let sys = case.prepare().unwrap();
@@ -65,7 +65,8 @@ fn mars_past_10_myr_and_outer_solar_system_frequencies() {
         nb.diagnostics.steps, nb.diagnostics.energy_rel_error_max
     );
     // The bars: the N-body-driven obliquity has the transition. Measured (10 Myr,
-    // 4.6e8 steps, energy error 1.0e-10): N-body 35.16 deg over -10..-6 Myr and 26.36 over
+    // 4.6e8 steps, energy error 1.0e-10 on the scalar Jacobi map, 1.07e-10 and the same
+    // obliquities on the lane map, the default since 2026-12-17): N-body 35.16 deg over -10..-6 Myr and 26.36 over
     // -4..0 Myr, RMS 0.76 deg against La2004 over -4..0 Myr; RD4 25.39 and 26.54, RMS 4.78.
     assert!(nb_old > 32.0, "{nb_old}");
     assert!(nb_recent < 28.0, "{nb_recent}");

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The full-length validation suite (opt-in; not run by CI): every #[ignore]d test, i.e.
 # - Mars's obliquity over the past 10 Myr (N-body and RD4) against La2004 and the outer
-#   solar-system fundamental frequencies (tests/validation_mars.rs, ~10-15 min), and the
+#   solar-system fundamental frequencies (tests/validation_mars.rs, ~6-8 min on the default lane map), and the
 #   frequencies again over 20 Myr on the SIMD-lane map (~6 min);
 # - Kepler-62 at e, i / 10: all N-body frequencies against LL2 (~4 min);
 # - Kepler-62 A with GR on every planet, 330 kyr: N-body vs REBOUND WHFast (~10 min);
