@@ -401,18 +401,27 @@ fn jacobi_lanes_hold_more_than_eight_planets() {
     }
     let dt = 8.0 / DAYS_PER_YEAR;
     let c = milank::nbody::Corrector::Order11;
-    let mk = |map| Simulation::from_barycentric(&m, &x, &v, WhOptions::new(dt).with_map(map));
-    let mut a = mk(NbodyMap::Jacobi { corrector: c }).unwrap();
-    let mut b = mk(NbodyMap::JacobiLanes { corrector: c }).unwrap();
-    assert_eq!(b.n_bodies(), 13);
-    let e0 = a.energy();
-    a.integrate_to(50.0).unwrap();
-    b.integrate_to(50.0).unwrap();
-    let (sa, sb) = (a.synchronized(), b.synchronized());
-    let d = max_rel_diff(&sb.pos_au[1..], &sa.pos_au[1..])
-        .max(max_rel_diff(&sb.vel_au_yr[1..], &sa.vel_au_yr[1..]));
-    let eb = ((b.energy() - e0) / e0).abs();
-    println!("12 planets, jacobi lanes vs scalar over 50 yr: {d:.3e}; lanes |dE/E| {eb:.3e}");
-    assert!(d < 1e-9, "{d:.3e}");
-    assert!(eb < 1e-10, "{eb:.3e}");
+    // Without and with GR on every planet (the star terms run on both lane groups).
+    for gr in [false, true] {
+        let mk = |map| {
+            let mut o = WhOptions::new(dt).with_map(map);
+            o.gr = vec![gr; m.len() - 1];
+            Simulation::from_barycentric(&m, &x, &v, o)
+        };
+        let mut a = mk(NbodyMap::Jacobi { corrector: c }).unwrap();
+        let mut b = mk(NbodyMap::JacobiLanes { corrector: c }).unwrap();
+        assert_eq!(b.n_bodies(), 13);
+        let e0 = a.energy();
+        a.integrate_to(50.0).unwrap();
+        b.integrate_to(50.0).unwrap();
+        let (sa, sb) = (a.synchronized(), b.synchronized());
+        let d = max_rel_diff(&sb.pos_au[1..], &sa.pos_au[1..])
+            .max(max_rel_diff(&sb.vel_au_yr[1..], &sa.vel_au_yr[1..]));
+        let eb = ((b.energy() - e0) / e0).abs();
+        println!(
+            "12 planets (GR {gr}), jacobi lanes vs scalar over 50 yr: {d:.3e}; lanes |dE/E| {eb:.3e}"
+        );
+        assert!(d < 1e-9, "GR {gr}: {d:.3e}");
+        assert!(eb < 1e-10, "GR {gr}: {eb:.3e}");
+    }
 }

@@ -1,6 +1,7 @@
-//! The star terms of the Jacobi kick on SIMD lanes, one planet per lane: what
-//! [`super::NbodyMap::JacobiLanes`] adds to the lane drifts and pair forces of
-//! [`super::lanes`] for systems of at most [`LANES`] planets.
+//! The star terms of the Jacobi kick on SIMD lanes, one planet per lane, in groups of
+//! [`LANES`] planets (any number of groups): what [`super::NbodyMap::JacobiLanes`] adds to
+//! the lane drifts of [`super::lanes`] and, for at most [`LANES`] planets, to its lane pair
+//! forces (more planets: the pairs are scalar, [`super::whfast`]).
 //!
 //! # Equations (Wisdom & Holman 1991; Rein & Tamayo 2015, MNRAS 452, 376, Sect. 2)
 //! In Jacobi coordinates the interaction part of the Hamiltonian gives, per planet `i`, the
@@ -24,8 +25,10 @@ use crate::elements::Vec3;
 
 /// Per-lane constants of the star terms for one group of at most [`LANES`] planets.
 #[derive(Debug, Clone)]
-pub struct JacobiKickLanes {
-    /// Planets (lanes `0..n` are bodies `1..=n`).
+struct Group {
+    /// Body index before the group's first planet (the group holds bodies `off + 1 ..`).
+    off: usize,
+    /// Planets in the group (lanes `0..n` are bodies `off + 1 ..= off + n`).
     n: usize,
     /// `G m_0` on the lanes of planets 2.. (0 on planet 1 and unused lanes).
     gm0: [f64; LANES],
@@ -37,6 +40,12 @@ pub struct JacobiKickLanes {
     m_ratio: [f64; LANES],
     /// `G eta_i` on the lanes of planets 2.. (the Jacobi term).
     geta: [f64; LANES],
+}
+
+/// The star terms of the Jacobi kick for any number of planets, in groups of [`LANES`].
+#[derive(Debug, Clone)]
+pub struct JacobiKickLanes {
+    groups: Vec<Group>,
     isa: LaneIsa,
 }
 
@@ -56,133 +65,146 @@ fn gather(v: &[Vec3], n: usize, origin: Vec3) -> [[f64; LANES]; 3] {
 
 impl JacobiKickLanes {
     /// From the masses (Msun), `G m_i`, the GR prefactors and `G eta_i` per slot (slot 0
-    /// the star); `None` for more than [`LANES`] planets.
-    pub fn new(masses: &[f64], gm: &[f64], gr_k: &[f64], g_eta: &[f64]) -> Option<Self> {
-        let n = masses.len() - 1;
-        if n > LANES {
-            return None;
-        }
-        let mut s = JacobiKickLanes {
-            n,
-            gm0: [0.0; LANES],
-            gmi: [0.0; LANES],
-            kgr: [0.0; LANES],
-            m_ratio: [0.0; LANES],
-            geta: [0.0; LANES],
+    /// the star).
+    pub fn new(masses: &[f64], gm: &[f64], gr_k: &[f64], g_eta: &[f64]) -> Self {
+        let planets = masses.len() - 1;
+        let groups = (0..planets.div_ceil(LANES))
+            .map(|g| {
+                let off = g * LANES;
+                let mut c = Group {
+                    off,
+                    n: LANES.min(planets - off),
+                    gm0: [0.0; LANES],
+                    gmi: [0.0; LANES],
+                    kgr: [0.0; LANES],
+                    m_ratio: [0.0; LANES],
+                    geta: [0.0; LANES],
+                };
+                for l in 0..c.n {
+                    let i = off + l + 1;
+                    if i >= 2 {
+                        c.gm0[l] = gm[0];
+                        c.gmi[l] = gm[i];
+                        c.geta[l] = g_eta[i];
+                    }
+                    c.kgr[l] = gr_k[i];
+                    c.m_ratio[l] = masses[i] / masses[0];
+                }
+                c
+            })
+            .collect();
+        JacobiKickLanes {
+            groups,
             isa: kernels_for_cpu(),
-        };
-        for l in 0..n {
-            let i = l + 1;
-            if i >= 2 {
-                s.gm0[l] = gm[0];
-                s.gmi[l] = gm[i];
-                s.geta[l] = g_eta[i];
-            }
-            s.kgr[l] = gr_k[i];
-            s.m_ratio[l] = masses[i] / masses[0];
         }
-        Some(s)
     }
 
     /// Adds the star-planet pulls (planets 2..) and the GR terms at the inertial positions
     /// `pos` to the inertial accelerations `acc` (slot 0 the star).
     pub fn add_star_terms(&self, pos: &[Vec3], acc: &mut [Vec3]) {
-        let d = gather(pos, self.n, pos[0]);
-        let (a, a0) = match self.isa {
-            #[cfg(target_arch = "x86_64")]
-            // SAFETY: `isa` comes from `kernels_for_cpu`, which checked this CPU.
-            LaneIsa::Avx512 => unsafe { self.star_avx512(&d) },
-            #[cfg(target_arch = "x86_64")]
-            // SAFETY: as above.
-            LaneIsa::Avx2 => unsafe { self.star_avx2(&d) },
-            _ => self.star_body(&d),
-        };
-        for l in 0..self.n {
+        let mut star = [0.0; 3];
+        for c in &self.groups {
+            let d = gather(&pos[c.off..], c.n, pos[0]);
+            let (a, a0) = match self.isa {
+                #[cfg(target_arch = "x86_64")]
+                // SAFETY: `isa` comes from `kernels_for_cpu`, which checked this CPU.
+                LaneIsa::Avx512 => unsafe { star_avx512(c, &d) },
+                #[cfg(target_arch = "x86_64")]
+                // SAFETY: as above.
+                LaneIsa::Avx2 => unsafe { star_avx2(c, &d) },
+                _ => star_body(c, &d),
+            };
+            for l in 0..c.n {
+                for k in 0..3 {
+                    acc[c.off + l + 1][k] += a[k][l];
+                }
+            }
             for k in 0..3 {
-                acc[l + 1][k] += a[k][l];
+                star[k] += a0[k];
             }
         }
         for k in 0..3 {
-            acc[0][k] += a0[k];
+            acc[0][k] += star[k];
         }
     }
 
     /// The kick of the Jacobi velocities `v` by `h` from the Jacobi accelerations `accj` and
     /// the Jacobi term at the Jacobi positions `x` (slot 0, the barycentre, untouched).
     pub fn kick(&self, h: f64, x: &[Vec3], accj: &[Vec3], v: &mut [Vec3]) {
-        let xs = gather(x, self.n, [0.0; 3]);
-        let f = match self.isa {
-            #[cfg(target_arch = "x86_64")]
-            // SAFETY: `isa` comes from `kernels_for_cpu`, which checked this CPU.
-            LaneIsa::Avx512 => unsafe { self.jacobi_term_avx512(&xs) },
-            #[cfg(target_arch = "x86_64")]
-            // SAFETY: as above.
-            LaneIsa::Avx2 => unsafe { self.jacobi_term_avx2(&xs) },
-            _ => self.jacobi_term_body(&xs),
-        };
-        for l in 0..self.n {
-            let i = l + 1;
-            for k in 0..3 {
-                v[i][k] += h * (accj[i][k] + f[l] * xs[k][l]);
+        for c in &self.groups {
+            let xs = gather(&x[c.off..], c.n, [0.0; 3]);
+            let f = match self.isa {
+                #[cfg(target_arch = "x86_64")]
+                // SAFETY: `isa` comes from `kernels_for_cpu`, which checked this CPU.
+                LaneIsa::Avx512 => unsafe { jacobi_term_avx512(c, &xs) },
+                #[cfg(target_arch = "x86_64")]
+                // SAFETY: as above.
+                LaneIsa::Avx2 => unsafe { jacobi_term_avx2(c, &xs) },
+                _ => jacobi_term_body(c, &xs),
+            };
+            for l in 0..c.n {
+                let i = c.off + l + 1;
+                for k in 0..3 {
+                    v[i][k] += h * (accj[i][k] + f[l] * xs[k][l]);
+                }
             }
         }
     }
+}
 
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx512f")]
-    unsafe fn star_avx512(&self, d: &[[f64; LANES]; 3]) -> ([[f64; LANES]; 3], Vec3) {
-        self.star_body(d)
-    }
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    unsafe fn star_avx2(&self, d: &[[f64; LANES]; 3]) -> ([[f64; LANES]; 3], Vec3) {
-        self.star_body(d)
-    }
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn star_avx512(c: &Group, d: &[[f64; LANES]; 3]) -> ([[f64; LANES]; 3], Vec3) {
+    star_body(c, d)
+}
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn star_avx2(c: &Group, d: &[[f64; LANES]; 3]) -> ([[f64; LANES]; 3], Vec3) {
+    star_body(c, d)
+}
 
-    /// Lane by lane: the planet's acceleration and the star's reaction (summed over the
-    /// lanes in a fixed pairwise order: reproducible).
-    #[inline(always)]
-    fn star_body(&self, d: &[[f64; LANES]; 3]) -> ([[f64; LANES]; 3], Vec3) {
-        let mut a = [[0.0; LANES]; 3];
-        let mut r = [[0.0; LANES]; 3];
-        for l in 0..LANES {
-            let (dx, dy, dz) = (d[0][l], d[1][l], d[2][l]);
-            let r2 = dx * dx + dy * dy + dz * dz;
-            let ir3 = 1.0 / (r2 * r2.sqrt());
-            let fgr = self.kgr[l] / (r2 * r2);
-            let fp = self.gm0[l] * ir3 + fgr;
-            let fs = self.gmi[l] * ir3 + fgr * self.m_ratio[l];
-            a[0][l] = -fp * dx;
-            a[1][l] = -fp * dy;
-            a[2][l] = -fp * dz;
-            r[0][l] = fs * dx;
-            r[1][l] = fs * dy;
-            r[2][l] = fs * dz;
-        }
-        let sum =
-            |w: &[f64; LANES]| ((w[0] + w[1]) + (w[2] + w[3])) + ((w[4] + w[5]) + (w[6] + w[7]));
-        (a, [sum(&r[0]), sum(&r[1]), sum(&r[2])])
+/// Lane by lane: the planet's acceleration and the star's reaction (summed over the
+/// lanes in a fixed pairwise order: reproducible).
+#[inline(always)]
+fn star_body(c: &Group, d: &[[f64; LANES]; 3]) -> ([[f64; LANES]; 3], Vec3) {
+    let mut a = [[0.0; LANES]; 3];
+    let mut r = [[0.0; LANES]; 3];
+    for l in 0..LANES {
+        let (dx, dy, dz) = (d[0][l], d[1][l], d[2][l]);
+        let r2 = dx * dx + dy * dy + dz * dz;
+        let ir3 = 1.0 / (r2 * r2.sqrt());
+        let fgr = c.kgr[l] / (r2 * r2);
+        let fp = c.gm0[l] * ir3 + fgr;
+        let fs = c.gmi[l] * ir3 + fgr * c.m_ratio[l];
+        a[0][l] = -fp * dx;
+        a[1][l] = -fp * dy;
+        a[2][l] = -fp * dz;
+        r[0][l] = fs * dx;
+        r[1][l] = fs * dy;
+        r[2][l] = fs * dz;
     }
+    let sum = |w: &[f64; LANES]| ((w[0] + w[1]) + (w[2] + w[3])) + ((w[4] + w[5]) + (w[6] + w[7]));
+    (a, [sum(&r[0]), sum(&r[1]), sum(&r[2])])
+}
 
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx512f")]
-    unsafe fn jacobi_term_avx512(&self, x: &[[f64; LANES]; 3]) -> [f64; LANES] {
-        self.jacobi_term_body(x)
-    }
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    unsafe fn jacobi_term_avx2(&self, x: &[[f64; LANES]; 3]) -> [f64; LANES] {
-        self.jacobi_term_body(x)
-    }
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn jacobi_term_avx512(c: &Group, x: &[[f64; LANES]; 3]) -> [f64; LANES] {
+    jacobi_term_body(c, x)
+}
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn jacobi_term_avx2(c: &Group, x: &[[f64; LANES]; 3]) -> [f64; LANES] {
+    jacobi_term_body(c, x)
+}
 
-    /// `G eta_i / |x'_i|^3` per lane (0 on planet 1's lane).
-    #[inline(always)]
-    fn jacobi_term_body(&self, x: &[[f64; LANES]; 3]) -> [f64; LANES] {
-        let mut f = [0.0; LANES];
-        for l in 0..LANES {
-            let r2 = x[0][l] * x[0][l] + x[1][l] * x[1][l] + x[2][l] * x[2][l];
-            f[l] = self.geta[l] / (r2 * r2.sqrt());
-        }
-        f
+/// `G eta_i / |x'_i|^3` per lane (0 on planet 1's lane).
+#[inline(always)]
+fn jacobi_term_body(c: &Group, x: &[[f64; LANES]; 3]) -> [f64; LANES] {
+    let mut f = [0.0; LANES];
+    for l in 0..LANES {
+        let r2 = x[0][l] * x[0][l] + x[1][l] * x[1][l] + x[2][l] * x[2][l];
+        f[l] = c.geta[l] / (r2 * r2.sqrt());
     }
+    f
 }

@@ -58,10 +58,10 @@
 //! "jump" `H_J = |sum p_i|^2 / (2 m_0)`; step `D(dt/2) J(dt/2) K(dt) J(dt/2) D(dt/2)`.
 //!
 //! *Kernels*: the default map ([`NbodyMap::JacobiLanes`]) runs the Jacobi map above with its
-//! Kepler drifts on SIMD lanes ([`super::lanes`], groups of eight planets) and, for at most
-//! eight planets, the kick's pair forces ([`super::lanes`]) and its star, GR and Jacobi terms
-//! ([`super::jacobi_lanes`]) on lanes too; the transforms and the corrector's bookkeeping stay
-//! here. [`NbodyMap::Jacobi`] is the same map on scalar kernels, its oracle in the tests.
+//! Kepler drifts and the kick's star, GR and Jacobi terms ([`super::jacobi_lanes`]) on SIMD
+//! lanes (groups of eight planets, any number of groups) and, for at most eight planets, the
+//! kick's planet-pair forces ([`super::lanes`]) too; the transforms and the corrector's
+//! bookkeeping stay here. [`NbodyMap::Jacobi`] is the same map on scalar kernels, its oracle in the tests.
 //!
 //! # Diagnostics and stopping
 //! Every kick compares each planet pair's separation with `encounter_hill_factor` mutual Hill
@@ -195,9 +195,9 @@ pub enum NbodyMap {
     /// The democratic map on SIMD lanes, one planet per lane, at most [`LANES`] planets
     /// ([`super::lanes`]; `"democratic_lanes"`): the same orbits as `Democratic` to rounding.
     DemocraticLanes,
-    /// The Jacobi map with its corrector, its Kepler drifts on SIMD lanes (groups of
-    /// [`LANES`] planets, any number of groups) and, for at most [`LANES`] planets, its
-    /// planet-pair forces too (`"jacobi_lanes"` in a case). The same orbits as
+    /// The Jacobi map with its corrector, its Kepler drifts and the kick's star terms on SIMD
+    /// lanes (groups of [`LANES`] planets, any number of groups) and, for at most [`LANES`]
+    /// planets, its planet-pair forces too (`"jacobi_lanes"` in a case). The same orbits as
     /// `Jacobi` (the scalar kernels) to rounding.
     JacobiLanes {
         /// The corrector.
@@ -453,8 +453,7 @@ pub struct Simulation {
     /// First body whose Kepler drift failed.
     kepler_failure: Option<usize>,
     names: Vec<String>,
-    /// The Jacobi kick's star terms on lanes ([`NbodyMap::JacobiLanes`], at most [`LANES`]
-    /// planets).
+    /// The Jacobi kick's star terms on lanes ([`NbodyMap::JacobiLanes`]).
     jacobi_kick: Option<JacobiKickLanes>,
     /// The SIMD lanes ([`NbodyMap::DemocraticLanes`]).
     lanes: Option<Box<Lanes8>>,
@@ -638,7 +637,12 @@ impl Simulation {
                 .zip(sim.gm[1..].chunks(LANES))
                 .map(|(mu, gm)| Lanes8::drift_group(sim.gm[0], mu, gm))
                 .collect();
-            sim.jacobi_kick = JacobiKickLanes::new(&sim.masses, &sim.gm, &sim.gr_k, &sim.mu_kep);
+            sim.jacobi_kick = Some(JacobiKickLanes::new(
+                &sim.masses,
+                &sim.gm,
+                &sim.gr_k,
+                &sim.mu_kep,
+            ));
         }
         if opts.map == NbodyMap::DemocraticLanes {
             sim.lanes = Some(Box::new(Lanes8::new(
@@ -839,16 +843,21 @@ impl Simulation {
             *a = [0.0; 3];
         }
         if let Some(kl) = &self.jacobi_kick {
-            // One lane group: pair forces, star terms, GR and the Jacobi term on lanes.
+            // Star terms, GR and the Jacobi term on lanes; the planet pairs too for one lane
+            // group (at most LANES planets), else scalar.
             kl.add_star_terms(&self.pos, &mut self.acc);
-            self.inertial_acc_lanes();
+            if self.drift_groups.len() == 1 {
+                self.inertial_acc_lanes();
+            } else {
+                self.inertial_acc_scalar(false);
+            }
             inertial_to_jacobi(&self.masses, &self.acc, &mut self.accj);
             if let Some(kl) = &self.jacobi_kick {
                 kl.kick(h, &self.x, &self.accj, &mut self.v);
             }
             return;
         }
-        self.inertial_acc_scalar();
+        self.inertial_acc_scalar(true);
         self.add_gr_inertial();
         inertial_to_jacobi(&self.masses, &self.acc, &mut self.accj);
         for i in 1..n {
@@ -869,10 +878,11 @@ impl Simulation {
     }
 
     /// The pair accelerations of the Jacobi kick (all pairs but star-planet 1) from
-    /// `self.pos` into `self.acc`, scalar.
-    fn inertial_acc_scalar(&mut self) {
+    /// `self.pos` into `self.acc`, scalar; without the star's pairs when `with_star` is
+    /// false (they are then on lanes, [`JacobiKickLanes::add_star_terms`]).
+    fn inertial_acc_scalar(&mut self, with_star: bool) {
         let n = self.masses.len();
-        for i in 0..n {
+        for i in usize::from(!with_star)..n {
             let pi = self.pos[i];
             let gmi = self.gm[i];
             let j0 = if i == 0 { 2 } else { i + 1 };
