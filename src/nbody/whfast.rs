@@ -979,15 +979,24 @@ impl Simulation {
         }
     }
 
-    /// The "jump" of democratic heliocentric coordinates: `x_i += h sum_j m_j u_j / m_0`.
-    fn jump(&mut self, h: f64) {
-        let n = self.masses.len();
+    /// `sum_{i >= 1} m_i v_i` over the planets' stored velocities (Msun au/yr): with
+    /// democratic heliocentric coordinates `-1/m_0` of it is the star's barycentric velocity
+    /// less the barycentre's (the jump, heliocentric velocities, the unbound check).
+    #[inline]
+    fn planet_momentum(&self) -> Vec3 {
         let mut p = [0.0; 3];
-        for i in 1..n {
+        for i in 1..self.masses.len() {
             for k in 0..3 {
                 p[k] += self.masses[i] * self.v[i][k];
             }
         }
+        p
+    }
+
+    /// The "jump" of democratic heliocentric coordinates: `x_i += h sum_j m_j u_j / m_0`.
+    fn jump(&mut self, h: f64) {
+        let n = self.masses.len();
+        let p = self.planet_momentum();
         let f = h / self.masses[0];
         for i in 1..n {
             for k in 0..3 {
@@ -1188,12 +1197,7 @@ impl Simulation {
             Coordinates::Jacobi => ("Jacobi", [0.0; 3]),
             Coordinates::DemocraticHeliocentric => {
                 // Heliocentric velocity u_i - u_0 with u_0 = V - sum m_i u_i / m_0.
-                let mut p = [0.0; 3];
-                for i in 1..n {
-                    for k in 0..3 {
-                        p[k] += self.masses[i] * self.v[i][k];
-                    }
-                }
+                let p = self.planet_momentum();
                 (
                     "heliocentric",
                     [
@@ -1329,12 +1333,7 @@ impl Simulation {
                 // x_i is heliocentric; the star moves at V - sum_j m_j u_j / m_0, so the
                 // heliocentric velocity is u_i + sum_j m_j u_j / m_0.
                 let n = self.masses.len();
-                let mut p = [0.0; 3];
-                for i in 1..n {
-                    for k in 0..3 {
-                        p[k] += self.masses[i] * self.v[i][k];
-                    }
-                }
+                let p = self.planet_momentum();
                 let m0 = self.masses[0];
                 let vs = [p[0] / m0, p[1] / m0, p[2] / m0];
                 for i in 1..n {
