@@ -10,7 +10,7 @@ use milank::elements::Elements;
 use milank::orbit::ll2::LaplaceLagrange;
 use milank::simulate::{run, Model, RunSettings};
 use milank::system::{BodySpec, Plane, SystemSpec};
-use rustfft::num_complex::Complex64;
+use milank::analysis::spectrum::Complex64;
 
 fn main() -> Result<(), milank::Error> {
     // A star of 1 Msun with two Saturn-mass planets at 1 and 2.2 au (period ratio 3.26, far
@@ -50,7 +50,7 @@ fn main() -> Result<(), milank::Error> {
         1.296e6 / s_mode.abs()
     );
     for model in [Model::Rd4, Model::Nbody] {
-        let res = run(&sys, &settings.with_model(model), false)?;
+        let res = run(&sys, &settings.with_model(model))?;
         let c = res.body("c").expect("planet c");
         let z: Vec<Complex64> = c
             .orbit

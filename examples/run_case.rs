@@ -22,7 +22,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for w in &case.warnings {
         eprintln!("warning: {w}");
     }
-    let result = case.run(false)?;
+    let result = case.run()?;
     let series = result
         .body(&body)
         .ok_or_else(|| format!("no body {body} in {}", case_path.display()))?;

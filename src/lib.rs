@@ -1,56 +1,15 @@
-//! # milank: exo-Milankovitch cycles, secular and N-body, checked against each other
+//! The command layer of the `milank` program: one module per command ([`app`]), the progress
+//! bar of a terminal ([`progress`]) and the signal handler that removes a run's temporary
+//! output ([`signals`]).
 //!
-//! The library behind the `milank` command. It implements the system of Deitrick et al.
-//! (2018, AJ 155, 60, "Exo-Milankovitch Cycles I", the seed paper). Layers, lowest first
-//! (a module imports only modules of its own layer or below; `tests/architecture.rs` checks
-//! it):
-//!
-//! 1. [`constants`], [`elements`], [`error`], [`warning`], [`interrupt`]: units, orbital
-//!    elements and frames, typed errors and warnings, cancellation;
-//! 2. [`system`]: the domain types: a star, its bodies, their orbits and spins, built by code
-//!    or by the case reader, and the allowed range of every value ([`system::limits`]);
-//! 3. [`integrate`] (Dormand-Prince 5(4)); the physics: [`orbit`] (Laplace-Lagrange LL2, the
-//!    4th-order secular model RD4, the [`orbit::OrbitHistory`] trait every orbit meets the
-//!    spin solver at), [`spin`] (DISTROT), [`nbody`] (Wisdom-Holman);
-//! 4. [`simulate`]: [`simulate::RunSettings`], the one dispatch on the orbit model
-//!    ([`simulate::OrbitSource`]) and the run engine ([`simulate::run`]);
-//! 5. [`analysis`]: Cassini states, spectra, libration, obliquity maps, the three-model
-//!    comparison;
-//! 6. [`io`] (files, tables, summaries) and [`report`] (SVG figures, comparison reports);
-//! 7. [`case`]: the case-file reader (TOML, state-vector CSV);
-//! 8. [`app`]: one module per command of the `milank` program.
-//!
-//! Units: au, solar masses, Julian years, radians inside the library; public names carry
-//! their unit when it is anything else (`inc_deg`, `rot_period_days`).
-//!
-//! ```
-//! use milank::case::{Case, RunOverrides};
-//! let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("validation/cases/kepler62_A.toml");
-//! let overrides = RunOverrides { years: Some(2.0e4), ..Default::default() };
-//! let case = Case::from_file(&path, &overrides).unwrap();
-//! let result = case.run(false).unwrap();
-//! let f = result.body("f").unwrap();
-//! let obliquity = f.spin.as_ref().unwrap();
-//! assert_eq!(obliquity.len(), 201); // every 100 yr over 2e4 yr
-//! ```
+//! Everything a run computes is in the `milank` library (`crates/milank`) and every figure
+//! and report in `milank-report` (`crates/milank-report`); this crate adds only the words of
+//! the command line (`--out`, `--body`), the terminal and the process. It is a library only
+//! so that the integration tests under `tests/` can call the commands' parsers; programs
+//! depend on `milank`.
 
 #![warn(missing_docs)]
 
-pub mod analysis;
 pub mod app;
-pub mod case;
-pub mod constants;
-pub mod elements;
-pub mod error;
-pub mod integrate;
-pub mod interrupt;
-pub mod io;
-pub mod nbody;
-pub mod orbit;
-pub mod report;
-pub mod simulate;
-pub mod spin;
-pub mod system;
-pub mod warning;
-
-pub use error::{Error, ErrorKind, Result};
+pub mod progress;
+pub mod signals;

@@ -1,4 +1,4 @@
-//! `milank`: the command-line face of the milank library ([`milank::app`] holds the
+//! `milank`: the command-line face of the milank library ([`milank_cli::app`] holds the
 //! commands).
 //!
 //! Exit status: 0 success; 2 bad input (case file, arguments); 3 physics or integration
@@ -14,12 +14,12 @@ use clap::Parser;
 #[command(name = "milank", version, about = "Exo-Milankovitch cycles: secular and N-body orbits driving one obliquity solver", long_about = None)]
 struct Cli {
     #[command(subcommand)]
-    command: milank::app::Command,
+    command: milank_cli::app::Command,
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    milank::io::install_signal_cleanup();
+    milank_cli::signals::install_cleanup();
     match cli.command.execute() {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

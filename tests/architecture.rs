@@ -1,28 +1,110 @@
-//! The structure of the library (README.md, "Architecture"): every module imports only
-//! modules of its own layer or below, the files import each other without cycles, the orbit
-//! models never see the case reader, and one file dispatches on the orbit model.
+//! The structure of the workspace (docs/architecture.md): the crates are layers (the
+//! library `milank`, then `milank-report`, then the command `milank-cli` and the Python
+//! bindings), each crate depends only on the crates below it and on its allowed list of
+//! external crates; inside each crate every module imports only modules of its own layer or
+//! below, the files import each other without cycles, the orbit models never see the case
+//! reader, and one file dispatches on the orbit model.
 //!
 //! The oracle is the source text itself: `crate::` paths and `super::` imports are read from
-//! every file under `src/` and resolved to files, with no help from the library.
+//! every file under each crate's `src/` and resolved to files, and each crate's Cargo.toml
+//! is read for its dependencies, with no help from the library.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
-/// The layers, lowest first; a top-level module may use modules of its layer or below.
-const LAYERS: &[&[&str]] = &[
-    &["constants", "elements", "error", "warning", "interrupt"],
-    &["system"],
-    &["integrate"],
-    &["orbit", "spin", "nbody"],
-    &["simulate"],
-    &["analysis"],
-    &["io", "report"],
-    &["case"],
-    &["app"],
+/// A crate of the workspace: where its sources are, its module layers (lowest first; a
+/// top-level module may use modules of its layer or below), the workspace crates it may
+/// use, and the external crates its `[dependencies]` may name.
+struct Krate {
+    name: &'static str,
+    dir: &'static str,
+    layers: &'static [&'static [&'static str]],
+    uses: &'static [&'static str],
+    dependencies: &'static [&'static str],
+}
+
+/// The crates, lowest layer first.
+const CRATES: &[Krate] = &[
+    Krate {
+        name: "milank",
+        dir: "crates/milank",
+        layers: &[
+            &["constants", "elements", "error", "warning", "interrupt"],
+            &["system"],
+            &["integrate"],
+            &["orbit", "spin", "nbody"],
+            &["simulate"],
+            &["analysis"],
+            &["io"],
+            &["case"],
+        ],
+        uses: &[],
+        // No command line, no terminal, no renderer, no fonts.
+        dependencies: &[
+            "nalgebra",
+            "rayon",
+            "csv",
+            "rustfft",
+            "serde",
+            "serde_json",
+            "toml",
+            "sha2",
+        ],
+    },
+    Krate {
+        name: "milank_report",
+        dir: "crates/milank-report",
+        layers: &[
+            &["font", "svg", "ticks"],
+            &["raster", "plot"],
+            &["panels"],
+            &["compare", "insolation", "map", "run", "sweep"],
+        ],
+        uses: &["milank"],
+        dependencies: &["milank", "serde_json", "csv", "resvg", "ttf-parser"],
+    },
+    Krate {
+        name: "milank_cli",
+        dir: ".",
+        layers: &[&["progress", "signals"], &["app"]],
+        uses: &["milank", "milank_report"],
+        dependencies: &[
+            "milank",
+            "milank-report",
+            "clap",
+            "indicatif",
+            "ctrlc",
+            "serde_json",
+            "toml",
+            "rayon",
+            "csv",
+        ],
+    },
+    Krate {
+        name: "_milank",
+        dir: "python",
+        layers: &[],
+        uses: &["milank", "milank_report"],
+        dependencies: &[
+            "milank",
+            "milank-report",
+            "pyo3",
+            "numpy",
+            "serde_json",
+            "toml",
+        ],
+    },
 ];
 
-fn src() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("src")
+/// Workspace crate names as code spells them.
+const WORKSPACE: [&str; 4] = ["milank", "milank_report", "milank_cli", "_milank"];
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn krate(name: &str) -> &'static Krate {
+    CRATES.iter().find(|k| k.name == name).unwrap()
 }
 
 fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
@@ -38,8 +120,8 @@ fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
 
 /// Module path of a file: `src/orbit/ll2.rs` -> ["orbit", "ll2"], `src/case/mod.rs` ->
 /// ["case"].
-fn module_of(file: &Path) -> Vec<String> {
-    let rel = file.strip_prefix(src()).unwrap();
+fn module_of(src: &Path, file: &Path) -> Vec<String> {
+    let rel = file.strip_prefix(src).unwrap();
     let mut parts: Vec<String> = rel
         .iter()
         .map(|c| c.to_string_lossy().trim_end_matches(".rs").to_string())
@@ -104,11 +186,16 @@ fn super_refs(code: &str) -> Vec<String> {
     out
 }
 
-fn layer_of(top: &str) -> usize {
-    LAYERS
+fn layer_of(k: &Krate, top: &str) -> usize {
+    k.layers
         .iter()
         .position(|l| l.contains(&top))
-        .unwrap_or_else(|| panic!("module `{top}` is in no layer of tests/architecture.rs"))
+        .unwrap_or_else(|| {
+            panic!(
+                "module `{top}` of {} is in no layer of tests/architecture.rs",
+                k.name
+            )
+        })
 }
 
 struct Tree {
@@ -117,13 +204,14 @@ struct Tree {
 }
 
 impl Tree {
-    fn load() -> Tree {
+    fn load(k: &Krate) -> Tree {
+        let src = root().join(k.dir).join("src");
         let mut v = Vec::new();
-        rust_files(&src(), &mut v);
+        rust_files(&src, &mut v);
         let files = v
             .into_iter()
             .filter(|p| !p.ends_with("main.rs"))
-            .map(|p| (module_of(&p), p))
+            .map(|p| (module_of(&src, &p), p))
             .collect();
         Tree { files }
     }
@@ -139,27 +227,114 @@ impl Tree {
 
 #[test]
 fn no_module_imports_a_layer_above_it() {
-    let tree = Tree::load();
     let mut violations = Vec::new();
-    for (module, file) in &tree.files {
-        let Some(own) = module.first() else { continue };
-        let text = code(&std::fs::read_to_string(file).unwrap());
-        for p in crate_paths(&text) {
-            let target = &p[0];
-            if target == own || !LAYERS.iter().any(|l| l.contains(&target.as_str())) {
-                continue;
+    for k in CRATES.iter().filter(|k| !k.layers.is_empty()) {
+        let tree = Tree::load(k);
+        for (module, file) in &tree.files {
+            let Some(own) = module.first() else { continue };
+            let text = code(&std::fs::read_to_string(file).unwrap());
+            let mut paths = crate_paths(&text);
+            // In a top-level leaf file, `super::x` is `crate::x`.
+            if module.len() == 1 && !file.ends_with("mod.rs") {
+                paths.extend(super_refs(&text).into_iter().map(|s| vec![s]));
             }
-            if layer_of(target) > layer_of(own) {
-                violations.push(format!("{} uses crate::{}", file.display(), p.join("::")));
+            for p in paths {
+                let target = &p[0];
+                if target == own || !k.layers.iter().any(|l| l.contains(&target.as_str())) {
+                    continue;
+                }
+                if layer_of(k, target) > layer_of(k, own) {
+                    violations.push(format!("{} uses crate::{}", file.display(), p.join("::")));
+                }
             }
         }
     }
     assert!(violations.is_empty(), "{}", violations.join("\n"));
 }
 
+/// The workspace crates a file's code names (`milank_report::`, `use milank::`).
+fn workspace_crates_named(code: &str) -> BTreeSet<&'static str> {
+    let ident = |c: char| c.is_alphanumeric() || c == '_';
+    let mut out = BTreeSet::new();
+    for name in WORKSPACE {
+        let mut rest = code;
+        while let Some(i) = rest.find(name) {
+            let before = rest[..i].chars().next_back();
+            let after = &rest[i + name.len()..];
+            if !before.is_some_and(ident) && after.starts_with("::") {
+                out.insert(name);
+            }
+            rest = &rest[i + name.len()..];
+        }
+    }
+    out
+}
+
+#[test]
+fn crates_use_only_the_crates_below_them() {
+    let mut violations = Vec::new();
+    for k in CRATES {
+        let mut files = Vec::new();
+        rust_files(&root().join(k.dir).join("src"), &mut files);
+        for f in files {
+            let text = code(&std::fs::read_to_string(&f).unwrap());
+            for used in workspace_crates_named(&text) {
+                if used != k.name && !k.uses.contains(&used) {
+                    violations.push(format!("{} ({}) uses {used}", f.display(), k.name));
+                }
+            }
+        }
+    }
+    assert!(violations.is_empty(), "{}", violations.join("\n"));
+}
+
+/// The crate names of a Cargo.toml's `[dependencies]` table.
+fn dependencies(manifest: &Path) -> Vec<String> {
+    let text = std::fs::read_to_string(manifest).unwrap();
+    let mut out = Vec::new();
+    let mut inside = false;
+    for line in text.lines().map(str::trim) {
+        if line.starts_with('[') {
+            inside = line == "[dependencies]";
+            continue;
+        }
+        if !inside || line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        let key = line.split(['=', '.']).next().unwrap().trim();
+        out.push(key.to_string());
+    }
+    out
+}
+
+#[test]
+fn each_crate_has_only_its_allowed_dependencies() {
+    let mut violations = Vec::new();
+    for k in CRATES {
+        let manifest = root().join(k.dir).join("Cargo.toml");
+        let deps = dependencies(&manifest);
+        assert!(!deps.is_empty(), "no [dependencies] read from {}", manifest.display());
+        for d in deps {
+            if !k.dependencies.contains(&d.as_str()) {
+                violations.push(format!("{}: {d} is not an allowed dependency", manifest.display()));
+            }
+        }
+    }
+    assert!(violations.is_empty(), "{}", violations.join("\n"));
+    // The library's list holds no command line, terminal, signal or figure crate.
+    for forbidden in ["clap", "indicatif", "ctrlc", "resvg", "ttf-parser", "pyo3"] {
+        assert!(!krate("milank").dependencies.contains(&forbidden), "{forbidden}");
+    }
+}
+
 #[test]
 fn files_import_each_other_without_cycles() {
-    let tree = Tree::load();
+    for k in CRATES {
+        files_of_one_crate_without_cycles(&Tree::load(k));
+    }
+}
+
+fn files_of_one_crate_without_cycles(tree: &Tree) {
     let mut edges: BTreeMap<Vec<String>, BTreeSet<Vec<String>>> = BTreeMap::new();
     for (module, file) in &tree.files {
         let text = code(&std::fs::read_to_string(file).unwrap());
@@ -230,7 +405,7 @@ fn files_import_each_other_without_cycles() {
 
 #[test]
 fn orbit_spin_and_nbody_models_do_not_see_the_case_reader() {
-    let tree = Tree::load();
+    let tree = Tree::load(krate("milank"));
     for (module, file) in &tree.files {
         if !matches!(
             module.first().map(String::as_str),
@@ -241,7 +416,7 @@ fn orbit_spin_and_nbody_models_do_not_see_the_case_reader() {
         let text = code(&std::fs::read_to_string(file).unwrap());
         for p in crate_paths(&text) {
             assert!(
-                !matches!(p[0].as_str(), "case" | "app" | "io" | "report"),
+                !matches!(p[0].as_str(), "case" | "io"),
                 "{} uses crate::{}",
                 file.display(),
                 p.join("::")
@@ -255,31 +430,32 @@ fn one_file_dispatches_on_the_orbit_model() {
     // Matching on the model's variants (`Model::Ll2 =>` etc. as match arms) to compute
     // orbits happens in the orbit source alone. Three other files match on the model only to
     // look up per-model data, which is not a dispatch: its name (settings.rs), its line
-    // style in figures (report/mod.rs) and its `[compare.ll2]` / `[compare.rd4]` tolerances
+    // style in figures (milank-report's panels.rs) and its `[compare.ll2]` / `[compare.rd4]` tolerances
     // (tolerances.rs). Any other file that matches on the model fails this test.
-    let tree = Tree::load();
     let mut matching = Vec::new();
-    for file in tree.files.values() {
+    for file in CRATES.iter().flat_map(|k| Tree::load(k).files.into_values()) {
         let text = code(&std::fs::read_to_string(file).unwrap());
         let arms = ["Model::Ll2 =>", "Model::Rd4 =>", "Model::Nbody =>"]
             .iter()
             .filter(|a| text.contains(*a))
             .count();
         if arms >= 2 {
-            matching.push(file.strip_prefix(src()).unwrap().display().to_string());
+            matching.push(file.strip_prefix(root()).unwrap().display().to_string());
         }
     }
     matching.sort();
     assert_eq!(
         matching,
         [
-            "analysis/compare/tolerances.rs",
-            "report/panels.rs",
-            "simulate/settings.rs",
-            "simulate/source.rs"
+            "crates/milank-report/src/panels.rs",
+            "crates/milank/src/analysis/compare/tolerances.rs",
+            "crates/milank/src/simulate/settings.rs",
+            "crates/milank/src/simulate/source.rs"
         ],
         "files matching on the orbit model"
     );
-    let source = code(&std::fs::read_to_string(src().join("simulate/source.rs")).unwrap());
+    let source = code(
+        &std::fs::read_to_string(root().join("crates/milank/src/simulate/source.rs")).unwrap(),
+    );
     assert!(source.contains("LaplaceLagrange::from_system") && source.contains("NbodyRun::run"));
 }

@@ -333,7 +333,7 @@ fn report_files_headers_and_figures() {
     let d = &o.dir;
     let freq = read(d, "frequencies.csv");
     assert!(
-        freq.starts_with(milank::report::compare::FREQUENCIES_HEADER),
+        freq.starts_with(milank_report::compare::FREQUENCIES_HEADER),
         "{freq}"
     );
     assert!(freq.lines().next().unwrap().ends_with(",note"));
@@ -342,7 +342,7 @@ fn report_files_headers_and_figures() {
     let obl = read(d, "obliquity.csv");
     assert_eq!(
         obl.lines().next().unwrap(),
-        milank::report::compare::OBLIQUITY_HEADER
+        milank_report::compare::OBLIQUITY_HEADER
     );
     assert_eq!(obl.lines().count(), 1 + 3);
     let md = read(d, "report.md");
@@ -470,7 +470,7 @@ fn spectrum_labels_do_not_overlap() {
     }
     for (i, a) in boxes.iter().enumerate() {
         let (x, y, text) = &labels[i];
-        let w = milank::report::font::text_width_px(text, milank::report::panels::VLABEL_PX);
+        let w = milank_report::font::text_width_px(text, milank_report::panels::VLABEL_PX);
         assert!(*x >= a.0 && x + w <= a.0 + a.2 + 1e-6, "{text}: {a:?}");
         assert!(*y > a.1 && *y < a.1 + a.3, "{text} baseline in its box");
         for b in &boxes[..i] {
@@ -578,7 +578,7 @@ fn kepler62_gr_all_nbody_matches_rebound_within_half_a_percent() {
         &Default::default(),
     )
     .unwrap();
-    let cmp = milank::app::compare::compare_case(&case, false).unwrap();
+    let cmp = case.compare(&mut |_| {}).unwrap();
     for label in ["g4", "g5", "s4", "s5"] {
         let row = cmp.modes.iter().find(|m| m.label() == label).unwrap();
         let d = row

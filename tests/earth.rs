@@ -8,7 +8,7 @@ use common::*;
 fn earth_with_forced_precession_follows_la2004() {
     let case = common::case("earth_forced_precession.toml");
     let sys = case.prepare().unwrap();
-    let res = case.run_prepared(&sys, false).unwrap();
+    let res = case.run_prepared(&sys).unwrap();
     let earth = res.bodies.iter().find(|b| b.name == "Earth").unwrap();
     let spin = earth.spin.as_ref().unwrap();
     let la = la2004("data/la2004_earth_future_1myr.csv");
@@ -71,13 +71,13 @@ fn the_papers_general_precession_rate_drifts_out_of_phase() {
     )
     .unwrap();
     let sys = case.prepare().unwrap();
-    let res = case.run_prepared(&sys, false).unwrap();
+    let res = case.run_prepared(&sys).unwrap();
     let (r200, rall, ..) = compare_earth(&res);
     eprintln!("paper's constant 50.290966\"/yr: RMS {r200:.4} / {rall:.4} deg");
     let shipped = {
         let case = common::case("earth_forced_precession.toml");
         let sys = case.prepare().unwrap();
-        compare_earth(&case.run_prepared(&sys, false).unwrap())
+        compare_earth(&case.run_prepared(&sys).unwrap())
     };
     assert!(
         r200 > 2.0 * shipped.0 && rall > 2.0 * shipped.1,
@@ -91,7 +91,7 @@ fn earth_without_the_moon_swings_by_15_to_20_degrees() {
     // meets the nodal frequencies and the obliquity varies by ~15-20 deg within 1 Myr.
     let case = common::case("earth_no_moon.toml");
     let sys = case.prepare().unwrap();
-    let res = case.run_prepared(&sys, false).unwrap();
+    let res = case.run_prepared(&sys).unwrap();
     let earth = res.bodies.iter().find(|b| b.name == "Earth").unwrap();
     let spin = earth.spin.as_ref().unwrap();
     let (lo, hi) = spin
@@ -115,7 +115,7 @@ fn forced_precession_is_honoured_under_ll2() {
     case.run.model = milank::simulate::Model::Ll2;
     case.run.years = 2.0e4;
     let sys = case.prepare().unwrap();
-    let res = case.run_prepared(&sys, false).unwrap();
+    let res = case.run_prepared(&sys).unwrap();
     let earth = res.bodies.iter().find(|b| b.name == "Earth").unwrap();
     let spin = earth.spin.as_ref().unwrap();
     let r0 = spin[0].precession_rate_rad_yr * milank::constants::ARCSEC_PER_RAD;

@@ -6,10 +6,10 @@
 
 mod common;
 
-use milank::report::plot::{
+use milank_report::plot::{
     decimate_columns, GridAxis, Heatmap, LinePlot, LineStyle, Overlay, Scale, Series, MISSING,
 };
-use milank::report::raster::PNG_SCALE;
+use milank_report::raster::PNG_SCALE;
 
 /// (width, height, RGBA pixels) of a PNG.
 fn decode(png: &[u8]) -> (u32, u32, Vec<u8>) {
@@ -172,12 +172,12 @@ fn line_plot() -> LinePlot {
     let x: Vec<f64> = (1..=9).map(|i| i as f64 * 0.25).collect();
     LinePlot {
         title: "Δε vs rotation period".into(),
-        x: milank::report::plot::Axis {
+        x: milank_report::plot::Axis {
             label: "P (days)".into(),
             scale: Scale::Log,
             range: None,
         },
-        y: milank::report::plot::Axis {
+        y: milank_report::plot::Axis {
             label: "Δε (°)".into(),
             scale: Scale::Linear,
             range: None,
@@ -319,7 +319,7 @@ fn run_writes_a_figure_per_body_unless_no_plots() {
             .next()
             .unwrap();
         for ch in t.chars() {
-            assert!(milank::report::font::has_glyph(ch), "{ch} in {t}");
+            assert!(milank_report::font::has_glyph(ch), "{ch} in {t}");
         }
     }
     let img = decode(&std::fs::read(with.join("f.png")).unwrap());
@@ -357,7 +357,7 @@ fn run_writes_a_figure_per_body_unless_no_plots() {
 /// machine, with a curve that zigzags across every pixel column).
 #[test]
 fn a_20000_row_figure_is_fast() {
-    use milank::report::{render_both, Curve, Panel};
+    use milank_report::{render_both, Curve, Panel};
     use milank::simulate::Model;
     let pts: Vec<(f64, f64)> = (0..20000)
         .map(|i| {

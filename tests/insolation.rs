@@ -358,7 +358,7 @@ fn kepler62f_fig19_peak_insolation() {
         };
         let case = milank::case::Case::from_str(&text, &path, &overrides).unwrap();
         let sys = case.prepare().unwrap();
-        let res = case.run_prepared(&sys, false).unwrap();
+        let res = case.run_prepared(&sys).unwrap();
         let j = sys.index_of("f").unwrap();
         let f = res.body("f").unwrap().clone();
         let s: Vec<f64> = f

@@ -9,7 +9,7 @@ use milank::simulate::RunResult;
 fn run_point(obliquity_deg: f64, rot_period_days: f64, years: f64) -> RunResult {
     let case = kepler62_f_case(obliquity_deg, rot_period_days, years, None, false);
     let sys = case.prepare().unwrap();
-    case.run_prepared(&sys, false).unwrap()
+    case.run_prepared(&sys).unwrap()
 }
 
 fn obliquity_range(r: &RunResult) -> (f64, f64) {

@@ -14,7 +14,7 @@ fn earth_nbody_driven_follows_la2004() {
     // initial conditions. About 55 s (4.6e7 Wisdom-Holman steps of 8 d).
     let case = common::case("earth_forced_precession_nbody.toml");
     let sys = case.prepare().unwrap();
-    let res = case.run_prepared(&sys, false).unwrap();
+    let res = case.run_prepared(&sys).unwrap();
     let (r200, rall, maxd, (lo, hi), re) = common::compare_earth(&res);
     eprintln!(
         "Earth N-body vs La2004: obliquity RMS {r200:.4} (200 kyr), {rall:.4} (1 Myr), max \

@@ -6,7 +6,7 @@ use common::*;
 
 use milank::analysis::spectrum::frequency_analysis;
 use milank::orbit::ll2::LaplaceLagrange;
-use rustfft::num_complex::Complex64;
+use milank::analysis::spectrum::Complex64;
 
 /// Kepler-62 A with e and sin(i/2) scaled by 0.1 and GR on every planet.
 fn small_kepler62() -> (milank::case::Case, milank::system::System) {

@@ -316,7 +316,7 @@ fn case_nbody_map_lanes_matches_democratic() {
         case.run.years = 300.0;
         case.run.output_years = 50.0;
         case.run.nbody.map = map;
-        case.run(false).unwrap()
+        case.run().unwrap()
     };
     let a = run(NbodyMap::Democratic);
     let b = run(NbodyMap::DemocraticLanes);

@@ -22,7 +22,7 @@ fn case_at(obliquity_deg: f64, rot_period_days: f64, model: &str, years: f64) ->
 
 fn direct_range(case: &Case) -> (f64, f64) {
     let sys = case.prepare().unwrap();
-    obliquity_range_deg(&case.run_prepared(&sys, false).unwrap(), "f")
+    obliquity_range_deg(&case.run_prepared(&sys).unwrap(), "f")
 }
 
 fn grid(periods: &[f64], obl: &[f64]) -> MapGrid {
@@ -89,7 +89,7 @@ fn rd4_cells_match_direct_runs() {
 fn rd4_map_has_the_resonant_arcs_on_the_cassini_curves() {
     let case = case_at(15.0, 1.091, "rd4", 3.0e5);
     let sys = case.prepare().unwrap();
-    let periods = milank::app::parse_periods("0.3:3:30").unwrap();
+    let periods = milank_cli::app::parse_periods("0.3:3:30").unwrap();
     let obl = [5.0, 10.0, 20.0, 30.0];
     let mut case2 = case.clone();
     case2.run.output_years = 200.0;
@@ -155,10 +155,10 @@ fn bad_map_requests_are_refused() {
     nb.run.model = Model::Nbody;
     let e = obliquity_map(&sys, &nb.run, "f", &g).unwrap_err();
     assert!(e.to_string().contains("ll2 or rd4"), "{e}");
-    assert!(milank::app::parse_linear("--obliquities", "10:0:5").is_err());
-    assert!(milank::app::parse_linear("--obliquities", "0:10:1").is_err());
+    assert!(milank_cli::app::parse_linear("--obliquities", "10:0:5").is_err());
+    assert!(milank_cli::app::parse_linear("--obliquities", "0:10:1").is_err());
     assert_eq!(
-        milank::app::parse_linear("--obliquities", "0:10:3").unwrap(),
+        milank_cli::app::parse_linear("--obliquities", "0:10:3").unwrap(),
         vec![0.0, 5.0, 10.0]
     );
 }

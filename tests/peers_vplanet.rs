@@ -47,7 +47,7 @@ fn vplanet_case(obliquity_deg: f64, vplanet_j2: bool) -> milank::case::Case {
 }
 
 fn amplitude(case: &milank::case::Case) -> (f64, f64, f64) {
-    let r = case.run(false).unwrap();
+    let r = case.run().unwrap();
     let (lo, hi) = common::obliquity_range_deg(&r, "f");
     (lo, hi, hi - lo)
 }

@@ -144,14 +144,14 @@ fn backward_run_returns_to_start() {
 }
 
 /// Dominant line of a complex series (NAFF), arcsec/yr.
-fn dominant(x: &[rustfft::num_complex::Complex64], dt: f64) -> f64 {
+fn dominant(x: &[milank::analysis::spectrum::Complex64], dt: f64) -> f64 {
     milank::analysis::spectrum::frequency_analysis(x, dt, 1).unwrap()[0].freq_arcsec_yr
 }
 
 /// For every body: the dominant frequency of k + ih and of q + ip in an RD4 run, and the
 /// LL2 eigenfrequency nearest to it.
 fn rd4_vs_ll2(sys: &System, years: f64, dt: f64) -> Vec<(String, f64, f64, f64, f64)> {
-    use rustfft::num_complex::Complex64;
+    use milank::analysis::spectrum::Complex64;
     let ll = milank::orbit::ll2::LaplaceLagrange::from_system(sys).unwrap();
     let g = ll.g_arcsec_yr();
     let s = ll.s_arcsec_yr();

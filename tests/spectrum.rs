@@ -3,7 +3,7 @@
 use milank::analysis::spectrum::{frequency_analysis, periodogram_hann};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rustfft::num_complex::Complex64;
+use milank::analysis::spectrum::Complex64;
 use std::f64::consts::PI;
 
 const ARCSEC_PER_CYCLE: f64 = 1_296_000.0;

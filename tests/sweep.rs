@@ -238,7 +238,7 @@ fn an_orbit_sweep_point_is_the_run_of_its_own_case() {
             &RunOverrides::default(),
         )
         .unwrap();
-        let res = case.run(false).unwrap();
+        let res = case.run().unwrap();
         let f = res.body("f").unwrap();
         let eps: Vec<f64> = f
             .spin

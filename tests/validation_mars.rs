@@ -11,7 +11,7 @@ use common::*;
 
 use milank::analysis::spectrum::frequency_analysis;
 
-use rustfft::num_complex::Complex64;
+use milank::analysis::spectrum::Complex64;
 
 fn mean(x: &[f64]) -> f64 {
     x.iter().sum::<f64>() / x.len() as f64
@@ -37,7 +37,7 @@ fn mars_past_10_myr_and_outer_solar_system_frequencies() {
     // RD4 on the same case, side by side.
     let mut rd4_case = case.clone();
     rd4_case.run.model = milank::simulate::Model::Rd4;
-    let rd4 = rd4_case.run_prepared(&sys, false).unwrap();
+    let rd4 = rd4_case.run_prepared(&sys).unwrap();
     let rd4_spin = rd4.bodies[mars].spin.as_ref().unwrap();
     let window = |s: &[milank::spin::SpinSample], lo: f64, hi: f64| -> Vec<(f64, f64)> {
         s.iter()

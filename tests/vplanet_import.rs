@@ -118,7 +118,7 @@ fn vplanet_profile_gives_vplanets_dynamical_ellipticity() {
 
 fn amplitude(run: &str) -> f64 {
     let c = imported(run, false);
-    let res = c.run(false).unwrap();
+    let res = c.run().unwrap();
     let (lo, hi) = common::obliquity_range_deg(&res, "f");
     hi - lo
 }
@@ -267,7 +267,7 @@ fn export_then_import_gives_the_same_outputs() {
         let back = imported(&format!("roundtrip/{name}"), false);
         let orig = original_as_exported(name, model);
         assert_eq!(back.run.model, orig.run.model);
-        let (rb, ro) = (back.run(false).unwrap(), orig.run(false).unwrap());
+        let (rb, ro) = (back.run().unwrap(), orig.run().unwrap());
         for (b, o) in rb.bodies.iter().zip(&ro.bodies) {
             assert_eq!(b.name, o.name);
             assert_eq!(b.orbit.len(), o.orbit.len());
@@ -309,7 +309,7 @@ fn distrot_diagnostics_match_vplanets_output() {
     let mut c = imported("runs/k62_rd4_obl15_prot1.091", false);
     c.run.years = 1000.0;
     let sys = c.prepare().unwrap();
-    let res = c.run_prepared(&sys, false).unwrap();
+    let res = c.run_prepared(&sys).unwrap();
     let j = res.bodies.iter().position(|b| b.name == "f").unwrap();
     let d = milank::analysis::distrot_outputs::columns(&sys, &res, j).unwrap();
     let spin = res.bodies[j].spin.as_ref().unwrap();
@@ -352,7 +352,7 @@ fn vplanet_format_has_vplanets_columns_and_values() {
     c.run.years = 500.0;
     c.run.output_years = 500.0;
     let sys = c.prepare().unwrap();
-    let res = c.run_prepared(&sys, false).unwrap();
+    let res = c.run_prepared(&sys).unwrap();
     let diag: Vec<_> = (0..sys.bodies.len())
         .map(|j| milank::analysis::distrot_outputs::columns(&sys, &res, j).unwrap())
         .collect();

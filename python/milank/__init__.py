@@ -12,8 +12,8 @@ key, allowed range); a run that stops early raises :class:`RunStopped` holding t
 :class:`Result`; Ctrl-C raises ``KeyboardInterrupt`` within a fraction of a second.
 """
 
-import json
 import os
+import sys
 
 import numpy as np
 
@@ -33,8 +33,15 @@ __all__ = [
     "MilankError",
     "RunStopped",
     "ToleranceExceeded",
+    "MODELS",
+    "INSOLATION_QUANTITIES",
 ]
 __version__ = _milank.__version__
+
+#: The orbit models, spelled as the library spells them (one definition, in Rust).
+MODELS = tuple(_milank.spellings()["models"])
+#: The insolation quantities, spelled as the library spells them.
+INSOLATION_QUANTITIES = tuple(_milank.spellings()["insolation_quantities"])
 
 
 class System:
@@ -74,40 +81,82 @@ class System:
         self.tables["run"].update(keys)
         return self
 
-    def to_toml(self):
-        """The case as TOML text."""
-        return _milank.json_to_toml(json.dumps(self.tables))
 
 
-def _case_text(case):
-    """(TOML text, the path it stands for) of any accepted case form."""
+def _case_arg(case):
+    """(case, the path it stands for, whether it is a file) of any accepted case form: a
+    dict goes to the library's case reader table by table, with no text in between."""
     if isinstance(case, System):
-        return case.to_toml(), os.path.join(os.getcwd(), "<code>.toml")
+        return case.tables, os.path.join(os.getcwd(), "<code>.toml"), False
     if isinstance(case, dict):
-        try:
-            text = _milank.json_to_toml(json.dumps(case))
-        except TypeError as e:
-            raise ValueError(f"case dict: {e}") from None
-        return text, os.path.join(os.getcwd(), "<dict>.toml")
+        return case, os.path.join(os.getcwd(), "<dict>.toml"), False
     if isinstance(case, os.PathLike) or (isinstance(case, str) and "\n" not in case
                                           and os.path.isfile(case)):
-        path = os.fspath(case)
-        with open(path, encoding="utf-8") as f:
-            return f.read(), os.path.abspath(path)
+        return os.fspath(case), os.path.abspath(os.fspath(case)), True
     if isinstance(case, str):
         if "=" not in case:
             raise ValueError(f"{case}: no such case file")
-        return case, os.path.join(os.getcwd(), "<string>.toml")
+        return case, os.path.join(os.getcwd(), "<string>.toml"), False
     raise ValueError(f"a case is a path, a TOML string, a dict or a milank.System, not {type(case).__name__}")
+
+
+class _Progress:
+    """The progress of a run, called with the fraction done (0 to 1): a tqdm bar when tqdm
+    is installed (``tqdm.auto``: a widget in Jupyter, text on a terminal), else a text bar
+    on standard error redrawn in place."""
+
+    STEPS = 200
+
+    def __init__(self, label):
+        self.label = label
+        self.bar = None
+        self.shown = -1
+        try:
+            from tqdm.auto import tqdm
+            self.bar = tqdm(total=self.STEPS, desc=label, leave=False)
+        except ImportError:
+            pass
+
+    def __call__(self, fraction):
+        step = int(min(max(fraction, 0.0), 1.0) * self.STEPS)
+        if step <= self.shown:
+            return
+        if self.bar is not None:
+            self.bar.update(step - max(self.shown, 0))
+        else:
+            filled = step * 40 // self.STEPS
+            sys.stderr.write(f"\r{self.label} [{'#' * filled}{'.' * (40 - filled)}] "
+                             f"{100 * step // self.STEPS:3d}%")
+            sys.stderr.flush()
+        self.shown = step
+
+    def close(self):
+        if self.bar is not None:
+            self.bar.close()
+        elif self.shown >= 0:
+            sys.stderr.write("\n")
+            sys.stderr.flush()
+
+
+def _with_progress(show, label, work):
+    """``work(callback)`` with a progress bar when ``show`` is true."""
+    if not show:
+        return work(None)
+    bar = _Progress(label)
+    try:
+        return work(bar)
+    finally:
+        bar.close()
 
 
 class Result:
     """A run's result: ``summary`` (the dict of the CLI's summary.json) and ``bodies``
     (``{name: {column: numpy array}}``, the columns of the CLI's <body>.csv)."""
 
-    def __init__(self, summary, bodies):
+    def __init__(self, summary, bodies, case=None):
         self.summary = summary
         self.bodies = bodies
+        self._case = case
 
     def to_pandas(self, body):
         """The body's table as a pandas DataFrame (needs pandas)."""
@@ -119,14 +168,16 @@ class Result:
 
 
 def run(case, model=None, years=None, output_years=None, progress=False):
-    """Runs a case under ``model`` ("ll2", "rd4", "nbody"; default the case's) for ``years``
+    """Runs a case under ``model`` (one of ``MODELS``; default the case's) for ``years``
     with outputs every ``output_years`` (defaults: the case's ``[run]``). Returns a
     :class:`Result`; raises :class:`RunStopped` (``e.args[1]`` is the partial Result) when
-    an N-body run stops early. ``progress=True`` shows a progress bar on a terminal's
-    standard error."""
-    text, path = _case_text(case)
-    summary, bodies, stop = _milank.run(text, path, model, years, output_years, bool(progress))
-    res = Result(json.loads(summary), bodies)
+    an N-body run stops early. ``progress=True`` shows a progress bar (tqdm's in Jupyter
+    when tqdm is installed, else a text bar on standard error)."""
+    c, path, is_file = _case_arg(case)
+    summary, bodies, stop = _with_progress(
+        progress, "milank run",
+        lambda cb: _milank.run(c, path, is_file, model, years, output_years, cb))
+    res = Result(summary, bodies, (c, path, is_file))
     if stop is not None:
         raise RunStopped(stop, res)
     return res
@@ -136,86 +187,90 @@ def eigen(case):
     """The Laplace-Lagrange solution: ``{"g_arcsec_yr", "s_arcsec_yr": arrays by mode,
     "bodies": names, "ecc_amplitude", "inc_amplitude_deg": [body, mode] arrays}`` (mode i
     dominated by body i; the paper's Table 5 for the inclination amplitudes)."""
-    text, path = _case_text(case)
-    g, s, names, ea, ia = _milank.eigen(text, path)
+    c, path, is_file = _case_arg(case)
+    g, s, names, ea, ia = _milank.eigen(c, path, is_file)
     n = len(names)
     return {"g_arcsec_yr": g, "s_arcsec_yr": s, "bodies": names,
             "ecc_amplitude": ea.reshape(n, n), "inc_amplitude_deg": ia.reshape(n, n)}
-
-
-def _parse_csv(text):
-    """A CSV text as {column: numpy array} (empty cells become NaN)."""
-    lines = text.strip().splitlines()
-    head = lines[0].split(",")
-    cols = {h: [] for h in head}
-    for line in lines[1:]:
-        for h, x in zip(head, line.split(",")):
-            cols[h].append(x)
-    out = {}
-    for h, v in cols.items():
-        try:
-            out[h] = np.array([float(x) if x != "" else np.nan for x in v])
-        except ValueError:
-            out[h] = np.array(v)
-    return out
 
 
 def cassini(case, body, periods_days, approx=False):
     """Cassini states of ``body``'s spin axis (seed paper Sect. 2.3) at rotation periods
     (days), for every forcing inclination mode: ``{column: array}`` with the columns of
     ``milank cassini`` (theta1_deg..theta4_deg NaN where a state does not exist)."""
-    text, path = _case_text(case)
+    c, path, is_file = _case_arg(case)
     p = [float(x) for x in np.atleast_1d(periods_days)]
-    return _parse_csv(_milank.cassini_csv(text, path, body, p, bool(approx)))
+    return _milank.cassini(c, path, body, p, bool(approx), is_file)
+
+
+def _columns(run, body):
+    """``{column: array}`` of ``body`` in a :class:`Result` or a run directory."""
+    if isinstance(run, Result):
+        if body not in run.bodies:
+            raise ValueError(f"no body {body!r} in the result (bodies: {', '.join(run.bodies)})")
+        return run.bodies[body]
+    return _milank.read_run_table(os.fspath(run), body)
 
 
 def spectrum(run, body, peaks=5):
     """The leading spectral lines of ``body``'s obliquity variables and inclination (as
-    ``milank spectrum``): ``{column: array}``. ``run`` is a :class:`Result` or a directory
-    written by ``milank run``."""
-    import tempfile
-    if isinstance(run, Result):
-        with tempfile.TemporaryDirectory() as d:
-            cols = run.bodies[body]
-            names = list(cols)
-            with open(os.path.join(d, f"{body}.csv"), "w") as f:
-                f.write(",".join(names) + "\n")
-                for i in range(len(cols[names[0]])):
-                    f.write(",".join(repr(float(cols[n][i])) for n in names) + "\n")
-            return _parse_csv(_milank.spectrum_csv(d, body, int(peaks)))
-    return _parse_csv(_milank.spectrum_csv(os.fspath(run), body, int(peaks)))
+    ``milank spectrum``): ``{column: array}`` (``series`` a list of names; ``rank`` and
+    ``amplitude`` NaN on the R(eps) rows). ``run`` is a :class:`Result` or a directory
+    written by ``milank run``; the arrays go to the library's one implementation."""
+    return _milank.spectrum(_columns(run, body), int(peaks))
 
 
 def obliquity_map(case, body, periods_days, obliquities_deg, psi_plus_longa_deg=0.0,
                   model=None, years=None, output_years=None):
     """Obliquity amplitude (deg) over rotation periods x initial obliquities, as a 2-D array
     ``[obliquity, period]`` (the seed paper's Figs. 5, 6, 10; the orbit computed once)."""
-    text, path = _case_text(case)
+    c, path, is_file = _case_arg(case)
     p = [float(x) for x in np.atleast_1d(periods_days)]
     o = [float(x) for x in np.atleast_1d(obliquities_deg)]
-    flat = _milank.obliquity_map(text, path, body, p, o, float(psi_plus_longa_deg), model,
-                                 years, output_years)
+    flat = _milank.obliquity_map(c, path, body, p, o, float(psi_plus_longa_deg), model,
+                                 years, output_years, is_file)
     return flat.reshape(len(o), len(p))
 
 
-def compare(case, years=None, output_years=None):
+def compare(case, years=None, output_years=None, progress=False):
     """Runs LL2, RD4 and N-body and compares them: the dict of ``milank compare``'s
-    report.json (``report["passed"]``, ``report["frequencies"]``, ``report["checks"]``)."""
-    text, path = _case_text(case)
-    return json.loads(_milank.compare(text, path, years, output_years))
+    report.json (``report["passed"]``, ``report["frequencies"]``, ``report["checks"]``).
+    ``progress=True`` shows the N-body run's progress."""
+    c, path, is_file = _case_arg(case)
+    return _with_progress(
+        progress, "milank compare",
+        lambda cb: _milank.compare(c, path, years, output_years, is_file, cb))
 
 
-def insolation(case, body, quantity="peak", latitudes_deg=None, solar_longitude_deg=None,
-               threshold_w_m2=275.0, model=None, years=None, output_years=None):
-    """Runs the case and returns the insolation of spin body ``body`` (Berger 1978) as
-    ``(times_yr, latitudes_deg, values[time, latitude])``: W/m^2 (GJ/m^2 for
-    ``"summer_energy"``). ``quantity``: "daily" (at ``solar_longitude_deg``), "peak",
-    "annual", "caloric_summer", "caloric_winter", "summer_energy" (days at or above
-    ``threshold_w_m2``). The flux: the body's ``flux_w_m2`` or the star's
-    ``luminosity_lsun``."""
-    text, path = _case_text(case)
+def insolation(run, body, quantity="peak", latitudes_deg=None, solar_longitude_deg=None,
+               threshold_w_m2=275.0, flux_w_m2=None):
+    """The insolation of spin body ``body`` over a run (Berger 1978), as ``milank
+    insolation`` computes it: ``(times_yr, latitudes_deg, values[time, latitude])`` in W/m^2
+    (GJ/m^2 for ``"summer_energy"``). ``run`` is a :class:`Result` or a directory written by
+    ``milank run`` (its ``case.toml`` gives the flux and the year). ``quantity``: one of
+    ``INSOLATION_QUANTITIES`` ("daily" needs ``solar_longitude_deg``; "summer_energy" counts
+    the days at or above ``threshold_w_m2``). The flux at the initial semi-major axis is
+    ``flux_w_m2`` when given (scaled as 1/a^2), else the body's ``flux_w_m2`` or the star's
+    ``luminosity_lsun`` from the case."""
+    cols = _columns(run, body)
+    if isinstance(run, Result):
+        if run._case is None:
+            raise ValueError("this Result does not know its case; pass a run directory")
+        c, path, is_file = run._case
+    else:
+        path = os.path.join(os.fspath(run), "case.toml")
+        c, is_file = path, True
+    a = [float(x) for x in cols["a_au"]]
+    flux, year_s = _milank.stellar_flux(c, path, body, a[:1] if flux_w_m2 is not None else a,
+                                        is_file)
+    if flux_w_m2 is not None:
+        flux = np.array([float(flux_w_m2) * (a[0] / x) ** 2 for x in a])
+    elif np.isnan(flux).any():
+        raise ValueError("the stellar flux is unknown: give flux_w_m2=W/m^2, or the body's "
+                         "flux_w_m2 or [star] luminosity_lsun in the case")
     lats = np.linspace(-90.0, 90.0, 181) if latitudes_deg is None else np.atleast_1d(latitudes_deg)
     lats = [float(x) for x in lats]
-    t, flat = _milank.insolation(text, path, body, quantity, lats, solar_longitude_deg,
-                                 float(threshold_w_m2), model, years, output_years)
+    flat = _milank.insolation(cols, quantity, lats, [float(x) for x in flux], year_s,
+                              solar_longitude_deg, float(threshold_w_m2))
+    t = np.asarray(cols["time_yr"])
     return t, np.array(lats), flat.reshape(len(t), len(lats))

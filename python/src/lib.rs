@@ -1,18 +1,27 @@
 #![allow(unexpected_cfgs)] // pyo3 0.22 macros test a `gil-refs` feature this crate does not have
 //! Python bindings of milank (`milank._milank`; the Python API is `python/milank/__init__.py`).
 //!
-//! Every function takes a case as TOML text plus the path it stands for (relative
-//! `[states] file` paths resolve against it), runs with the GIL released on a worker thread,
-//! and polls for Ctrl-C every 50 ms: on KeyboardInterrupt it asks the run to stop
-//! ([`milank::interrupt`]), waits for it (within one N-body block or spin step), and raises.
+//! Every function takes a case as a Python dict (the case file's tables, turned into a TOML
+//! table value by value: no text in between), a TOML text, or a file path, and reads it with
+//! the library's one case reader ([`milank::case::Case`]), so a typo gets the CLI's "did you
+//! mean" message. Results come back as Python objects built from the library's own values:
+//! the summary from [`milank::case::Case::summary_json`] (the CLI's summary.json), the
+//! tables as numpy arrays of the library's typed rows.
+//!
+//! Work runs with the GIL released on a worker thread; the calling thread polls every 50 ms
+//! for Ctrl-C (on KeyboardInterrupt it asks the run to stop, [`milank::interrupt`], waits for
+//! it within one N-body block or spin step, and raises) and hands the run's fraction done to
+//! a Python progress callback.
 
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Arc;
 use std::time::Duration;
 
 use numpy::PyArray1;
 use pyo3::exceptions::{PyException, PyKeyboardInterrupt, PyOSError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 
 use milank::case::{Case, RunOverrides};
 use milank::error::ErrorKind;
@@ -32,6 +41,9 @@ pyo3::create_exception!(
     "A comparison outside its tolerances; `args[1]` holds the report."
 );
 
+/// Poll interval of the calling thread (Ctrl-C, progress).
+const POLL: Duration = Duration::from_millis(50);
+
 fn py_err(e: milank::Error) -> PyErr {
     let m = e.to_string();
     match e.kind() {
@@ -44,19 +56,46 @@ fn py_err(e: milank::Error) -> PyErr {
     }
 }
 
-/// Runs `work` on a worker thread with the GIL released, polling for signals.
+/// The fraction done of a run, shared between the worker (writer) and the polling thread.
+#[derive(Clone, Default)]
+struct Fraction(Arc<AtomicU64>);
+
+impl Fraction {
+    fn set(&self, f: f64) {
+        self.0.store(f.to_bits(), Ordering::Relaxed);
+    }
+    fn get(&self) -> f64 {
+        f64::from_bits(self.0.load(Ordering::Relaxed))
+    }
+}
+
+/// Runs `work` on a worker thread with the GIL released, polling for signals and passing
+/// the fraction done to `progress` (a Python callable of one float) when it changes.
 fn guarded<T: Send + 'static>(
     py: Python<'_>,
-    work: impl FnOnce() -> milank::Result<T> + Send + 'static,
+    progress: Option<&Bound<'_, PyAny>>,
+    work: impl FnOnce(Fraction) -> milank::Result<T> + Send + 'static,
 ) -> PyResult<T> {
     milank::interrupt::clear();
-    let handle = std::thread::spawn(work);
-    loop {
-        if handle.is_finished() {
-            break;
+    let fraction = Fraction::default();
+    let handle = std::thread::spawn({
+        let f = fraction.clone();
+        move || work(f)
+    });
+    let mut shown = -1.0;
+    let mut report = |py: Python<'_>| -> PyResult<()> {
+        let f = fraction.get();
+        if let (Some(cb), true) = (progress, f != shown) {
+            shown = f;
+            cb.call1((f,))?;
         }
-        py.allow_threads(|| std::thread::sleep(Duration::from_millis(50)));
-        if let Err(e) = py.check_signals() {
+        let _ = py;
+        Ok(())
+    };
+    while !handle.is_finished() {
+        py.allow_threads(|| std::thread::sleep(POLL));
+        let polled = py.check_signals().and_then(|_| report(py));
+        if let Err(e) = polled {
             milank::interrupt::request();
             let _ = handle.join();
             milank::interrupt::clear();
@@ -64,90 +103,202 @@ fn guarded<T: Send + 'static>(
         }
     }
     match handle.join() {
-        Ok(r) => r.map_err(py_err),
+        Ok(r) => {
+            let r = r.map_err(py_err)?;
+            fraction.set(1.0);
+            report(py)?;
+            Ok(r)
+        }
         Err(_) => Err(MilankError::new_err("the computation panicked")),
     }
 }
 
+/// A Python value of a case dict as a TOML value: bool, int, float, str, list/tuple, dict
+/// with str keys. `key` names the value in the error.
+fn toml_value(v: &Bound<'_, PyAny>, key: &str) -> PyResult<toml::Value> {
+    let bad = |what: String| PyValueError::new_err(format!("case dict: {key}: {what}"));
+    if v.is_instance_of::<PyBool>() {
+        return Ok(toml::Value::Boolean(v.extract()?));
+    }
+    if v.is_instance_of::<PyInt>() {
+        return v
+            .extract::<i64>()
+            .map(toml::Value::Integer)
+            .map_err(|_| bad("an integer beyond 64 bits".into()));
+    }
+    if v.is_instance_of::<PyFloat>() {
+        return Ok(toml::Value::Float(v.extract()?));
+    }
+    if v.is_instance_of::<PyString>() {
+        return Ok(toml::Value::String(v.extract()?));
+    }
+    if let Ok(d) = v.downcast::<PyDict>() {
+        return Ok(toml::Value::Table(toml_table(d, key)?));
+    }
+    if v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>() {
+        let mut out = Vec::new();
+        for (i, x) in v.iter()?.enumerate() {
+            out.push(toml_value(&x?, &format!("{key}[{i}]"))?);
+        }
+        return Ok(toml::Value::Array(out));
+    }
+    // numpy scalars and other numbers: an exact integer (`__index__`) or a float.
+    if let Ok(i) = v.call_method0("__index__").and_then(|i| i.extract::<i64>()) {
+        return Ok(toml::Value::Integer(i));
+    }
+    if let Ok(x) = v.call_method0("__float__").and_then(|x| x.extract::<f64>()) {
+        return Ok(toml::Value::Float(x));
+    }
+    let t = v.get_type().name()?.to_string();
+    Err(bad(format!(
+        "a value of type {t} is not a case value (bool, int, float, str, list, dict)"
+    )))
+}
+
+/// A case dict (or one of its tables) as a TOML table.
+fn toml_table(d: &Bound<'_, PyDict>, prefix: &str) -> PyResult<toml::Table> {
+    let mut t = toml::Table::new();
+    for (k, v) in d.iter() {
+        let k: String = k.extract().map_err(|_| {
+            PyValueError::new_err(format!("case dict: {prefix}: keys must be strings"))
+        })?;
+        let key = if prefix.is_empty() {
+            k.clone()
+        } else {
+            format!("{prefix}.{k}")
+        };
+        t.insert(k, toml_value(&v, &key)?);
+    }
+    Ok(t)
+}
+
+/// Parses a model name with the library's spellings.
+fn model_arg(model: Option<&str>) -> PyResult<Option<Model>> {
+    model
+        .map(|m| {
+            Model::parse(m).ok_or_else(|| {
+                let all: Vec<String> = Model::ALL.iter().map(|m| format!("{:?}", m.as_str())).collect();
+                PyValueError::new_err(format!("model = {m:?}: not one of {}", all.join(", ")))
+            })
+        })
+        .transpose()
+}
+
+/// Reads a case: `case` is a dict (the case file's tables), or TOML text, or, with
+/// `is_file`, the path of a case file; `path` is the file it stands for (relative
+/// `[states] file` paths resolve against it).
 fn load(
-    toml_text: &str,
+    case: &Bound<'_, PyAny>,
     path: &str,
+    is_file: bool,
     model: Option<&str>,
     years: Option<f64>,
     output_years: Option<f64>,
 ) -> PyResult<Case> {
-    let model = match model {
-        None => None,
-        Some(m) => Some(Model::parse(m).ok_or_else(|| {
-            PyValueError::new_err(format!(
-                "model = {m:?}: not one of \"ll2\", \"rd4\", \"nbody\""
-            ))
-        })?),
-    };
     let o = RunOverrides {
-        model,
+        model: model_arg(model)?,
         years,
         output_years,
     };
-    Case::from_str(toml_text, &PathBuf::from(path), &o).map_err(py_err)
+    let path = PathBuf::from(path);
+    let read = if let Ok(d) = case.downcast::<PyDict>() {
+        Case::from_table(&toml_table(d, "")?, &path, &o)
+    } else if is_file {
+        Case::from_file(&path, &o)
+    } else {
+        Case::from_str(&case.extract::<String>()?, &path, &o)
+    };
+    read.map_err(py_err)
 }
 
-/// A JSON text (a case given as a dict, dumped by Python) as TOML text.
-#[pyfunction]
-fn json_to_toml(json: &str) -> PyResult<String> {
-    let v: toml::Value =
-        serde_json::from_str(json).map_err(|e| PyValueError::new_err(format!("case dict: {e}")))?;
-    toml::to_string(&v).map_err(|e| PyValueError::new_err(format!("case dict: {e}")))
+/// A JSON value as the Python object `json.loads` would give.
+fn py_json(py: Python<'_>, v: &serde_json::Value) -> PyResult<PyObject> {
+    use serde_json::Value;
+    Ok(match v {
+        Value::Null => py.None(),
+        Value::Bool(b) => b.into_py(py),
+        Value::Number(n) => match (n.as_i64(), n.as_f64()) {
+            (Some(i), _) => i.into_py(py),
+            (None, Some(x)) => x.into_py(py),
+            _ => n.to_string().into_py(py),
+        },
+        Value::String(s) => s.into_py(py),
+        Value::Array(a) => {
+            let l = PyList::empty_bound(py);
+            for x in a {
+                l.append(py_json(py, x)?)?;
+            }
+            l.into_py(py)
+        }
+        Value::Object(m) => {
+            let d = PyDict::new_bound(py);
+            for (k, x) in m {
+                d.set_item(k, py_json(py, x)?)?;
+            }
+            d.into_py(py)
+        }
+    })
 }
 
-/// Runs a case: returns (summary JSON text, {body: {column: array}}, stop message or None).
+/// `{column: array}` of a body's table, the columns of the CLI's `<body>.csv`.
+fn body_columns<'py>(
+    py: Python<'py>,
+    b: &milank::simulate::BodySeries,
+) -> PyResult<Bound<'py, PyDict>> {
+    use milank::io::run_output::{body_columns_names, body_row};
+    let names = body_columns_names(b.spin.is_some());
+    let mut cols: Vec<Vec<f64>> = vec![Vec::with_capacity(b.orbit.len()); names.len()];
+    for i in 0..b.orbit.len() {
+        for (c, x) in body_row(b, i).into_iter().enumerate() {
+            cols[c].push(x);
+        }
+    }
+    let d = PyDict::new_bound(py);
+    for (n, c) in names.iter().zip(cols) {
+        d.set_item(*n, PyArray1::from_vec_bound(py, c))?;
+    }
+    Ok(d)
+}
+
+/// Runs a case: returns (summary dict, {body: {column: array}}, stop message or None). The
+/// summary is the CLI's summary.json, key for key.
 #[pyfunction]
-#[pyo3(signature = (toml_text, path, model=None, years=None, output_years=None, progress=false))]
+#[pyo3(signature = (case, path, is_file=false, model=None, years=None, output_years=None, progress=None))]
+#[allow(clippy::too_many_arguments)]
 fn run<'py>(
     py: Python<'py>,
-    toml_text: &str,
+    case: &Bound<'py, PyAny>,
     path: &str,
+    is_file: bool,
     model: Option<&str>,
     years: Option<f64>,
     output_years: Option<f64>,
-    progress: bool,
-) -> PyResult<(String, Bound<'py, PyDict>, Option<String>)> {
-    let case = load(toml_text, path, model, years, output_years)?;
-    let (case, res) = guarded(py, move || {
-        let r = case.run(progress)?;
-        Ok((case, r))
+    progress: Option<&Bound<'py, PyAny>>,
+) -> PyResult<(PyObject, Bound<'py, PyDict>, Option<String>)> {
+    let case = load(case, path, is_file, model, years, output_years)?;
+    let (summary, res) = guarded(py, progress, move |f| {
+        let sys = case.prepare()?;
+        let res = case.run_prepared_with_progress(&sys, &mut |x| f.set(x))?;
+        Ok((case.summary_json(&sys, &res)?, res))
     })?;
-    let summary = milank::io::run_output::summary_json(&case.name, &case.path, &res);
     let bodies = PyDict::new_bound(py);
     for b in &res.bodies {
-        let names = milank::io::run_output::body_columns_names(b.spin.is_some());
-        let mut cols: Vec<Vec<f64>> = vec![Vec::with_capacity(b.orbit.len()); names.len()];
-        for i in 0..b.orbit.len() {
-            for (c, x) in milank::io::run_output::body_row(b, i)
-                .into_iter()
-                .enumerate()
-            {
-                cols[c].push(x);
-            }
-        }
-        let d = PyDict::new_bound(py);
-        for (n, c) in names.iter().zip(cols) {
-            d.set_item(*n, PyArray1::from_vec_bound(py, c))?;
-        }
-        bodies.set_item(&b.name, d)?;
+        bodies.set_item(&b.name, body_columns(py, b)?)?;
     }
     let stop = res.stop.as_ref().map(|s| s.to_error().to_string());
-    Ok((summary.to_string(), bodies, stop))
+    Ok((py_json(py, &summary)?, bodies, stop))
 }
 
 /// The Laplace-Lagrange solution: (g arcsec/yr, s arcsec/yr, body names, eccentricity
 /// amplitudes [body * mode] flat, inclination amplitudes in deg [body * mode] flat).
 #[pyfunction]
+#[pyo3(signature = (case, path, is_file=false))]
 #[allow(clippy::type_complexity)]
 fn eigen<'py>(
     py: Python<'py>,
-    toml_text: &str,
+    case: &Bound<'py, PyAny>,
     path: &str,
+    is_file: bool,
 ) -> PyResult<(
     Bound<'py, PyArray1<f64>>,
     Bound<'py, PyArray1<f64>>,
@@ -155,7 +306,7 @@ fn eigen<'py>(
     Bound<'py, PyArray1<f64>>,
     Bound<'py, PyArray1<f64>>,
 )> {
-    let case = load(toml_text, path, None, None, None)?;
+    let case = load(case, path, is_file, None, None, None)?;
     let sys = case.prepare().map_err(py_err)?;
     let ll = milank::orbit::ll2::LaplaceLagrange::from_system(&sys).map_err(py_err)?;
     let n = ll.len();
@@ -176,36 +327,119 @@ fn eigen<'py>(
     ))
 }
 
-/// The `cassini` command's CSV text for body `body` at rotation periods (days).
+/// The Cassini states of `body` ([`milank::analysis::cassini::cassini_table`]) as
+/// `{column: array}` with the columns of `milank cassini` (NaN where a state does not
+/// exist).
 #[pyfunction]
-#[pyo3(signature = (toml_text, path, body, periods_days, approx=false))]
-fn cassini_csv(
-    toml_text: &str,
+#[pyo3(signature = (case, path, body, periods_days, approx=false, is_file=false))]
+fn cassini<'py>(
+    py: Python<'py>,
+    case: &Bound<'py, PyAny>,
     path: &str,
     body: &str,
     periods_days: Vec<f64>,
     approx: bool,
-) -> PyResult<String> {
-    let case = load(toml_text, path, None, None, None)?;
+    is_file: bool,
+) -> PyResult<Bound<'py, PyDict>> {
+    use milank::io::analysis_tables::{CASSINI_APPROX_COLUMNS, CASSINI_COLUMNS};
+    let case = load(case, path, is_file, None, None, None)?;
     let sys = case.prepare().map_err(py_err)?;
-    milank::app::cassini::cassini_text(&sys, body, &periods_days, approx).map_err(py_err)
-}
-
-/// The `spectrum` command's CSV text on a run directory.
-#[pyfunction]
-fn spectrum_csv(dir: &str, body: &str, peaks: usize) -> PyResult<String> {
     milank::system::validate_name("body", body).map_err(py_err)?;
-    milank::app::spectrum::spectrum_text(std::path::Path::new(dir), body, peaks).map_err(py_err)
+    let rows = milank::analysis::cassini::cassini_table(&sys, body, &periods_days, approx)
+        .map_err(py_err)?;
+    let deg = |x: Option<f64>| x.map_or(f64::NAN, f64::to_degrees);
+    let d = PyDict::new_bound(py);
+    let col = |f: &dyn Fn(&milank::analysis::cassini::CassiniRow) -> f64| {
+        PyArray1::from_vec_bound(py, rows.iter().map(f).collect())
+    };
+    d.set_item(CASSINI_COLUMNS[0], col(&|r| r.rot_period_days))?;
+    d.set_item(CASSINI_COLUMNS[1], col(&|r| r.mode as f64))?;
+    for k in 0..4 {
+        d.set_item(CASSINI_COLUMNS[2 + k], col(&|r| deg(r.theta_rad[k])))?;
+        if approx {
+            d.set_item(
+                CASSINI_APPROX_COLUMNS[k],
+                col(&|r| deg(r.approx_theta_rad.and_then(|a| a[k]))),
+            )?;
+        }
+    }
+    Ok(d)
 }
 
-/// An obliquity-amplitude map: (amplitude_deg flat array, obliquity min, max) in
-/// obliquity-major order over (periods, obliquities).
+/// A run directory's `<body>.csv` as `{column: array}` (the library's reader of run tables).
 #[pyfunction]
-#[pyo3(signature = (toml_text, path, body, periods_days, obliquities_deg, psi_plus_longa_deg=0.0, model=None, years=None, output_years=None))]
+fn read_run_table<'py>(py: Python<'py>, dir: &str, body: &str) -> PyResult<Bound<'py, PyDict>> {
+    milank::system::validate_name("body", body).map_err(py_err)?;
+    let t = milank::io::run_table::RunTable::read(std::path::Path::new(dir), body)
+        .map_err(py_err)?;
+    let d = PyDict::new_bound(py);
+    for name in t.columns() {
+        if let Some(c) = t.col(name) {
+            d.set_item(name, PyArray1::from_vec_bound(py, c))?;
+        }
+    }
+    Ok(d)
+}
+
+/// The spectrum of a body's columns ([`milank::analysis::spectrum::body_spectrum`]):
+/// `{column: array}` with the columns of `milank spectrum` (`series` a list of str; rank
+/// and amplitude NaN on the R(eps) rows).
+#[pyfunction]
+fn spectrum<'py>(
+    py: Python<'py>,
+    columns: &Bound<'py, PyDict>,
+    peaks: usize,
+) -> PyResult<Bound<'py, PyDict>> {
+    use milank::analysis::spectrum::{body_spectrum, BodySeriesColumns};
+    use milank::io::analysis_tables::SPECTRUM_COLUMNS;
+    if peaks == 0 {
+        return Err(PyValueError::new_err("peaks must be at least 1"));
+    }
+    let get = |n: &str| -> PyResult<Option<Vec<f64>>> {
+        columns
+            .get_item(n)?
+            .map(|v| v.extract::<Vec<f64>>())
+            .transpose()
+    };
+    let need = |n: &str| -> PyResult<Vec<f64>> {
+        get(n)?.ok_or_else(|| PyValueError::new_err(format!("spectrum: no column `{n}`")))
+    };
+    let (time, p, q) = (need("time_yr")?, need("p")?, need("q")?);
+    let (obl, psi, rate) = (
+        get("obliquity_deg")?,
+        get("precession_angle_deg")?,
+        get("precession_rate_arcsec_yr")?,
+    );
+    let cols = BodySeriesColumns {
+        time_yr: &time,
+        p: &p,
+        q: &q,
+        obliquity_deg: obl.as_deref(),
+        precession_angle_deg: psi.as_deref(),
+        precession_rate_arcsec_yr: rate.as_deref(),
+    };
+    let (lines, _) = body_spectrum(&cols, peaks, "the run").map_err(py_err)?;
+    let d = PyDict::new_bound(py);
+    let col = |f: &dyn Fn(&milank::analysis::spectrum::SpectrumLine) -> f64| {
+        PyArray1::from_vec_bound(py, lines.iter().map(f).collect())
+    };
+    let series: Vec<&str> = lines.iter().map(|l| l.series).collect();
+    d.set_item(SPECTRUM_COLUMNS[0], series)?;
+    d.set_item(SPECTRUM_COLUMNS[1], col(&|l| l.rank.map_or(f64::NAN, |r| r as f64)))?;
+    d.set_item(SPECTRUM_COLUMNS[2], col(&|l| l.freq_arcsec_yr))?;
+    d.set_item(SPECTRUM_COLUMNS[3], col(&|l| l.amplitude.unwrap_or(f64::NAN)))?;
+    d.set_item(SPECTRUM_COLUMNS[4], col(&|l| l.period_yr))?;
+    Ok(d)
+}
+
+/// An obliquity-amplitude map: amplitude_deg as a flat array in obliquity-major order over
+/// (periods, obliquities).
+#[pyfunction]
+#[pyo3(signature = (case, path, body, periods_days, obliquities_deg, psi_plus_longa_deg=0.0, model=None, years=None, output_years=None, is_file=false))]
 #[allow(clippy::too_many_arguments)]
 fn obliquity_map<'py>(
     py: Python<'py>,
-    toml_text: &str,
+    case: &Bound<'py, PyAny>,
     path: &str,
     body: String,
     periods_days: Vec<f64>,
@@ -214,14 +448,15 @@ fn obliquity_map<'py>(
     model: Option<&str>,
     years: Option<f64>,
     output_years: Option<f64>,
+    is_file: bool,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let case = load(toml_text, path, model, years, output_years)?;
+    let case = load(case, path, is_file, model, years, output_years)?;
     let grid = milank::analysis::obliquity_map::MapGrid {
         rot_periods_days: periods_days,
         obliquities_deg,
         psi_plus_longa_deg,
     };
-    let map = guarded(py, move || {
+    let map = guarded(py, None, move |_| {
         let sys = case.prepare()?;
         milank::analysis::obliquity_map::obliquity_map(&sys, &case.run, &body, &grid)
     })?;
@@ -231,98 +466,116 @@ fn obliquity_map<'py>(
     ))
 }
 
-/// Compares a case under LL2, RD4 and N-body: the report.json of `milank compare` as text.
+/// Compares a case under LL2, RD4 and N-body: the dict of `milank compare`'s report.json.
 #[pyfunction]
-#[pyo3(signature = (toml_text, path, years=None, output_years=None))]
-fn compare(
-    py: Python<'_>,
-    toml_text: &str,
+#[pyo3(signature = (case, path, years=None, output_years=None, is_file=false, progress=None))]
+fn compare<'py>(
+    py: Python<'py>,
+    case: &Bound<'py, PyAny>,
     path: &str,
     years: Option<f64>,
     output_years: Option<f64>,
-) -> PyResult<String> {
-    let case = load(toml_text, path, None, years, output_years)?;
-    let cmp = guarded(py, move || milank::app::compare::compare_case(&case, false))?;
-    let figures = milank::report::compare::figures(&cmp).map_err(py_err)?;
-    Ok(milank::report::compare::report_json(&cmp, &figures).to_string())
+    is_file: bool,
+    progress: Option<&Bound<'py, PyAny>>,
+) -> PyResult<PyObject> {
+    let case = load(case, path, is_file, None, years, output_years)?;
+    let cmp = guarded(py, progress, move |f| case.compare(&mut |x| f.set(x)))?;
+    let figures = milank_report::compare::figures(&cmp).map_err(py_err)?;
+    py_json(py, &milank_report::compare::report_json(&cmp, &figures))
 }
 
-/// Insolation of a spin body over a run of the case (the rules of `milank insolation`: the
-/// body's `flux_w_m2` or the star's `luminosity_lsun`): (times, 2-D values [time, latitude]
-/// flattened). `quantity`: daily | peak | annual | caloric_summer | caloric_winter |
-/// summer_energy.
+/// Insolation of spin body `body` over the columns of its table
+/// ([`milank::analysis::insolation::body_field`]): (values [time, latitude] flattened).
+/// `quantity` is one of [`milank::analysis::insolation::QuantityName`]'s spellings; `flux_w_m2`
+/// the stellar flux at each output time, `year_s` the body's year (s).
 #[pyfunction]
-#[pyo3(signature = (toml_text, path, body, quantity, latitudes_deg, solar_longitude_deg=None, threshold_w_m2=275.0, model=None, years=None, output_years=None))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (columns, quantity, latitudes_deg, flux_w_m2, year_s, solar_longitude_deg=None, threshold_w_m2=275.0))]
 fn insolation<'py>(
     py: Python<'py>,
-    toml_text: &str,
-    path: &str,
-    body: String,
+    columns: &Bound<'py, PyDict>,
     quantity: &str,
     latitudes_deg: Vec<f64>,
+    flux_w_m2: Vec<f64>,
+    year_s: f64,
     solar_longitude_deg: Option<f64>,
     threshold_w_m2: f64,
-    model: Option<&str>,
-    years: Option<f64>,
-    output_years: Option<f64>,
-) -> PyResult<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
-    use milank::analysis::insolation::{field, Geometry, Quantity};
-    let case = load(toml_text, path, model, years, output_years)?;
-    let q = match quantity {
-        "daily" => Quantity::DailyAtLongitude(
-            solar_longitude_deg
-                .ok_or_else(|| PyValueError::new_err("quantity \"daily\" needs solar_longitude_deg"))?
-                .to_radians(),
-        ),
-        "peak" => Quantity::Peak,
-        "annual" => Quantity::Annual,
-        "caloric_summer" => Quantity::CaloricSummer,
-        "caloric_winter" => Quantity::CaloricWinter,
-        "summer_energy" => Quantity::SummerEnergy {
-            threshold_w_m2,
-            year_s: f64::NAN,
-        },
-        other => return Err(PyValueError::new_err(format!("quantity {other:?}: not one of daily, peak, annual, caloric_summer, caloric_winter, summer_energy"))),
-    };
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    use milank::analysis::insolation::{field, Geometry, QuantityName};
+    let name = QuantityName::parse(quantity).ok_or_else(|| {
+        PyValueError::new_err(format!(
+            "quantity {quantity:?}: not one of {}",
+            QuantityName::choices()
+        ))
+    })?;
+    let q = name
+        .quantity(solar_longitude_deg, None, threshold_w_m2, year_s)
+        .map_err(py_err)?;
     if latitudes_deg.iter().any(|l| !(-90.0..=90.0).contains(l)) {
         return Err(PyValueError::new_err("latitudes must lie in [-90, 90] deg"));
     }
-    let (times, values) = guarded(py, move || {
-        let sys = case.prepare()?;
-        let j = sys.spin_body(&body)?;
-        let res = case.run_prepared(&sys, false)?;
-        let b = &res.bodies[j];
-        let geoms = Geometry::of_series(b).expect("a spin body");
-        let fluxes: Vec<f64> = b
-            .orbit
-            .iter()
-            .map(|o| {
-                sys.flux_at_w_m2(j, o.a_au).ok_or_else(|| milank::Error::Invalid {
-                    key: "insolation".into(),
-                    message: "the stellar flux is unknown: give the body's flux_w_m2 or [star] luminosity_lsun".into(),
-                })
-            })
-            .collect::<milank::Result<_>>()?;
-        let q = match q {
-            Quantity::SummerEnergy { threshold_w_m2, .. } => Quantity::SummerEnergy {
-                threshold_w_m2,
-                year_s: sys.period_yr(j) * milank::constants::DAYS_PER_YEAR * 86400.0,
-            },
-            other => other,
-        };
-        let lats: Vec<f64> = latitudes_deg.iter().map(|l| l.to_radians()).collect();
-        let v = field(q, &geoms, &fluxes, &lats);
-        let times: Vec<f64> = b.orbit.iter().map(|o| o.t_yr).collect();
-        Ok((
-            times,
-            v.into_iter().flatten().map(|x| x.0).collect::<Vec<f64>>(),
-        ))
-    })?;
-    Ok((
-        PyArray1::from_vec_bound(py, times),
-        PyArray1::from_vec_bound(py, values),
+    let need = |n: &str| -> PyResult<Vec<f64>> {
+        columns
+            .get_item(n)?
+            .ok_or_else(|| {
+                PyValueError::new_err(format!(
+                    "insolation: no column `{n}` (a body with a [body.spin] in the run)"
+                ))
+            })?
+            .extract::<Vec<f64>>()
+    };
+    let (e, varpi, obl, psi) = (
+        need("e")?,
+        need("varpi_deg")?,
+        need("obliquity_deg")?,
+        need("precession_angle_deg")?,
+    );
+    if flux_w_m2.len() != e.len() {
+        return Err(PyValueError::new_err("insolation: one flux per output time"));
+    }
+    let geoms = Geometry::of_columns(&e, &varpi, &obl, &psi);
+    let lats: Vec<f64> = latitudes_deg.iter().map(|l| l.to_radians()).collect();
+    let v = field(q, &geoms, &flux_w_m2, &lats);
+    Ok(PyArray1::from_vec_bound(
+        py,
+        v.into_iter().flatten().map(|x| x.0).collect(),
     ))
+}
+
+/// The stellar flux (W/m^2) at each semi-major axis of spin body `body` of the case (NaN
+/// when the case gives neither the body's flux_w_m2 nor the star's luminosity), and the
+/// body's year (s) ([`milank::system::System::flux_at_w_m2`],
+/// [`milank::system::System::period_yr`]).
+#[pyfunction]
+#[pyo3(signature = (case, path, body, a_au, is_file=false))]
+fn stellar_flux<'py>(
+    py: Python<'py>,
+    case: &Bound<'py, PyAny>,
+    path: &str,
+    body: &str,
+    a_au: Vec<f64>,
+    is_file: bool,
+) -> PyResult<(Bound<'py, PyArray1<f64>>, f64)> {
+    let case = load(case, path, is_file, None, None, None)?;
+    let sys = case.prepare().map_err(py_err)?;
+    let j = sys.spin_body(body).map_err(py_err)?;
+    let flux: Vec<f64> = a_au
+        .iter()
+        .map(|&a| sys.flux_at_w_m2(j, a).unwrap_or(f64::NAN))
+        .collect();
+    let year_s = sys.period_yr(j) * milank::constants::DAYS_PER_YEAR * 86400.0;
+    Ok((PyArray1::from_vec_bound(py, flux), year_s))
+}
+
+/// The spellings the library accepts: {"models": [...], "insolation_quantities": [...]}.
+#[pyfunction]
+fn spellings(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    use milank::analysis::insolation::QuantityName;
+    let d = PyDict::new_bound(py);
+    let models: Vec<&str> = Model::ALL.iter().map(|m| m.as_str()).collect();
+    let quantities: Vec<&str> = QuantityName::ALL.iter().map(|q| q.as_str()).collect();
+    d.set_item("models", models)?;
+    d.set_item("insolation_quantities", quantities)?;
+    Ok(d)
 }
 
 /// The `_milank` extension module.
@@ -333,9 +586,11 @@ fn _milank(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(obliquity_map, m)?)?;
     m.add_function(wrap_pyfunction!(compare, m)?)?;
     m.add_function(wrap_pyfunction!(insolation, m)?)?;
-    m.add_function(wrap_pyfunction!(cassini_csv, m)?)?;
-    m.add_function(wrap_pyfunction!(spectrum_csv, m)?)?;
-    m.add_function(wrap_pyfunction!(json_to_toml, m)?)?;
+    m.add_function(wrap_pyfunction!(stellar_flux, m)?)?;
+    m.add_function(wrap_pyfunction!(cassini, m)?)?;
+    m.add_function(wrap_pyfunction!(spectrum, m)?)?;
+    m.add_function(wrap_pyfunction!(read_run_table, m)?)?;
+    m.add_function(wrap_pyfunction!(spellings, m)?)?;
     m.add("MilankError", m.py().get_type_bound::<MilankError>())?;
     m.add("RunStopped", m.py().get_type_bound::<RunStopped>())?;
     m.add(

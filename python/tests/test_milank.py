@@ -3,6 +3,7 @@ numbers are shortest round-trip, so float() recovers them exactly: results must 
 bit for bit), bad input, and Ctrl-C."""
 
 import csv
+import json
 import os
 import signal
 import subprocess
@@ -27,6 +28,19 @@ def cli(*args):
 
 def cli_run(case, out, *extra):
     cli("run", case, "--out", out, "--quiet", "--force", *extra)
+
+
+def parse_csv(text):
+    """The CLI's CSV text as {column: array} (empty cells NaN, text columns as lists)."""
+    rows = list(csv.reader(text.strip().splitlines()))
+    out = {}
+    for i, h in enumerate(rows[0]):
+        cells = [r[i] for r in rows[1:]]
+        try:
+            out[h] = np.array([float(x) if x != "" else np.nan for x in cells])
+        except ValueError:
+            out[h] = cells
+    return out
 
 
 def read_csv(path):
@@ -133,10 +147,18 @@ def test_insolation_equals_the_cli():
         cli("insolation", os.path.join(d, "o"), "--body", "f", "--out", os.path.join(d, "i"),
             "--quiet", "--quantity", "annual", "--latitudes", "-90:90:7")
         want = read_csv(os.path.join(d, "i", "insolation.csv"))["insolation_w_m2"].reshape(-1, 7)
-    t, lats, got = milank.insolation(K62, "f", "annual", np.linspace(-90, 90, 7), years=5000)
+        # The same run directory: both read its table back, so equal bit for bit.
+        t, lats, from_dir = milank.insolation(os.path.join(d, "o"), "f", "annual",
+                                              np.linspace(-90, 90, 7))
+        assert np.array_equal(from_dir, want)
+    t, lats, got = milank.insolation(milank.run(K62, years=5000), "f", "annual",
+                                     np.linspace(-90, 90, 7))
     assert got.shape == want.shape == (51, 7)
     # The CLI reads the angles back from the CSV in degrees: equal to rounding.
     assert np.allclose(got, want, rtol=1e-12, atol=0)
+    with pytest.raises(ValueError) as e:
+        milank.insolation(milank.run(K62, years=5000), "f", "caloric-summer")
+    assert all(q in str(e.value) for q in milank.INSOLATION_QUANTITIES)
 
 
 def test_eigen_amplitudes_cassini_and_spectrum_equal_the_cli():
@@ -145,10 +167,72 @@ def test_eigen_amplitudes_cassini_and_spectrum_equal_the_cli():
     assert np.array_equal(e["inc_amplitude_deg"][4], np.array([float(l.split(",")[4]) for l in out]))
     c = milank.cassini(K62, "f", [0.5, 1.0, 2.0])
     want = cli("cassini", K62, "--body", "f", "--periods", "0.5:2:3").stdout
-    assert np.array_equal(c["theta2_deg"], milank._parse_csv(want)["theta2_deg"], equal_nan=True)
+    assert np.array_equal(c["theta2_deg"], parse_csv(want)["theta2_deg"], equal_nan=True)
     with tempfile.TemporaryDirectory() as d:
         cli_run(K62, os.path.join(d, "o"), "--years", "20000")
         res = milank.run(K62, years=20000)
-        s_cli = milank._parse_csv(cli("spectrum", os.path.join(d, "o"), "--body", "f").stdout)
+        s_cli = parse_csv(cli("spectrum", os.path.join(d, "o"), "--body", "f").stdout)
         for s in (milank.spectrum(res, "f"), milank.spectrum(os.path.join(d, "o"), "f")):
-            assert np.array_equal(s["freq_arcsec_yr"], s_cli["freq_arcsec_yr"], equal_nan=True)
+            assert list(s) == list(s_cli)
+            assert s["series"] == s_cli["series"]
+            for col in ("rank", "freq_arcsec_yr", "amplitude", "period_yr"):
+                assert np.array_equal(s[col], s_cli[col], equal_nan=True), col
+
+
+def test_a_typo_in_a_case_dict_gets_the_cli_message():
+    """A dict goes to the same case reader as a file: same "did you mean" message."""
+    import tomllib
+    with open(K62, "rb") as f:
+        tables = tomllib.load(f)
+    tables["run"]["outpt_years"] = tables["run"].pop("output_years")
+    with tempfile.TemporaryDirectory() as d:
+        bad = os.path.join(d, "bad.toml")
+        with open(K62) as f:
+            text = f.read().replace("output_years", "outpt_years", 1)
+        assert "outpt_years" in text
+        with open(bad, "w") as f:
+            f.write(text)
+        p = subprocess.run([BIN, "run", bad, "--out", os.path.join(d, "o")],
+                           capture_output=True, text=True)
+        assert p.returncode == 2
+        cli_msg = p.stderr.strip().removeprefix("milank: error: ")
+    with pytest.raises(ValueError) as e:
+        milank.run(tables)
+    py_msg = str(e.value)
+    assert "did you mean" in cli_msg and "output_years" in cli_msg, cli_msg
+    # The messages differ only in the file they name.
+    assert py_msg.replace("<dict>.toml", "F").replace(os.getcwd() + "/", "") == \
+        cli_msg.replace(bad, "F").replace(os.path.join(d, ""), ""), (py_msg, cli_msg)
+
+
+def test_result_summary_equals_summary_json_key_for_key():
+    with tempfile.TemporaryDirectory() as d:
+        cli_run(K62, os.path.join(d, "o"), "--years", "5000")
+        with open(os.path.join(d, "o", "summary.json")) as f:
+            want = json.load(f)
+    got = milank.run(K62, years=5000).summary
+
+    def keys(v, prefix=""):
+        if isinstance(v, dict):
+            out = set()
+            for k, x in v.items():
+                out |= {prefix + k} | keys(x, prefix + k + ".")
+            return out
+        return set()
+
+    assert keys(got) == keys(want)
+    volatile = {"run_time_s", "provenance"}
+    for k in want:
+        if k not in volatile:
+            assert got[k] == want[k], k
+    assert got["provenance"]["case_sha256"] == want["provenance"]["case_sha256"]
+    assert got["provenance"]["milank_version"] == want["provenance"]["milank_version"]
+
+
+def test_progress_reaches_the_callback_as_a_text_bar():
+    """Without tqdm, progress is a text bar on standard error (notebooks show it too)."""
+    code = ("import sys, milank; sys.modules['tqdm'] = None; "
+            "milank.run(sys.argv[1], model='rd4', years=2e5, progress=True)")
+    p = subprocess.run([sys.executable, "-c", code, K62], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    assert "100%" in p.stderr and "milank run [" in p.stderr, p.stderr

@@ -1,13 +1,11 @@
 //! `milank compare CASE --out DIR`: the case under LL2, RD4 and N-body, compared
-//! ([`crate::analysis::compare`]), the report written ([`crate::report::compare`]); exit 6
+//! ([`milank::analysis::compare`]), the report written ([`milank_report::compare`]); exit 6
 //! when a tolerance of the case's `[compare]` is exceeded.
 
 use std::path::PathBuf;
 
-use crate::analysis::compare::{compare_system, tolerance_error, Comparison};
-use crate::case::Case;
-use crate::error::Result;
-use crate::io::peers::read_rebound_freqs;
+use milank::analysis::compare::tolerance_error;
+use milank::error::Result;
 
 use super::SpanArgs;
 
@@ -27,37 +25,14 @@ pub struct Args {
     pub quiet: bool,
 }
 
-/// The comparison of a case: its system under the three models with its `[compare]`
-/// tolerances and the REBOUND peers file of the case, if one exists
-/// ([`crate::io::peers`]).
-pub fn compare_case(c: &Case, progress: bool) -> Result<Comparison> {
-    let sys = c.prepare()?;
-    let mut peer_warnings = Vec::new();
-    let peers = read_rebound_freqs(&c.path, &mut peer_warnings);
-    let mut cmp = compare_system(
-        &sys,
-        &c.run,
-        c.compare.clone().unwrap_or_default(),
-        peers.as_ref(),
-        &c.warnings,
-        progress,
-    )
-    .map_err(|e| e.in_file(&c.path))?;
-    peer_warnings.append(&mut cmp.warnings);
-    cmp.warnings = peer_warnings;
-    cmp.case_name = c.name.clone();
-    cmp.case_file = c.path.clone();
-    Ok(cmp)
-}
-
 /// Runs `compare`.
 pub fn execute(a: Args) -> Result<()> {
     let c = super::load_case(&a.case, None, &a.span)?;
     let out = super::open_output(&a.out, &c.path)?;
-    let mut cmp = compare_case(&c, !a.quiet)?;
+    let mut cmp = c.compare(&mut crate::progress::bar(!a.quiet, c.run.years))?;
     super::print_warnings(&cmp.warnings);
-    let mut files = crate::report::compare::render(&mut cmp)?;
-    files.push(super::case_copy(&c)?);
+    let mut files = milank_report::compare::render(&mut cmp)?;
+    files.push(c.copy_file()?);
     let dir = super::write_output(out, &files)?;
     let partial = format!(
         "the comparison of the output up to then is in {}",

@@ -4,12 +4,12 @@ use std::path::PathBuf;
 
 use serde_json::json;
 
-use crate::case::RunOverrides;
-use crate::constants::DEG_PER_RAD;
-use crate::error::Result;
-use crate::io::fmt_f64;
-use crate::orbit::ll2::LaplaceLagrange;
-use crate::system::System;
+use milank::case::RunOverrides;
+use milank::constants::DEG_PER_RAD;
+use milank::error::Result;
+use milank::io::fmt_f64;
+use milank::orbit::ll2::LaplaceLagrange;
+use milank::system::System;
 
 /// Arguments of `eigen`.
 #[derive(clap::Args, Debug)]
@@ -26,7 +26,7 @@ pub struct Args {
 
 /// Runs `eigen`.
 pub fn execute(a: Args) -> Result<()> {
-    let c = crate::case::Case::from_file(&a.case, &RunOverrides::default())?;
+    let c = milank::case::Case::from_file(&a.case, &RunOverrides::default())?;
     super::print_warnings(&c.warnings);
     let sys = c.prepare()?;
     let text = eigen_text(&sys, a.body.as_deref(), a.json).map_err(super::body_error)?;

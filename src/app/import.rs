@@ -1,11 +1,11 @@
 //! `milank import VPL_IN --out CASE.toml [--drop-unsupported] [--force]`: a VPLanet run's
 //! input files (`vpl.in` and the body files it names, found beside it) as a milank case
-//! ([`crate::case::vplanet`]).
+//! ([`milank::case::vplanet`]).
 
 use std::path::{Path, PathBuf};
 
-use crate::case::vplanet::{import, HEADER};
-use crate::error::{Error, Result};
+use milank::case::vplanet::{import, HEADER};
+use milank::error::{Error, Result};
 
 /// Arguments of `import`.
 #[derive(clap::Args, Debug)]

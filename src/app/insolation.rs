@@ -1,5 +1,5 @@
 //! `milank insolation RUN_DIR --body NAME --out DIR`: the insolation of a body over a `run`
-//! output (Berger 1978; [`crate::analysis::insolation`]), at each output time and latitude.
+//! output (Berger 1978; [`milank::analysis::insolation`]), at each output time and latitude.
 //!
 //! The orbit (a, e, varpi) and spin (obliquity, psi) come from `RUN_DIR/<body>.csv`; the
 //! longitude of perihelion from the moving equinox is `varpi + psi`. The stellar flux at the
@@ -9,29 +9,40 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::analysis::insolation::{field, Geometry, Quantity};
-use crate::case::{Case, RunOverrides};
-use crate::constants::{DAYS_PER_YEAR, G_AU3_MSUN_YR2};
-use crate::error::{Error, Result};
-use crate::io::fmt_f64;
-use crate::io::run_table::RunTable;
-use crate::report::insolation::{render, Field};
+use milank::analysis::insolation::{field, Geometry, Quantity, QuantityName};
+use milank::case::{Case, RunOverrides};
+use milank::constants::{DAYS_PER_YEAR, G_AU3_MSUN_YR2};
+use milank::error::{Error, Result};
+use milank::io::fmt_f64;
+use milank::io::run_table::RunTable;
+use milank_report::insolation::{render, Field};
 
 /// The quantities of `--quantity`.
-#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
-pub enum QuantityArg {
-    /// Daily mean at `--solar-longitude` (or `--day`).
-    Daily,
-    /// The largest daily mean of the year (seed paper Fig. 19).
-    Peak,
-    /// Annual mean.
-    Annual,
-    /// Caloric summer half-year mean (the half year centred on the local summer solstice).
-    CaloricSummer,
-    /// Caloric winter half-year mean.
-    CaloricWinter,
-    /// Energy of the days above `--threshold` (Huybers 2006), GJ/m^2.
-    SummerEnergy,
+/// `--quantity`: the library's [`QuantityName`], spelled as there (the one definition of
+/// the spellings, shared with the case file and Python).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct QuantityArg(pub QuantityName);
+
+/// Every `--quantity` value, in the library's order.
+const QUANTITY_ARGS: [QuantityArg; 6] = {
+    let a = QuantityName::ALL;
+    [
+        QuantityArg(a[0]),
+        QuantityArg(a[1]),
+        QuantityArg(a[2]),
+        QuantityArg(a[3]),
+        QuantityArg(a[4]),
+        QuantityArg(a[5]),
+    ]
+};
+
+impl clap::ValueEnum for QuantityArg {
+    fn value_variants<'a>() -> &'a [Self] {
+        &QUANTITY_ARGS
+    }
+    fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
+        Some(clap::builder::PossibleValue::new(self.0.as_str()).help(self.0.description()))
+    }
 }
 
 /// Arguments of `insolation`.
@@ -49,7 +60,7 @@ pub struct Args {
     #[arg(long, default_value = "-90:90:181", allow_hyphen_values = true)]
     pub latitudes: String,
     /// The quantity.
-    #[arg(long, value_enum, default_value_t = QuantityArg::Peak)]
+    #[arg(long, value_enum, default_value_t = QuantityArg(QuantityName::Peak))]
     pub quantity: QuantityArg,
     /// For `daily`: true solar longitude from the vernal equinox, deg.
     #[arg(long, allow_hyphen_values = true)]
@@ -57,7 +68,7 @@ pub struct Args {
     /// For `daily`: days after the vernal equinox (of the body's year of 86400-s days).
     #[arg(long)]
     pub day: Option<f64>,
-    /// For `summer-energy`: the threshold, W/m^2 (Huybers 2006 uses 275 at 65 N).
+    /// For `summer_energy`: the threshold, W/m^2 (Huybers 2006 uses 275 at 65 N).
     #[arg(long, default_value_t = 275.0)]
     pub threshold: f64,
     /// Stellar flux at the semi-major axis, W/m^2 (overrides the case).
@@ -77,13 +88,13 @@ fn run_case(dir: &Path) -> Option<Case> {
         .as_ref()
         .and_then(|s| s["provenance"]["case_file"].as_str().map(PathBuf::from))
         .filter(|p| p.is_file());
-    let path = named.unwrap_or_else(|| dir.join(super::CASE_COPY));
+    let path = named.unwrap_or_else(|| dir.join(milank::io::provenance::CASE_COPY));
     Case::from_file(&path, &RunOverrides::default()).ok()
 }
 
 /// Runs `insolation`.
 pub fn execute(a: Args) -> Result<()> {
-    crate::system::validate_name("--body", &a.body)?;
+    milank::system::validate_name("--body", &a.body)?;
     let lats_deg = super::parse_linear("--latitudes", &a.latitudes)?;
     if lats_deg.iter().any(|l| !(-90.0..=90.0).contains(l)) {
         return Err(Error::Usage(format!(
@@ -113,7 +124,7 @@ pub fn execute(a: Args) -> Result<()> {
     let sys = case.as_ref().and_then(|c| c.prepare().ok());
     let j = sys.as_ref().and_then(|s| s.index_of(&a.body));
     if let Some(f) = a.flux {
-        crate::system::limits::FLUX_W_M2.check("", "--flux", f)?;
+        milank::system::limits::FLUX_W_M2.check("", "--flux", f)?;
     }
     let flux_at = |k: usize| -> Result<f64> {
         if let Some(f) = a.flux {
@@ -144,26 +155,15 @@ pub fn execute(a: Args) -> Result<()> {
                 * 86400.0
         }
     };
-    let quantity = match a.quantity {
-        QuantityArg::Daily => match (a.solar_longitude, a.day) {
-            (Some(l), None) => Quantity::DailyAtLongitude(l.to_radians()),
-            (None, Some(d)) => Quantity::DailyAtFraction(d * 86400.0 / year_s),
-            _ => {
-                return Err(Error::Usage(
-                    "--quantity daily needs exactly one of --solar-longitude DEG and --day D"
-                        .into(),
-                ))
-            }
-        },
-        QuantityArg::Peak => Quantity::Peak,
-        QuantityArg::Annual => Quantity::Annual,
-        QuantityArg::CaloricSummer => Quantity::CaloricSummer,
-        QuantityArg::CaloricWinter => Quantity::CaloricWinter,
-        QuantityArg::SummerEnergy => Quantity::SummerEnergy {
-            threshold_w_m2: a.threshold,
-            year_s,
-        },
-    };
+    let quantity = a
+        .quantity
+        .0
+        .quantity(a.solar_longitude, a.day, a.threshold, year_s)
+        .map_err(|_| {
+            Error::Usage(
+                "--quantity daily needs exactly one of --solar-longitude DEG and --day D".into(),
+            )
+        })?;
     let out = super::open_output(&a.out, &a.dir.join(format!("{}.csv", a.body)))?;
     let start = std::time::Instant::now();
     let geoms: Vec<Geometry> = (0..time.len())
@@ -184,7 +184,7 @@ pub fn execute(a: Args) -> Result<()> {
         eprintln!(
             "milank: insolation of {} ({:?}, {} times x {} latitudes) written to {} in {:.2} s",
             a.body,
-            a.quantity,
+            a.quantity.0,
             time.len(),
             lats_deg.len(),
             dir.display(),
@@ -206,7 +206,7 @@ fn output_files(
     compute_s: f64,
 ) -> Result<Vec<(String, Vec<u8>)>> {
     let energy = matches!(q, Quantity::SummerEnergy { .. });
-    let csv = crate::analysis::insolation::field_csv(q, time, lats_deg, values, fmt_f64);
+    let csv = milank::analysis::insolation::field_csv(q, time, lats_deg, values, fmt_f64);
     let mut climate = String::from(
         "time_yr,e,obliquity_deg,varpi_from_equinox_deg,climatic_precession,flux_w_m2\n",
     );
@@ -225,14 +225,7 @@ fn output_files(
         .iter()
         .map(|r| r.iter().map(|x| x.0).collect())
         .collect();
-    let name = match a.quantity {
-        QuantityArg::Daily => "daily-mean insolation",
-        QuantityArg::Peak => "peak daily insolation",
-        QuantityArg::Annual => "annual-mean insolation",
-        QuantityArg::CaloricSummer => "caloric summer insolation",
-        QuantityArg::CaloricWinter => "caloric winter insolation",
-        QuantityArg::SummerEnergy => "summer energy",
-    };
+    let name = a.quantity.0.description();
     let title = format!("{}: {name}", a.body);
     let unit = if energy { "GJ/m²" } else { "W/m²" };
     let field = Field {
@@ -245,7 +238,7 @@ fn output_files(
     let summary = serde_json::json!({
         "body": a.body,
         "run_dir": a.dir.display().to_string(),
-        "quantity": format!("{:?}", a.quantity),
+        "quantity": format!("{:?}", a.quantity.0),
         "solar_longitude_deg": a.solar_longitude,
         "day": a.day,
         "threshold_w_m2": (energy).then_some(a.threshold),
@@ -255,8 +248,8 @@ fn output_files(
         "flux_source": if a.flux.is_some() { "--flux" } else { "the run's case" },
         "method": "Berger (1978) daily mean; time averages by Kepler's second law; src/analysis/insolation.rs",
         "compute_s": compute_s,
-        "milank_version": crate::io::provenance::VERSION,
-        "git_commit": crate::io::provenance::git_commit(),
+        "milank_version": milank::io::provenance::VERSION,
+        "git_commit": milank::io::provenance::git_commit(),
     });
     let fig = render(&field)?;
     Ok(vec![

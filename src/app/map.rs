@@ -3,10 +3,10 @@
 
 use std::path::PathBuf;
 
-use crate::analysis::obliquity_map::{obliquity_map, MapGrid};
-use crate::error::Result;
-use crate::io::map_output::{cassini_csv, map_csv, map_json};
-use crate::report::map::render_map;
+use milank::analysis::obliquity_map::{obliquity_map, MapGrid};
+use milank::error::Result;
+use milank::io::map_output::{cassini_csv, map_csv, map_json};
+use milank_report::map::render_map;
 
 use super::SpanArgs;
 
@@ -70,9 +70,9 @@ pub fn execute(a: Args) -> Result<()> {
         ("map.png".to_string(), fig.png),
         (
             "map.json".to_string(),
-            map_json(&c.name, &c.path, &map, super::provenance_json(&c)).into_bytes(),
+            map_json(&c.name, &c.path, &map, c.provenance_json()).into_bytes(),
         ),
-        super::case_copy(&c)?,
+        c.copy_file()?,
     ];
     let dir = super::write_output(out, &files)?;
     if !a.quiet {

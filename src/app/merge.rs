@@ -1,11 +1,11 @@
 //! `milank merge DIR... --out DIR`: joins the shard directories of one sweep (`milank sweep
 //! --shard I/N`) into one directory whose `points.csv` is that of an unsharded run, byte for
-//! byte ([`crate::io::sweep_output::merge`] says what is refused).
+//! byte ([`milank::io::sweep_output::merge`] says what is refused).
 
 use std::path::PathBuf;
 
-use crate::error::{Error, Result};
-use crate::io::sweep_output::{merge, IDENTITY, JOURNAL, POINTS};
+use milank::error::{Error, Result};
+use milank::io::sweep_output::{merge, IDENTITY, JOURNAL, POINTS};
 
 /// Arguments of `merge`.
 #[derive(clap::Args, Debug)]
@@ -75,8 +75,8 @@ pub fn execute(a: Args) -> Result<()> {
         ),
         ("sweep.toml".to_string(), read(&first.join("sweep.toml"))?),
         (
-            super::CASE_COPY.to_string(),
-            read(&first.join(super::CASE_COPY))?,
+            milank::io::provenance::CASE_COPY.to_string(),
+            read(&first.join(milank::io::provenance::CASE_COPY))?,
         ),
     ];
     let dir = super::write_output(out, &files)?;

@@ -1,7 +1,7 @@
 //! The application layer: one module per command of the `milank` program, each with its
 //! arguments (clap) and its work, on top of the library. `src/main.rs` only parses the
 //! command line, calls [`Command::execute`] and maps the error to its exit status
-//! ([`crate::Error::exit_code`]).
+//! ([`milank::Error::exit_code`]).
 //!
 //! Words of the command line (`--out`, `--body`) appear in messages here and nowhere below.
 
@@ -18,11 +18,11 @@ pub mod sweep;
 
 use std::path::{Path, PathBuf};
 
-use crate::case::{Case, RunOverrides};
-use crate::error::{Error, Result};
-use crate::io::{OutputDir, Replace};
-use crate::simulate::Model;
-use crate::warning::Warning;
+use milank::case::{Case, RunOverrides};
+use milank::error::{Error, Result};
+use milank::io::{OutputDir, Replace};
+use milank::simulate::Model;
+use milank::warning::Warning;
 
 /// The commands.
 #[derive(clap::Subcommand, Debug)]
@@ -267,32 +267,4 @@ pub fn new_warnings(all: &[Warning], printed: &[Warning]) -> Vec<Warning> {
         .filter(|w| !printed.contains(w))
         .cloned()
         .collect()
-}
-
-/// Where an output came from: milank's version and commit, the case file and its SHA-256
-/// (and that of a state-vector CSV it names), the command line.
-pub fn provenance_json(case: &Case) -> serde_json::Value {
-    use crate::io::provenance::{file_sha256, git_commit, VERSION};
-    serde_json::json!({
-        "milank_version": VERSION,
-        "git_commit": git_commit(),
-        "case_file": case.path.display().to_string(),
-        "case_sha256": file_sha256(&case.path),
-        "command_line": std::env::args().collect::<Vec<_>>(),
-        "copied_case": CASE_COPY,
-        "note": "the copied case is the file as given; --set values on the command line \
-                 were applied on top of it",
-    })
-}
-
-/// The name of the copy of the case file written beside the outputs.
-pub const CASE_COPY: &str = "case.toml";
-
-/// The case file's text, to be written as [`CASE_COPY`] beside the outputs.
-pub fn case_copy(case: &Case) -> Result<(String, Vec<u8>)> {
-    let bytes = std::fs::read(&case.path).map_err(|e| Error::Io {
-        path: case.path.clone(),
-        source: e,
-    })?;
-    Ok((CASE_COPY.to_string(), bytes))
 }

@@ -1,13 +1,13 @@
 //! `milank run CASE --out DIR`: runs a case and writes `DIR/<body>.csv`, the figure of each
-//! body `DIR/<body>.svg` and `.png` (unless `--no-plots`; [`crate::report::run`]) and
+//! body `DIR/<body>.svg` and `.png` (unless `--no-plots`; [`milank_report::run`]) and
 //! `DIR/summary.json` (README.md, "Commands").
 
 use std::path::PathBuf;
 
-use crate::analysis::distrot_outputs;
-use crate::error::Result;
-use crate::io::run_output::{summary_json, write_body_csv_extra};
-use crate::simulate::RunResult;
+use milank::analysis::distrot_outputs;
+use milank::error::Result;
+use milank::io::run_output::write_body_csv_extra;
+use milank::simulate::RunResult;
 
 use super::SpanArgs;
 
@@ -48,21 +48,22 @@ pub fn execute(a: Args) -> Result<()> {
         "csv" => false,
         "vplanet" => true,
         f => {
-            return Err(crate::Error::Usage(format!(
+            return Err(milank::Error::Usage(format!(
                 "--format {f}: not one of csv, vplanet"
             )))
         }
     };
     let c = super::load_case(&a.case, model, &a.span)?;
     let sys = c.prepare()?;
-    crate::simulate::check_output_size(&sys, &c.run).map_err(|e| e.in_file(&c.path))?;
+    milank::simulate::check_output_size(&sys, &c.run).map_err(|e| e.in_file(&c.path))?;
     let out = super::open_output(&a.out, &c.path)?;
     if c.insolation.is_some() {
         check_flux(&c, &sys)?;
     }
     let before = c.preflight_warnings(&sys);
     super::print_warnings(&before);
-    let res = c.run_prepared(&sys, !a.quiet)?;
+    let res =
+        c.run_prepared_with_progress(&sys, &mut crate::progress::bar(!a.quiet, c.run.years))?;
     super::print_warnings(&super::new_warnings(&res.warnings, &before));
     for (j, b) in res.bodies.iter().enumerate() {
         let extra = match (a.distrot_columns, &b.spin) {
@@ -88,18 +89,16 @@ pub fn execute(a: Args) -> Result<()> {
     }
     let mut files: Vec<(String, Vec<u8>)> = Vec::new();
     if !a.no_plots {
-        files.extend(crate::report::run::run_figures(&c.name, &res)?);
+        files.extend(milank_report::run::run_figures(&c.name, &res)?);
     }
     if vplanet_format {
         files.extend(vplanet_files(&c, &sys, &res)?);
     }
-    let mut summary = summary_json(&c.name, &c.path, &res);
-    summary["provenance"] = super::provenance_json(&c);
-    summary["derived"] = derived_json(&sys, &res)?;
+    let summary = c.summary_json(&sys, &res)?;
     let summary = serde_json::to_string_pretty(&summary)
         .expect("summary.json holds only strings and numbers");
     files.push(("summary.json".into(), summary.into_bytes()));
-    files.push(super::case_copy(&c)?);
+    files.push(c.copy_file()?);
     let dir = super::write_output(out, &files)?;
     if let Some(e) = res.stop_error(&format!(
         "the output up to then is in {} (summary.json has \"complete\": false)",
@@ -124,11 +123,11 @@ pub fn execute(a: Args) -> Result<()> {
 /// default one (system named after the case, years, au, degrees); columns milank does not
 /// compute are named on standard error.
 fn vplanet_files(
-    c: &crate::case::Case,
-    sys: &crate::system::System,
+    c: &milank::case::Case,
+    sys: &milank::system::System,
     res: &RunResult,
 ) -> Result<Vec<(String, Vec<u8>)>> {
-    use crate::io::vplanet_forward::{forward_files, ForwardLayout};
+    use milank::io::vplanet_forward::{forward_files, ForwardLayout};
     let layout = c.vplanet.clone().unwrap_or_else(|| ForwardLayout {
         system_name: c.name.replace(|ch: char| !ch.is_ascii_alphanumeric(), "_"),
         ..Default::default()
@@ -152,48 +151,12 @@ fn vplanet_files(
     Ok(files)
 }
 
-/// Every quantity of the run the user did not give: per spin body the J2 used and the
-/// precession constant alpha at the initial orbit (seed paper Eqs. 25, 29), the
-/// integrator tolerance, and for N-body the step and the averaging block.
-pub fn derived_json(sys: &crate::system::System, res: &RunResult) -> Result<serde_json::Value> {
-    use crate::constants::ARCSEC_PER_RAD;
-    let mut spins = serde_json::Map::new();
-    for (j, b) in sys.bodies.iter().enumerate() {
-        if b.spin.is_none() {
-            continue;
-        }
-        let (p, _) = crate::simulate::spin_params(sys, j)?;
-        let el = &b.elements;
-        spins.insert(
-            b.name.clone(),
-            serde_json::json!({
-                "rot_period_days": p.physics.rot_period_days,
-                "j2": p.j2_effective(),
-                "j2_rule": if p.physics.j2.is_some() { "given" } else { "hydrostatic (seed paper Eq. 25, Venus floor)" },
-                "moi": p.physics.moi,
-                "constants": p.physics.constants.name(),
-                "precession_constant_arcsec_yr": p.precession_constant_rad_yr(el.a_au, el.e) * ARCSEC_PER_RAD,
-                "forced_precession_arcsec_yr": p.physics.forced_precession_arcsec_yr,
-                "obliquity0_deg": p.obliquity0_rad.to_degrees(),
-            }),
-        );
-    }
-    let s = &res.settings;
-    Ok(serde_json::json!({
-        "spins": spins,
-        "tolerance": s.tolerance,
-        "plane": match s.plane { crate::system::Plane::Invariable => "invariable", crate::system::Plane::Input => "input" },
-        "nbody_dt_days": res.nbody.as_ref().map(|d| d.dt_days),
-        "nbody_filter_years": res.nbody.as_ref().map(|d| d.filter_years),
-    }))
-}
-
 /// `[insolation]` needs the stellar flux of every spin body: refused before the run when
 /// neither the body's `flux_w_m2` nor the star's `luminosity_lsun` is given.
-fn check_flux(c: &crate::case::Case, sys: &crate::system::System) -> Result<()> {
+fn check_flux(c: &milank::case::Case, sys: &milank::system::System) -> Result<()> {
     for (j, b) in sys.bodies.iter().enumerate() {
         if b.spin.is_some() && sys.flux_at_w_m2(j, b.elements.a_au).is_none() {
-            return Err(crate::Error::Config {
+            return Err(milank::Error::Config {
                 file: c.path.clone(),
                 key: "insolation".into(),
                 message: format!(
@@ -209,11 +172,11 @@ fn check_flux(c: &crate::case::Case, sys: &crate::system::System) -> Result<()> 
 
 /// `<body>_insolation.csv` of every spin body for a case's `[insolation]`.
 fn insolation_tables(
-    sys: &crate::system::System,
+    sys: &milank::system::System,
     res: &RunResult,
-    req: &crate::analysis::insolation::Request,
+    req: &milank::analysis::insolation::Request,
 ) -> Vec<(String, String)> {
-    use crate::analysis::insolation::{field, field_csv, Geometry, Quantity};
+    use milank::analysis::insolation::{field, field_csv, Geometry, Quantity};
     let mut out = Vec::new();
     for (j, b) in res.bodies.iter().enumerate() {
         let Some(geoms) = Geometry::of_series(b) else {
@@ -222,7 +185,7 @@ fn insolation_tables(
         let q = match req.quantity {
             Quantity::SummerEnergy { threshold_w_m2, .. } => Quantity::SummerEnergy {
                 threshold_w_m2,
-                year_s: sys.period_yr(j) * crate::constants::DAYS_PER_YEAR * 86400.0,
+                year_s: sys.period_yr(j) * milank::constants::DAYS_PER_YEAR * 86400.0,
             },
             other => other,
         };
@@ -236,7 +199,7 @@ fn insolation_tables(
         let times: Vec<f64> = b.orbit.iter().map(|o| o.t_yr).collect();
         out.push((
             format!("{}_insolation.csv", b.name),
-            field_csv(q, &times, &req.latitudes_deg, &values, crate::io::fmt_f64),
+            field_csv(q, &times, &req.latitudes_deg, &values, milank::io::fmt_f64),
         ));
     }
     out

@@ -1,6 +1,6 @@
 //! `milank sweep SWEEP.toml --out DIR [--shard I/N] [--threads N] [--quiet]`: a parameter
-//! sweep ([`crate::case::sweep`] reads the file, [`crate::analysis::sweep`] measures each
-//! point, [`crate::io::sweep_output`] writes `DIR` point by point so that a killed sweep
+//! sweep ([`milank::case::sweep`] reads the file, [`milank::analysis::sweep`] measures each
+//! point, [`milank::io::sweep_output`] writes `DIR` point by point so that a killed sweep
 //! resumes with the same command).
 
 use std::path::PathBuf;
@@ -8,16 +8,16 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use crate::analysis::sweep::{
+use milank::analysis::sweep::{
     differences, evaluate, evaluate_block, Measure, ModelOutcome, Shard, SharedOrbit, SWEEP_LANES,
 };
-use crate::case::sweep::SweepFile;
-use crate::error::{Error, Result};
-use crate::io::fmt_f64;
-use crate::io::provenance::{git_commit, sha256_hex, VERSION};
-use crate::io::sweep_output::{SweepDir, SweepIdentity};
-use crate::simulate::{preflight_warnings, Model};
-use crate::warning::Warning;
+use milank::case::sweep::SweepFile;
+use milank::error::{Error, Result};
+use milank::io::fmt_f64;
+use milank::io::provenance::{git_commit, sha256_hex, VERSION};
+use milank::io::sweep_output::{SweepDir, SweepIdentity};
+use milank::simulate::{preflight_warnings, Model};
+use milank::warning::Warning;
 
 /// Arguments of `sweep`.
 #[derive(clap::Args, Debug)]
@@ -165,7 +165,7 @@ pub fn execute(a: Args) -> Result<()> {
     );
     dir.write_file("sweep.json", json.as_bytes())?;
     dir.write_file("sweep.toml", sweep.text.as_bytes())?;
-    dir.write_file(super::CASE_COPY, sweep.base_text.as_bytes())?;
+    dir.write_file(milank::io::provenance::CASE_COPY, sweep.base_text.as_bytes())?;
     if !a.no_plots && shard.count == 1 {
         write_figures(&dir, &sweep, &measure, &base_sys)?;
     }
@@ -197,10 +197,10 @@ fn write_figures(
     dir: &SweepDir,
     sweep: &SweepFile,
     measure: &Measure,
-    base_sys: &crate::system::System,
+    base_sys: &milank::system::System,
 ) -> Result<()> {
-    use crate::report::sweep::{sweep_figures, Plotted};
-    let path = dir.path().join(crate::io::sweep_output::POINTS);
+    use milank_report::sweep::{sweep_figures, Plotted};
+    let path = dir.path().join(milank::io::sweep_output::POINTS);
     let text = std::fs::read_to_string(&path).map_err(|e| Error::Io {
         path: path.clone(),
         source: e,
@@ -259,10 +259,10 @@ fn write_figures(
         && axes[1].key == spin_key("obliquity_deg")
     {
         let j = measure.body;
-        let ll = crate::orbit::ll2::LaplaceLagrange::from_system(base_sys)?;
-        let (p, _) = crate::simulate::spin_params(base_sys, j)?;
+        let ll = milank::orbit::ll2::LaplaceLagrange::from_system(base_sys)?;
+        let (p, _) = milank::simulate::spin_params(base_sys, j)?;
         cassini =
-            crate::analysis::obliquity_map::cassini_curves(base_sys, j, &ll, &p, &axes[0].values)?;
+            milank::analysis::obliquity_map::cassini_curves(base_sys, j, &ll, &p, &axes[0].values)?;
         if let Some(s) = &base_sys.bodies[j].spin {
             side = if (s.psi + base_sys.bodies[j].elements.longa).cos() >= 0.0 {
                 1.0
@@ -335,7 +335,7 @@ fn check_points(
             let mut w = case.warnings.clone();
             for m in &measure.models {
                 let s = case.run.with_model(*m);
-                crate::simulate::check_output_size(&sys, &s)?;
+                milank::simulate::check_output_size(&sys, &s)?;
                 w.extend(preflight_warnings(&sys, &s));
             }
             Ok(w)
@@ -422,7 +422,7 @@ fn block_rows(plan: &Plan, block: &[usize]) -> Result<Vec<String>> {
             Some(shared) => {
                 measure.body = systems[0].spin_body(&sweep.body)?;
                 let settings = cases[0].run.with_model(*m);
-                let refs: Vec<&crate::system::System> = systems.iter().collect();
+                let refs: Vec<&milank::system::System> = systems.iter().collect();
                 for (o, r) in outcomes
                     .iter_mut()
                     .zip(evaluate_block(&refs, &settings, &measure, shared)?)
@@ -498,7 +498,7 @@ fn sweep_json(
         "base_case": sweep.base_path.display().to_string(),
         "sweep_sha256": identity.hash,
         "copied_sweep": "sweep.toml",
-        "copied_case": super::CASE_COPY,
+        "copied_case": milank::io::provenance::CASE_COPY,
         "command_line": std::env::args().collect::<Vec<_>>(),
         "body": sweep.body,
         "models": models,

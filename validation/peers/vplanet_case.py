@@ -237,7 +237,7 @@ def spin_options(b, model, dynellip_mode):
         lines += ["bCalcDynEllip 1    # VPLanet's CalcDynEllipEq (solar-day nu_E)"]
     else:
         j2 = hydrostatic_j2(s["rot_period_days"], b["radius_rearth"], mass_mearth)
-        lines += ["bCalcDynEllip 0", f"dDynEllip {j2 / moi!r}    # paper Eq. 20: J2={j2!r}"]
+        lines += ["bCalcDynEllip 0", f"dDynEllip {j2 / moi!r}    # paper Eq. 25: J2={j2!r}"]
         notes.append(f"{b['name']}: J2 = {j2:.6e}, dDynEllip = J2/moi = {j2 / moi:.6e}")
     if "forced_precession_arcsec_yr" in s:
         rate = s["forced_precession_arcsec_yr"] / ARCSEC_PER_RAD / YEAR_S

@@ -1,0 +1,1025 @@
+//! VPLanet input files (`vpl.in` and its body files) read into a milank case file.
+//!
+//! VPLanet (Barnes et al. 2020, PASP 132, 024502) is the code of the seed paper: its DistOrb
+//! module is the secular orbit model (`sOrbitModel rd4 | ll2`) and DistRot the obliquity
+//! model. A run is a primary file (`vpl.in`: system name, units, span, output cadence,
+//! `saBodyFiles`) and one file per body, the central body first. [`import`] reads them, maps
+//! every DistOrb and DistRot option and the system options they depend on onto the keys of
+//! a milank case (`docs/case-file.md`), and writes a commented case a person can edit,
+//! with `[run] constants = "vplanet"` ([`crate::system::conventions`]) so that the same
+//! numbers mean the same physics.
+//!
+//! # The file format (VPLanet's `src/options.c`)
+//! A line is an option name and its values, separated by white space; `#` starts a
+//! comment; an array option (`sa...`) continues on the next line when its last value is
+//! `$`. Unit words are matched on their first letter, in any case (`sUnitMass`: g(ram),
+//! k(g), s(olar), E(arth), J(upiter), N(eptune); `sUnitLength`: c(m), m, k(m), s(olar
+//! radius), E(arth radius), J(upiter radius), A(U); `sUnitTime`: s(ec), d(ay), y(ear),
+//! M(yr), G(yr); `sUnitAngle`: r(ad), d(eg)). Units set in `vpl.in` apply to every body
+//! file unless the body file sets its own. VPLanet's defaults (no unit given) are grams,
+//! cm, seconds and radians.
+//!
+//! # Negative values
+//! For some options VPLanet reads a negative number as "this many of the option's own
+//! unit" (`cNeg` / `dNeg` of the option in `src/options.c`), whatever the unit words say:
+//!
+//! | option | negative value means |
+//! | --- | --- |
+//! | `dMass` | Earth masses |
+//! | `dRadius` | Earth radii |
+//! | `dSemi` | au |
+//! | `dRotPeriod` | days |
+//!
+//! For every other option read here a negative value is an error in VPLanet, and here:
+//! `dRotRate`, `dStopTime`, `dOutputTime` must be non-negative; the angles `dObliquity`,
+//! `dInc` must lie in [0, 180] deg (or [0, pi] rad) and `dLongA`, `dLongP`, `dArgP`,
+//! `dPrecA` in [0, 360] deg (or [0, 2 pi]); `dEcc` and `dDynEllip` in [0, 1).
+//!
+//! # Mapping (option -> case key)
+//! - `sSystemName` -> `name`; the central body's `dMass` -> `[star] mass_msun`.
+//! - `dMass` (default 1 Earth mass) -> `mass_mearth`, `mass_mjup` or `mass_msun` in the unit
+//!   the file used (kg, g and Neptune masses are converted to `mass_msun` with VPLanet's
+//!   solar mass); `dSemi` -> `a_au`; `dEcc` -> `e`; `dInc` -> `inc_deg`; `dLongA` ->
+//!   `longa_deg`; `dLongP`, or `dArgP` + `dLongA`, -> `varpi_deg`; `dMeanA` ->
+//!   `mean_anomaly_deg`; `bGRCorr` -> `gr`.
+//! - `sOrbitModel` (any body file; default rd4) -> `[run] model`; `bInvPlane 1` ->
+//!   `plane = "invariable"`, else `"input"` (VPLanet's default 0). VPLanet's own invariable
+//!   plane rotation (`inv_plane`) is not milank's smallest rotation; longitudes may differ
+//!   by a constant.
+//! - `dStopTime` with `bDoForward` -> `years`; with `bDoBackward` -> `-years`;
+//!   `dOutputTime` -> `output_years`.
+//! - A body with `distrot` gets `[body.spin]`: `dObliquity` (default 0) ->
+//!   `obliquity_deg`; `dPrecA` (default 0) -> `precession_angle_deg` (VPLanet's precession
+//!   angle has milank's origin: `Xobl = sin(eps) cos(pA)`, `Yobl = sin(eps) sin(pA)` are
+//!   milank's zeta, xi, and both advance as +R(eps)); `dRotPeriod` (default 1 day) or
+//!   `dRotRate` -> `rot_period_days`; `dRadius` (default 1 Earth radius) ->
+//!   `radius_rearth`; `dSpecMomInertia` (default 0.33) -> `moi`; `bCalcDynEllip 1` -> no
+//!   `j2` (VPLanet's hydrostatic scaling, the `vplanet` profile), else `dDynEllip` (default
+//!   0.00328) -> `j2 = dDynEllip x moi` (DistRot's torque uses J2 / (C/MR^2));
+//!   `bForcePrecRate 1` -> `forced_precession_arcsec_yr` from `dPrecRate` (rad/s, read
+//!   without unit conversion; default 7.7261e-12).
+//! - Options with no effect on DistOrb/DistRot results (output and log settings, VPLanet's
+//!   step control `dEta` / `bVarDt` / `dTimeStep`: milank's integrators have their own
+//!   error control) are listed in the case's header as not needed.
+//! - Any other module in `saModules` (EqTide, POISE, stellar, ...) and any option this
+//!   reader does not know are [`Unsupported`]: [`import`] fails unless they are dropped.
+
+use std::path::{Path, PathBuf};
+
+use super::reader::{Ctx, Table};
+use crate::constants::{ARCSEC_PER_RAD, AU_M, DAYS_PER_YEAR, REARTH_M};
+use crate::error::{Error, Result};
+use crate::io::vplanet_forward::ForwardLayout;
+use crate::system::conventions::{
+    VPLANET_MEARTH_KG, VPLANET_MJUP_KG, VPLANET_MNEP_KG, VPLANET_MSUN_KG, VPLANET_RJUP_M,
+    VPLANET_RSUN_M,
+};
+
+/// Seconds per (Julian) year, VPLanet's `YEARSEC`.
+const YEAR_S: f64 = DAYS_PER_YEAR * 86_400.0;
+
+/// The first line of every case this module writes (the mark that milank wrote the file).
+pub const HEADER: &str = "# milank case imported from VPLanet input files by `milank import`";
+
+/// One option line of a VPLanet input file.
+#[derive(Debug, Clone, PartialEq)]
+struct Opt {
+    name: String,
+    values: Vec<String>,
+    line: usize,
+}
+
+/// A VPLanet input file, its options in file order.
+#[derive(Debug, Clone)]
+struct InFile {
+    path: PathBuf,
+    opts: Vec<Opt>,
+    /// Indices of the options read (the rest are reported).
+    used: std::cell::RefCell<Vec<bool>>,
+}
+
+/// Something of the input milank does not model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Unsupported {
+    /// The file.
+    pub file: PathBuf,
+    /// The option (or `saModules <module>`).
+    pub item: String,
+    /// What a milank run loses without it.
+    pub lost: String,
+}
+
+/// The result of an import.
+#[derive(Debug, Clone)]
+pub struct Import {
+    /// The case file's text.
+    pub toml: String,
+    /// What was dropped (empty unless dropping was allowed).
+    pub dropped: Vec<Unsupported>,
+    /// The system name (`sSystemName`), which names VPLanet's output files.
+    pub system_name: String,
+}
+
+/// What each module that milank does not have would have done.
+fn module_loss(m: &str) -> String {
+    let what = match m {
+        "eqtide" => "tidal evolution of rotation, semi-major axis and eccentricity (tidal locking, tidal heating)",
+        "stellar" => "stellar evolution (radius, luminosity, rotation of the star)",
+        "poise" => "the energy-balance climate and ice sheets",
+        "atmesc" => "atmospheric escape",
+        "radheat" | "thermint" | "magmoc" => "interior heating and thermal evolution",
+        "binary" => "circumbinary orbits",
+        "galhabit" => "galactic tides and stellar encounters",
+        "spinbody" => "the N-body orbit integration of VPLanet (use milank's model = \"nbody\" instead)",
+        "flare" => "stellar flares",
+        _ => "a VPLanet module unknown to this importer",
+    };
+    format!("module {m}: {what}")
+}
+
+/// Options that change nothing in a DistOrb/DistRot run (output, logging, step control,
+/// settings of quantities DistOrb/DistRot never read); listed as not needed.
+const INERT: &[&str] = &[
+    "iVerbose",
+    "bOverwrite",
+    "bDoLog",
+    "iDigits",
+    "dMinValue",
+    "sUnitTemp",
+    "sColor",
+    "iSciNot",
+    "saOutputOrder",
+    "saGridOutput",
+    "bOutputLapl",
+    "bOutputEigen",
+    "dEta",
+    "bVarDt",
+    "dTimeStep",
+    "dDfcrit",
+    "dRadGyra",
+    "dAge",
+    "bHaltHillStab",
+    "bHaltCloseEnc",
+    "bOverrideMaxEcc",
+    "dHaltMaxEcc",
+];
+
+/// Options of a body without DistRot that VPLanet reads but DistOrb never uses (DistRot's
+/// own options on a body without DistRot are ignored by VPLanet too).
+const NOT_DISTROT_BODY_INERT: &[&str] = &[
+    "dRadius",
+    "dRotPeriod",
+    "dRotRate",
+    "dObliquity",
+    "dPrecA",
+    "bCalcDynEllip",
+    "dDynEllip",
+    "bForcePrecRate",
+    "dPrecRate",
+    "dSpecMomInertia",
+];
+
+impl InFile {
+    fn read(path: &Path) -> Result<InFile> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
+            path: path.to_path_buf(),
+            source: e,
+        })?;
+        let mut opts: Vec<Opt> = Vec::new();
+        let mut continuing = false;
+        for (i, raw) in text.lines().enumerate() {
+            let code = raw.split('#').next().unwrap_or("");
+            let mut toks: Vec<String> = code.split_whitespace().map(String::from).collect();
+            let more = match toks.last_mut() {
+                Some(t) if t.ends_with('$') => {
+                    t.pop();
+                    if t.is_empty() {
+                        toks.pop();
+                    }
+                    true
+                }
+                _ => false,
+            };
+            if continuing {
+                if let Some(o) = opts.last_mut() {
+                    o.values.extend(toks);
+                }
+            } else if let Some((name, vals)) = toks.split_first() {
+                opts.push(Opt {
+                    name: name.clone(),
+                    values: vals.to_vec(),
+                    line: i + 1,
+                });
+            }
+            continuing = more;
+        }
+        let n = opts.len();
+        Ok(InFile {
+            path: path.to_path_buf(),
+            opts,
+            used: std::cell::RefCell::new(vec![false; n]),
+        })
+    }
+
+    fn err(&self, o: &Opt, message: impl Into<String>) -> Error {
+        Error::Config {
+            file: self.path.clone(),
+            key: format!("{} (line {})", o.name, o.line),
+            message: message.into(),
+        }
+    }
+
+    /// The option `name` (marked as read); a repeated option is an error, as in VPLanet.
+    fn get(&self, name: &str) -> Result<Option<&Opt>> {
+        let mut found: Option<(usize, &Opt)> = None;
+        for (i, o) in self.opts.iter().enumerate() {
+            if o.name == name {
+                if found.is_some() {
+                    return Err(self.err(o, "given twice in this file"));
+                }
+                found = Some((i, o));
+            }
+        }
+        if let Some((i, _)) = found {
+            self.used.borrow_mut()[i] = true;
+        }
+        Ok(found.map(|(_, o)| o))
+    }
+
+    fn one<'a>(&self, o: &'a Opt) -> Result<&'a str> {
+        match o.values.as_slice() {
+            [v] => Ok(v),
+            _ => Err(self.err(o, format!("expected one value, found {}", o.values.len()))),
+        }
+    }
+
+    fn num(&self, name: &str) -> Result<Option<(f64, &Opt)>> {
+        let Some(o) = self.get(name)? else {
+            return Ok(None);
+        };
+        let v = self.one(o)?;
+        match v.parse::<f64>() {
+            Ok(x) if x.is_finite() => Ok(Some((x, o))),
+            _ => Err(self.err(o, format!("\"{v}\" is not a finite number"))),
+        }
+    }
+
+    fn flag(&self, name: &str) -> Result<Option<bool>> {
+        let Some(o) = self.get(name)? else {
+            return Ok(None);
+        };
+        match self.one(o)? {
+            "1" => Ok(Some(true)),
+            "0" => Ok(Some(false)),
+            v => Err(self.err(o, format!("\"{v}\" is not a boolean (0 or 1)"))),
+        }
+    }
+
+    fn string(&self, name: &str) -> Result<Option<(String, &Opt)>> {
+        match self.get(name)? {
+            None => Ok(None),
+            Some(o) => Ok(Some((self.one(o)?.to_string(), o))),
+        }
+    }
+
+    /// Options never read, in file order.
+    fn unread(&self) -> Vec<&Opt> {
+        let used = self.used.borrow();
+        self.opts
+            .iter()
+            .zip(used.iter())
+            .filter(|(_, u)| !**u)
+            .map(|(o, _)| o)
+            .collect()
+    }
+}
+
+/// Units of one file (VPLanet's `CONTROL.Units`), as factors to SI.
+#[derive(Debug, Clone, Copy)]
+struct Units {
+    /// (factor to kg, the word's first letter).
+    mass: (f64, char),
+    length_m: f64,
+    time_s: f64,
+    /// Angles in degrees (else radians).
+    degrees: bool,
+}
+
+impl Default for Units {
+    fn default() -> Self {
+        // VPLanet's defaults: grams, cm, seconds, radians.
+        Units {
+            mass: (1e-3, 'g'),
+            length_m: 0.01,
+            time_s: 1.0,
+            degrees: false,
+        }
+    }
+}
+
+fn first_letter(f: &InFile, o: &Opt) -> Result<char> {
+    f.one(o)?
+        .chars()
+        .next()
+        .map(|c| c.to_ascii_lowercase())
+        .ok_or_else(|| f.err(o, "empty unit"))
+}
+
+impl Units {
+    /// `base` with the unit options of `f` applied.
+    fn read(f: &InFile, base: Units) -> Result<Units> {
+        let mut u = base;
+        if let Some(o) = f.get("sUnitMass")? {
+            u.mass = match first_letter(f, o)? {
+                'g' => (1e-3, 'g'),
+                'k' => (1.0, 'k'),
+                's' => (VPLANET_MSUN_KG, 's'),
+                'e' => (VPLANET_MEARTH_KG, 'e'),
+                'j' => (VPLANET_MJUP_KG, 'j'),
+                'n' => (VPLANET_MNEP_KG, 'n'),
+                _ => return Err(f.err(o, "not one of gram, kg, solar, Earth, Jupiter, Neptune")),
+            };
+        }
+        if let Some(o) = f.get("sUnitLength")? {
+            u.length_m = match first_letter(f, o)? {
+                'c' => 0.01,
+                'm' => 1.0,
+                'k' => 1e3,
+                's' => VPLANET_RSUN_M,
+                'e' => REARTH_M,
+                'j' => VPLANET_RJUP_M,
+                'a' => AU_M,
+                _ => return Err(f.err(o, "not one of cm, m, km, solar, Earth, Jupiter, AU")),
+            };
+        }
+        if let Some(o) = f.get("sUnitTime")? {
+            u.time_s = match first_letter(f, o)? {
+                's' => 1.0,
+                'd' => 86_400.0,
+                'y' => YEAR_S,
+                'm' => 1e6 * YEAR_S,
+                'g' => 1e9 * YEAR_S,
+                _ => return Err(f.err(o, "not one of seconds, days, years, Myr, Gyr")),
+            };
+        }
+        if let Some(o) = f.get("sUnitAngle")? {
+            u.degrees = match first_letter(f, o)? {
+                'r' => false,
+                'd' => true,
+                _ => return Err(f.err(o, "not one of radians, degrees")),
+            };
+        }
+        Ok(u)
+    }
+}
+
+/// An angle option in degrees, checked against [0, max_deg] in the file's unit.
+fn angle_deg(f: &InFile, u: &Units, name: &str, max_deg: f64) -> Result<Option<f64>> {
+    let Some((v, o)) = f.num(name)? else {
+        return Ok(None);
+    };
+    let deg = if u.degrees { v } else { v.to_degrees() };
+    if !(0.0..=max_deg * (1.0 + 1e-12)).contains(&deg) {
+        return Err(f.err(
+            o,
+            format!("{v} is outside [0, {max_deg}] deg in the file's angle unit"),
+        ));
+    }
+    Ok(Some(deg))
+}
+
+/// A non-negative option (negative is an error in VPLanet).
+fn non_negative(f: &InFile, name: &str) -> Result<Option<f64>> {
+    match f.num(name)? {
+        Some((v, o)) if v < 0.0 => Err(f.err(o, format!("{v}: must be non-negative"))),
+        other => Ok(other.map(|(v, _)| v)),
+    }
+}
+
+/// A mass as a case key and value, in the unit the file used.
+fn mass_key(f: &InFile, u: &Units) -> Result<(&'static str, f64, String)> {
+    let Some((v, _)) = f.num("dMass")? else {
+        return Ok((
+            "mass_mearth",
+            1.0,
+            "dMass absent: VPLanet's default, 1 Earth mass".into(),
+        ));
+    };
+    if v < 0.0 {
+        return Ok((
+            "mass_mearth",
+            -v,
+            format!("dMass {}: negative = Earth masses", fv(v)),
+        ));
+    }
+    let note = format!("dMass {}", fv(v));
+    Ok(match u.mass.1 {
+        's' => ("mass_msun", v, note + " (solar masses)"),
+        'e' => ("mass_mearth", v, note + " (Earth masses)"),
+        'j' => ("mass_mjup", v, note + " (Jupiter masses)"),
+        _ => (
+            "mass_msun",
+            v * u.mass.0 / VPLANET_MSUN_KG,
+            note + " in the file's mass unit, over VPLanet's solar mass",
+        ),
+    })
+}
+
+/// A length option in au (negative = au) or Earth radii (negative = Earth radii).
+fn length(f: &InFile, u: &Units, name: &str, neg_m: f64, out_m: f64) -> Result<Option<f64>> {
+    Ok(f.num(name)?.map(|(v, _)| {
+        if v < 0.0 {
+            -v * neg_m / out_m
+        } else {
+            v * u.length_m / out_m
+        }
+    }))
+}
+
+/// TOML float (always with a point or an exponent).
+fn fv(x: f64) -> String {
+    format!("{x:?}")
+}
+
+/// One imported body.
+struct Body {
+    name: String,
+    a_au: f64,
+    lines: Vec<String>,
+    /// Its `saOutputOrder`.
+    output_order: Option<Vec<String>>,
+}
+
+/// What the body files say about the run as a whole.
+#[derive(Default)]
+struct RunBits {
+    model: Option<(String, PathBuf)>,
+    inv_plane: Option<bool>,
+}
+
+fn read_body(f: &InFile, u: &Units, run: &mut RunBits, out: &mut Vec<Unsupported>) -> Result<Body> {
+    let name = match f.string("sName")? {
+        Some((n, _)) => n,
+        None => {
+            return Err(Error::Config {
+                file: f.path.clone(),
+                key: "sName".into(),
+                message: "missing: every body file needs a name".into(),
+            })
+        }
+    };
+    let modules: Vec<String> = match f.get("saModules")? {
+        Some(o) => o.values.iter().map(|m| m.to_ascii_lowercase()).collect(),
+        None => Vec::new(),
+    };
+    for m in &modules {
+        if m != "distorb" && m != "distrot" {
+            out.push(Unsupported {
+                file: f.path.clone(),
+                item: format!("saModules {m}"),
+                lost: module_loss(m),
+            });
+        }
+    }
+    let has_orb = modules.iter().any(|m| m == "distorb");
+    let has_rot = modules.iter().any(|m| m == "distrot");
+    if !has_orb {
+        return Err(Error::Config {
+            file: f.path.clone(),
+            key: "saModules".into(),
+            message: format!(
+                "body \"{name}\" has no distorb: milank evolves every body's orbit \
+                 (DistOrb), so a body VPLanet keeps fixed cannot be imported"
+            ),
+        });
+    }
+    let output_order = f.get("saOutputOrder")?.map(|o| o.values.clone());
+    let mut l = vec![
+        String::new(),
+        "[[body]]".to_string(),
+        format!("name = {name:?}"),
+    ];
+    let (mk, mv, mnote) = mass_key(f, u)?;
+    l.push(format!("{mk} = {}    # {mnote}", fv(mv)));
+    let a = length(f, u, "dSemi", AU_M, AU_M)?.ok_or_else(|| Error::Config {
+        file: f.path.clone(),
+        key: "dSemi".into(),
+        message: "missing: the semi-major axis (negative = au)".into(),
+    })?;
+    l.push(format!("a_au = {}", fv(a)));
+    let e = match f.num("dEcc")? {
+        Some((e, o)) if !(0.0..1.0).contains(&e) => {
+            return Err(f.err(o, format!("{e} is outside [0, 1)")))
+        }
+        Some((e, _)) => e,
+        None => 0.0,
+    };
+    l.push(format!("e = {}", fv(e)));
+    let inc = angle_deg(f, u, "dInc", 180.0)?.unwrap_or(0.0);
+    l.push(format!("inc_deg = {}", fv(inc)));
+    let longa = angle_deg(f, u, "dLongA", 360.0)?.unwrap_or(0.0);
+    l.push(format!("longa_deg = {}", fv(longa)));
+    let longp = angle_deg(f, u, "dLongP", 360.0)?;
+    let argp = angle_deg(f, u, "dArgP", 360.0)?;
+    let varpi = match (longp, argp) {
+        (Some(_), Some(_)) => {
+            let o = f.get("dArgP")?.expect("read above");
+            return Err(f.err(o, "give dLongP or dArgP, not both"));
+        }
+        (Some(p), None) => {
+            l.push(format!("varpi_deg = {}", fv(p)));
+            p
+        }
+        (None, w) => {
+            let w = w.unwrap_or(0.0);
+            let p = (w + longa).rem_euclid(360.0);
+            l.push(format!(
+                "varpi_deg = {}    # dArgP {} + dLongA {}",
+                fv(p),
+                fv(w),
+                fv(longa)
+            ));
+            p
+        }
+    };
+    let _ = varpi;
+    if let Some(m) = angle_deg(f, u, "dMeanA", 360.0)? {
+        l.push(format!(
+            "mean_anomaly_deg = {}    # not used by the secular models",
+            fv(m)
+        ));
+    }
+    let gr = f.flag("bGRCorr")?.unwrap_or(false);
+    l.push(format!("gr = {gr}"));
+    if let Some((m, o)) = f.string("sOrbitModel")? {
+        let m = m.to_ascii_lowercase();
+        let m = if m.starts_with("ll2") {
+            "ll2"
+        } else if m.starts_with("rd4") {
+            "rd4"
+        } else {
+            return Err(f.err(o, format!("\"{m}\" is not one of ll2, rd4")));
+        };
+        match &run.model {
+            Some((prev, pf)) if prev != m => {
+                return Err(f.err(
+                    o,
+                    format!(
+                        "{m}, but {} says {prev}: one orbit model per run",
+                        pf.display()
+                    ),
+                ))
+            }
+            _ => run.model = Some((m.to_string(), f.path.clone())),
+        }
+    }
+    if let Some(b) = f.flag("bInvPlane")? {
+        run.inv_plane = Some(run.inv_plane.unwrap_or(false) || b);
+    }
+    let radius = length(f, u, "dRadius", REARTH_M, REARTH_M)?;
+    let period = rot_period_days(f, u)?;
+    let obliquity = angle_deg(f, u, "dObliquity", 180.0)?;
+    if has_rot {
+        let r = radius.unwrap_or(1.0);
+        l.push(format!(
+            "radius_rearth = {}{}",
+            fv(r),
+            if radius.is_none() {
+                "    # dRadius absent: VPLanet's default, 1 Earth radius"
+            } else {
+                ""
+            }
+        ));
+        l.extend(spin_lines(f, u, obliquity, period)?);
+    }
+    Ok(Body {
+        name,
+        a_au: a,
+        lines: l,
+        output_order,
+    })
+}
+
+/// `dRotPeriod` (negative = days) or `dRotRate` (per the file's time unit) in days;
+/// VPLanet's default is 1 day.
+fn rot_period_days(f: &InFile, u: &Units) -> Result<(f64, String)> {
+    let per = f.num("dRotPeriod")?;
+    let rate = non_negative(f, "dRotRate")?;
+    match (per, rate) {
+        (Some(_), Some(_)) => {
+            let o = f.get("dRotRate")?.expect("read above");
+            Err(f.err(o, "give dRotPeriod or dRotRate, not both"))
+        }
+        (Some((p, o)), None) => {
+            let d = if p < 0.0 { -p } else { p * u.time_s / 86_400.0 };
+            if d <= 0.0 {
+                return Err(f.err(o, "the rotation period must not be 0"));
+            }
+            let how = if p < 0.0 {
+                "negative = days"
+            } else {
+                "in the file's time unit"
+            };
+            Ok((d, format!("dRotPeriod {}: {how}", fv(p))))
+        }
+        (None, Some(w)) => {
+            if w == 0.0 {
+                let o = f.get("dRotRate")?.expect("read above");
+                return Err(f.err(o, "the rotation rate must not be 0"));
+            }
+            let rad_s = w / u.time_s;
+            Ok((
+                std::f64::consts::TAU / rad_s / 86_400.0,
+                format!("dRotRate {w} rad per the file's time unit: 2 pi / rate"),
+            ))
+        }
+        (None, None) => Ok((1.0, "dRotPeriod absent: VPLanet's default, 1 day".into())),
+    }
+}
+
+/// The `[body.spin]` table of a DistRot body.
+fn spin_lines(
+    f: &InFile,
+    u: &Units,
+    obliquity: Option<f64>,
+    (period, period_note): (f64, String),
+) -> Result<Vec<String>> {
+    let mut l = vec![String::new(), "[body.spin]".to_string()];
+    l.push(format!("obliquity_deg = {}", fv(obliquity.unwrap_or(0.0))));
+    let psi = angle_deg(f, u, "dPrecA", 360.0)?.unwrap_or(0.0);
+    l.push(format!(
+        "precession_angle_deg = {}    # dPrecA: VPLanet's precession angle, milank's psi",
+        fv(psi)
+    ));
+    l.push(format!(
+        "rot_period_days = {}    # {period_note}",
+        fv(period)
+    ));
+    let moi = match f.num("dSpecMomInertia")? {
+        Some((m, o)) if !(m > 0.0 && m <= 1.0) => {
+            return Err(f.err(o, format!("{m} is outside (0, 1]")))
+        }
+        Some((m, _)) => m,
+        None => 0.33,
+    };
+    l.push(format!(
+        "moi = {}    # dSpecMomInertia (VPLanet's default 0.33)",
+        fv(moi)
+    ));
+    let calc = f.flag("bCalcDynEllip")?.unwrap_or(false);
+    let dyn_ellip = match f.num("dDynEllip")? {
+        Some((d, o)) if !(0.0..1.0).contains(&d) => {
+            return Err(f.err(o, format!("{d} is outside [0, 1)")))
+        }
+        other => other.map(|(d, _)| d),
+    };
+    if calc {
+        l.push(
+            "# j2: hydrostatic (bCalcDynEllip 1), with VPLanet's reference values \
+             ([run] constants = \"vplanet\")"
+                .to_string(),
+        );
+    } else {
+        let d = dyn_ellip.unwrap_or(0.00328);
+        let src = if dyn_ellip.is_some() {
+            "dDynEllip"
+        } else {
+            "VPLanet's default dDynEllip"
+        };
+        l.push(format!("j2 = {}    # {src} {} x moi", fv(d * moi), fv(d)));
+    }
+    if f.flag("bForcePrecRate")?.unwrap_or(false) {
+        let rate = f.num("dPrecRate")?.map(|(r, _)| r).unwrap_or(7.7261e-12);
+        l.push(format!(
+            "forced_precession_arcsec_yr = {}    # dPrecRate {} rad/s",
+            fv(rate * ARCSEC_PER_RAD * YEAR_S),
+            fv(rate)
+        ));
+    } else {
+        // Read (and so not reported) even when unused, as VPLanet does.
+        f.num("dPrecRate")?;
+    }
+    Ok(l)
+}
+
+/// The span of the run in years (negative backwards) and the cadence, from `vpl.in`.
+fn span(f: &InFile, u: &Units, out: &mut Vec<Unsupported>) -> Result<(f64, f64)> {
+    let fwd = f.flag("bDoForward")?.unwrap_or(false);
+    let back = f.flag("bDoBackward")?.unwrap_or(false);
+    let stop =
+        non_negative(f, "dStopTime")?.unwrap_or(10.0 * YEAR_S / u.time_s) * u.time_s / YEAR_S;
+    let every = non_negative(f, "dOutputTime")?.unwrap_or(YEAR_S / u.time_s) * u.time_s / YEAR_S;
+    let years = match (fwd, back) {
+        (true, false) => stop,
+        (false, true) => -stop,
+        (true, true) => {
+            out.push(Unsupported {
+                file: f.path.clone(),
+                item: "bDoBackward".into(),
+                lost: "the backward half of a run in both directions (milank runs one way; \
+                       the import keeps the forward run)"
+                    .into(),
+            });
+            stop
+        }
+        (false, false) => {
+            return Err(Error::Config {
+                file: f.path.clone(),
+                key: "bDoForward".into(),
+                message: "neither bDoForward nor bDoBackward is 1: VPLanet would not evolve \
+                          this system"
+                    .into(),
+            })
+        }
+    };
+    Ok((years, every))
+}
+
+/// Reads `vpl_in` and its body files into a case. Unsupported modules and options make it
+/// fail (an [`Error::Config`] listing them all) unless `drop_unsupported`, when they are
+/// returned in [`Import::dropped`] and named in the case's header.
+pub fn import(vpl_in: &Path, drop_unsupported: bool) -> Result<Import> {
+    let primary = InFile::read(vpl_in)?;
+    let units = Units::read(&primary, Units::default())?;
+    let name = primary
+        .string("sSystemName")?
+        .map(|(s, _)| s)
+        .unwrap_or_else(|| "system".to_string());
+    let files = match primary.get("saBodyFiles")? {
+        Some(o) if o.values.len() >= 2 => o.values.clone(),
+        _ => {
+            return Err(Error::Config {
+                file: vpl_in.to_path_buf(),
+                key: "saBodyFiles".into(),
+                message: "needs the central body's file and at least one body file".into(),
+            })
+        }
+    };
+    let mut unsupported = Vec::new();
+    let (years, output_years) = span(&primary, &units, &mut unsupported)?;
+    primary.get("sSystemName")?;
+    let dir = vpl_in.parent().unwrap_or(Path::new("."));
+    let star_file = InFile::read(&dir.join(&files[0]))?;
+    let su = Units::read(&star_file, units)?;
+    let star_mass_msun = match star_file.num("dMass")? {
+        Some((m, _)) if m < 0.0 => -m * VPLANET_MEARTH_KG / VPLANET_MSUN_KG,
+        Some((m, _)) if m > 0.0 => m * su.mass.0 / VPLANET_MSUN_KG,
+        _ => {
+            return Err(Error::Config {
+                file: star_file.path.clone(),
+                key: "dMass".into(),
+                message: "the central body needs a mass > 0 (negative = Earth masses)".into(),
+            })
+        }
+    };
+    let star_name = star_file
+        .string("sName")?
+        .map(|(s, _)| s)
+        .unwrap_or_else(|| "star".into());
+    if let Some(o) = star_file.get("saModules")? {
+        for m in &o.values {
+            out_module(&star_file, m, &mut unsupported);
+        }
+    }
+    let mut run = RunBits::default();
+    let mut bodies = Vec::new();
+    let mut body_files = Vec::new();
+    let mut names = vec![(star_name, files[0].clone())];
+    for fname in &files[1..] {
+        let f = InFile::read(&dir.join(fname))?;
+        let u = Units::read(&f, units)?;
+        let b = read_body(&f, &u, &mut run, &mut unsupported)?;
+        names.push((b.name.clone(), fname.clone()));
+        bodies.push(b);
+        body_files.push(f);
+    }
+    let mut inert = Vec::new();
+    for f in std::iter::once(&primary)
+        .chain([&star_file])
+        .chain(body_files.iter())
+    {
+        let star = std::ptr::eq(f, &star_file);
+        for o in f.unread() {
+            if INERT.contains(&o.name.as_str())
+                || (star
+                    && ["dRadius", "dRotPeriod", "dObliquity", "dSemi", "dEcc"]
+                        .contains(&o.name.as_str()))
+                || (!star && NOT_DISTROT_BODY_INERT.contains(&o.name.as_str()))
+            {
+                inert.push(format!("{} {}", file_name(&f.path), o.name));
+            } else {
+                unsupported.push(Unsupported {
+                    file: f.path.clone(),
+                    item: o.name.clone(),
+                    lost: "not a DistOrb/DistRot option (another module's, or unknown here): \
+                           its effect is not in the run"
+                        .into(),
+                });
+            }
+        }
+    }
+    if !unsupported.is_empty() && !drop_unsupported {
+        return Err(unsupported_error(vpl_in, &unsupported));
+    }
+    bodies.sort_by(|a, b| a.a_au.total_cmp(&b.a_au));
+    let model = run.model.map(|(m, _)| m).unwrap_or_else(|| "rd4".into());
+    let plane = if run.inv_plane.unwrap_or(false) {
+        "invariable"
+    } else {
+        "input"
+    };
+    let mut t = vec![
+        HEADER.to_string(),
+        format!("# from {} (VPLanet DistOrb/DistRot); edit freely.", vpl_in.display()),
+        "# Option rules: crates/milank/src/case/vplanet.rs (negative dMass = Earth masses, dRadius = Earth radii,".into(),
+        "# dSemi = au, dRotPeriod = days).".into(),
+    ];
+    if !inert.is_empty() {
+        t.push(
+            "# Not needed (output, logging, VPLanet's step control, quantities DistOrb/DistRot \
+             do not use):"
+                .into(),
+        );
+        let mut line = String::from("#  ");
+        for (i, x) in inert.iter().enumerate() {
+            if line.len() + x.len() > 92 {
+                t.push(std::mem::replace(&mut line, String::from("#  ")));
+            }
+            line.push(' ');
+            line.push_str(x);
+            if i + 1 < inert.len() {
+                line.push(',');
+            }
+        }
+        t.push(line);
+    }
+    for d in &unsupported {
+        t.push(format!(
+            "# DROPPED {} {}: {}",
+            file_name(&d.file),
+            d.item,
+            d.lost
+        ));
+    }
+    t.push(String::new());
+    t.push(format!("name = {name:?}"));
+    t.push(String::new());
+    t.push("[star]".into());
+    t.push(format!("mass_msun = {}", fv(star_mass_msun)));
+    for b in &bodies {
+        t.extend(b.lines.iter().cloned());
+    }
+    t.push(String::new());
+    t.push("[run]".into());
+    t.push(format!("model = {model:?}    # sOrbitModel"));
+    t.push(format!(
+        "years = {}    # dStopTime, bDoForward / bDoBackward",
+        fv(years)
+    ));
+    t.push(format!(
+        "output_years = {}    # dOutputTime",
+        fv(output_years)
+    ));
+    t.push(format!("plane = {plane:?}    # bInvPlane"));
+    t.push(
+        "constants = \"vplanet\"    # VPLanet's J2 scaling and masses (README, \"Constants\")"
+            .into(),
+    );
+    t.extend(layout_lines(&name, &units, &names, &bodies));
+    let toml = t.join("\n") + "\n";
+    // The text must be a valid case: read it back before anyone writes it.
+    crate::case::Case::from_str(&toml, Path::new("imported case"), &Default::default())?;
+    Ok(Import {
+        toml,
+        dropped: unsupported,
+        system_name: name,
+    })
+}
+
+/// `[vplanet]`: VPLanet's output layout (for `run --format vplanet`).
+fn layout_lines(name: &str, u: &Units, files: &[(String, String)], bodies: &[Body]) -> Vec<String> {
+    let q = |v: &[String]| {
+        v.iter()
+            .map(|x| format!("{x:?}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let mut l = vec![
+        String::new(),
+        "[vplanet]    # VPLanet's output layout, for `milank run --format vplanet`".into(),
+        format!("system_name = {name:?}"),
+        format!("time_unit_s = {}    # sUnitTime", fv(u.time_s)),
+        format!("length_unit_m = {}    # sUnitLength", fv(u.length_m)),
+        format!(
+            "angle_unit = {:?}    # sUnitAngle",
+            if u.degrees { "deg" } else { "rad" }
+        ),
+        format!(
+            "body_files = [{}]",
+            files
+                .iter()
+                .map(|(n, f)| format!("[{n:?}, {f:?}]"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+        String::new(),
+        "[vplanet.output_order]    # saOutputOrder".into(),
+    ];
+    for b in bodies {
+        if let Some(o) = &b.output_order {
+            l.push(format!("{:?} = [{}]", b.name, q(o)));
+        }
+    }
+    l
+}
+
+fn out_module(f: &InFile, m: &str, out: &mut Vec<Unsupported>) {
+    let m = m.to_ascii_lowercase();
+    out.push(Unsupported {
+        file: f.path.clone(),
+        item: format!("saModules {m}"),
+        lost: module_loss(&m),
+    });
+}
+
+fn file_name(p: &Path) -> String {
+    p.file_name()
+        .map(|s| s.to_string_lossy().to_string())
+        .unwrap_or_else(|| p.display().to_string())
+}
+
+fn unsupported_error(vpl_in: &Path, list: &[Unsupported]) -> Error {
+    let lines: Vec<String> = list
+        .iter()
+        .map(|d| format!("  {}: {} ({})", file_name(&d.file), d.item, d.lost))
+        .collect();
+    Error::Config {
+        file: vpl_in.to_path_buf(),
+        key: "saModules / options".into(),
+        message: format!(
+            "{} item(s) milank does not model:\n{}\n(import with dropping allowed to run \
+             without them)",
+            list.len(),
+            lines.join("\n")
+        ),
+    }
+}
+
+/// Keys of `[vplanet]`.
+pub(super) const LAYOUT_KEYS: &str =
+    "system_name, time_unit_s, length_unit_m, angle_unit, body_files, output_order";
+
+/// `[vplanet]` of a case: VPLanet's output layout for `run --format vplanet`
+/// ([`crate::io::vplanet_forward::ForwardLayout`]), written by [`import`]:
+/// `system_name`, `time_unit_s`, `length_unit_m`, `angle_unit` (`"deg"` | `"rad"`),
+/// `body_files` (`[[sName, file], ...]`, the central body first) and `[vplanet.output_order]`
+/// (body name = `[column, ...]`).
+pub(crate) fn parse_layout(ctx: &Ctx, t: &toml::Table) -> Result<ForwardLayout> {
+    let mut r = Table::new(ctx, "vplanet", t);
+    let system_name = r.req_str("system_name")?.to_string();
+    let mut l = ForwardLayout {
+        system_name,
+        ..Default::default()
+    };
+    if let Some(x) = r.opt_f64("time_unit_s")? {
+        l.time_s = Some(r.check("time_unit_s", x, &crate::system::limits::MASS)?);
+    }
+    if let Some(x) = r.opt_f64("length_unit_m")? {
+        l.length_m = Some(r.check("length_unit_m", x, &crate::system::limits::MASS)?);
+    }
+    l.degrees = match r.opt_str("angle_unit")? {
+        None => None,
+        Some("deg") => Some(true),
+        Some("rad") => Some(false),
+        Some(x) => {
+            return Err(r.err(
+                "angle_unit",
+                format!("\"{x}\" is not one of \"deg\", \"rad\""),
+            ))
+        }
+    };
+    let strings = |v: &toml::Value, key: &str| -> Result<Vec<String>> {
+        v.as_array()
+            .and_then(|a| a.iter().map(|x| x.as_str().map(String::from)).collect())
+            .ok_or_else(|| ctx.err(&format!("vplanet.{key}"), "expected an array of strings"))
+    };
+    if let Some(v) = r.get("body_files") {
+        let arr = v
+            .as_array()
+            .ok_or_else(|| ctx.err("vplanet.body_files", "expected an array"))?;
+        for x in arr {
+            match strings(x, "body_files")?.as_slice() {
+                [n, f] => l.body_files.push((n.clone(), f.clone())),
+                _ => return Err(ctx.err("vplanet.body_files", "expected [name, file] pairs")),
+            }
+        }
+    }
+    if let Some(o) = r.opt_table("output_order")? {
+        for (name, v) in o {
+            l.output_order
+                .push((name.clone(), strings(v, &format!("output_order.{name}"))?));
+        }
+    }
+    r.finish(LAYOUT_KEYS)?;
+    Ok(l)
+}
