@@ -19,14 +19,47 @@ fn md_pct(x: Option<f64>) -> String {
 }
 
 /// `report.md`.
+/// `report.md`: the verdict and the run, the exceeded tolerances, the frequency and
+/// obliquity tables, every check, the figures and the warnings.
 pub fn report_md(cmp: &Comparison, figures: &[Figure]) -> String {
     let mut s = String::new();
     let fails = cmp.failures();
+    header_md(&mut s, cmp, fails.is_empty());
+    if !fails.is_empty() {
+        s.push_str("## Exceeded tolerances\n\n");
+        for c in &fails {
+            s.push_str(&format!(
+                "- `{}`: {} = {} > {}\n",
+                c.tolerance,
+                c.what,
+                fmt_num(c.value.unwrap_or(f64::NAN)),
+                c.limit
+            ));
+        }
+        s.push('\n');
+    }
+    frequencies_md(&mut s, cmp);
+    if !cmp.obliquity.is_empty() {
+        obliquity_md(&mut s, cmp);
+    }
+    checks_md(&mut s, cmp);
+    if !figures.is_empty() {
+        s.push_str("\n## Figures\n\n");
+        for f in figures {
+            s.push_str(&format!("![{}]({})\n\n*{}*\n\n", f.file, f.file, f.caption));
+        }
+    }
+    warnings_md(&mut s, cmp);
+    s
+}
+
+/// The title, the verdict, the run and the tolerances.
+fn header_md(s: &mut String, cmp: &Comparison, passed: bool) {
     s.push_str(&format!("# Comparison: {}\n\n", cmp.case_name));
     s.push_str(&format!(
         "**{}** ({} checks passed, {} failed, {} not checked: a check that could not be made \
          is listed, never counted as passed).\n\n",
-        if fails.is_empty() { "PASS" } else { "FAIL" },
+        if passed { "PASS" } else { "FAIL" },
         cmp.counts().0,
         cmp.counts().1,
         cmp.counts().2
@@ -69,6 +102,11 @@ pub fn report_md(cmp: &Comparison, figures: &[Figure]) -> String {
             }
         ));
     }
+    tolerances_md(s, cmp);
+}
+
+/// The tolerances of the checks, per model and per mode where the case sets them.
+fn tolerances_md(s: &mut String, cmp: &Comparison) {
     s.push_str(&format!(
         "- tolerances: frequency_rel_tol = {}, obliquity_amplitude_tol_deg = {}, max_drift_deg = {}\n\n",
         cmp.tolerances.frequency_rel_tol,
@@ -101,19 +139,10 @@ pub fn report_md(cmp: &Comparison, figures: &[Figure]) -> String {
             m.join(", ")
         ));
     }
-    if !fails.is_empty() {
-        s.push_str("## Exceeded tolerances\n\n");
-        for c in &fails {
-            s.push_str(&format!(
-                "- `{}`: {} = {} > {}\n",
-                c.tolerance,
-                c.what,
-                fmt_num(c.value.unwrap_or(f64::NAN)),
-                c.limit
-            ));
-        }
-        s.push('\n');
-    }
+}
+
+/// The secular-frequency table.
+fn frequencies_md(s: &mut String, cmp: &Comparison) {
     s.push_str("## Secular frequencies (arcsec/yr)\n\n");
     s.push_str(
         "Mode i is dominated by body i; RD4 and N-body values are NAFF lines of that body's \
@@ -154,55 +183,61 @@ pub fn report_md(cmp: &Comparison, figures: &[Figure]) -> String {
     if let Some(p) = &cmp.peers_file {
         s.push_str(&format!("\nREBOUND values from `{}`.\n", p.display()));
     }
-    if !cmp.obliquity.is_empty() {
-        s.push_str("\n## Obliquity\n\n");
-        s.push_str(
-            "Differences against N-body over the common output times. Frequencies: the dominant \
-             line of zeta + i xi (obliquity) and of q + i p (inclination), N-body's own and each \
-             secular model's line matched to it; drift = frequency difference x |years| / 3600.\n\n",
-        );
-        s.push_str(
-            "| body | model | min (deg) | max (deg) | amplitude (deg) | RMS diff (deg) | max diff (deg) \
-             | obliquity freq (\"/yr) | diff (\"/yr) | drift (deg) | inclination freq (\"/yr) | diff (\"/yr) \
-             | drift (deg) | R(eps) min..max (\"/yr) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
-        );
-        for r in &cmp.obliquity {
-            s.push_str(&format!(
-                "| {} | {} | {:.4} | {:.4} | {:.4} | {} | {} | {} | {} | {} | {} | {} | {} | {:.3}..{:.3} |\n",
-                r.body,
-                r.model.label(),
-                r.min_deg,
-                r.max_deg,
-                r.amplitude_deg,
-                md_opt(r.rms_diff_deg, 4),
-                md_opt(r.max_diff_deg, 4),
-                md_opt(r.obliquity_freq.freq_arcsec_yr, 4),
-                md_opt(r.obliquity_freq.diff_arcsec_yr, 4),
-                md_opt(r.obliquity_freq.drift_deg, 2),
-                md_opt(r.inc_freq.freq_arcsec_yr, 4),
-                md_opt(r.inc_freq.diff_arcsec_yr, 4),
-                md_opt(r.inc_freq.drift_deg, 2),
-                r.precession_rate_min_arcsec_yr,
-                r.precession_rate_max_arcsec_yr,
-            ));
-        }
-        for r in &cmp.obliquity {
-            for (w, d) in [
-                ("obliquity", &r.obliquity_freq),
-                ("inclination", &r.inc_freq),
-            ] {
-                if !d.note.is_empty() {
-                    s.push_str(&format!(
-                        "\n- {} {} {w} frequency: {}",
-                        r.body,
-                        r.model.label(),
-                        d.note
-                    ));
-                }
+}
+
+/// The obliquity table and its notes.
+fn obliquity_md(s: &mut String, cmp: &Comparison) {
+    s.push_str("\n## Obliquity\n\n");
+    s.push_str(
+        "Differences against N-body over the common output times. Frequencies: the dominant \
+         line of zeta + i xi (obliquity) and of q + i p (inclination), N-body's own and each \
+         secular model's line matched to it; drift = frequency difference x |years| / 3600.\n\n",
+    );
+    s.push_str(
+        "| body | model | min (deg) | max (deg) | amplitude (deg) | RMS diff (deg) | max diff (deg) \
+         | obliquity freq (\"/yr) | diff (\"/yr) | drift (deg) | inclination freq (\"/yr) | diff (\"/yr) \
+         | drift (deg) | R(eps) min..max (\"/yr) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for r in &cmp.obliquity {
+        s.push_str(&format!(
+            "| {} | {} | {:.4} | {:.4} | {:.4} | {} | {} | {} | {} | {} | {} | {} | {} | {:.3}..{:.3} |\n",
+            r.body,
+            r.model.label(),
+            r.min_deg,
+            r.max_deg,
+            r.amplitude_deg,
+            md_opt(r.rms_diff_deg, 4),
+            md_opt(r.max_diff_deg, 4),
+            md_opt(r.obliquity_freq.freq_arcsec_yr, 4),
+            md_opt(r.obliquity_freq.diff_arcsec_yr, 4),
+            md_opt(r.obliquity_freq.drift_deg, 2),
+            md_opt(r.inc_freq.freq_arcsec_yr, 4),
+            md_opt(r.inc_freq.diff_arcsec_yr, 4),
+            md_opt(r.inc_freq.drift_deg, 2),
+            r.precession_rate_min_arcsec_yr,
+            r.precession_rate_max_arcsec_yr,
+        ));
+    }
+    for r in &cmp.obliquity {
+        for (w, d) in [
+            ("obliquity", &r.obliquity_freq),
+            ("inclination", &r.inc_freq),
+        ] {
+            if !d.note.is_empty() {
+                s.push_str(&format!(
+                    "\n- {} {} {w} frequency: {}",
+                    r.body,
+                    r.model.label(),
+                    d.note
+                ));
             }
         }
-        s.push('\n');
     }
+    s.push('\n');
+}
+
+/// Every check, made or not.
+fn checks_md(s: &mut String, cmp: &Comparison) {
     s.push_str(
         "\n## Checks\n\n| tolerance | what | value | limit | result |\n|---|---|---|---|---|\n",
     );
@@ -217,12 +252,10 @@ pub fn report_md(cmp: &Comparison, figures: &[Figure]) -> String {
             c.tolerance, c.what, value, c.limit, result
         ));
     }
-    if !figures.is_empty() {
-        s.push_str("\n## Figures\n\n");
-        for f in figures {
-            s.push_str(&format!("![{}]({})\n\n*{}*\n\n", f.file, f.file, f.caption));
-        }
-    }
+}
+
+/// The warnings of the comparison and of each run, once each.
+fn warnings_md(s: &mut String, cmp: &Comparison) {
     let mut warns: Vec<String> = cmp.warnings.iter().map(|w| w.to_string()).collect();
     for r in &cmp.runs {
         for w in &r.warnings {
@@ -238,5 +271,4 @@ pub fn report_md(cmp: &Comparison, figures: &[Figure]) -> String {
             s.push_str(&format!("- {w}\n"));
         }
     }
-    s
 }

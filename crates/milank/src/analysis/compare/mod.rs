@@ -499,21 +499,27 @@ pub fn zeta_xi(s: &SpinSample) -> Complex64 {
     Complex64::new(se * s.psi_rad.cos(), se * s.psi_rad.sin())
 }
 
-/// The analysis of three finished runs (in [`MODELS`] order) of one system whose
-/// Laplace-Lagrange solution is `ll`, against the tolerances `tol`, with the reference
-/// values of another code `peers` shown beside milank's.
-pub fn analyse(
-    ll: &LaplaceLagrange,
-    runs: Vec<RunResult>,
-    tol: Tolerances,
-    peers: Option<&Peers>,
-) -> Result<Comparison> {
+/// How the three runs are sampled for the analysis: the common uniform rows and what
+/// follows from them.
+#[derive(Debug, Clone, Copy)]
+struct Sampling {
+    /// Rows common to the three runs (N-body may have stopped early).
+    n: usize,
+    /// Output cadence (yr).
+    out_dt: f64,
+    /// +1 forward, -1 backward in time.
+    dir: f64,
+    /// Span of the common rows (yr).
+    span: f64,
+    /// The run's length (yr, signed).
+    years: f64,
+}
+
+/// The rows common to the three runs, refused below 16 (an N-body run that stopped early is
+/// the outcome then: exit 5).
+fn common_sampling(runs: &[RunResult]) -> Result<Sampling> {
     let out_dt = runs[0].settings.output_years;
     let years = runs[0].settings.years;
-    let dir = years.signum();
-    let nb_bodies = ll.input.a_au.len();
-    let bodies: Vec<String> = runs[0].bodies.iter().map(|b| b.name.clone()).collect();
-    // Common uniform sample count over the three runs (N-body may have stopped early).
     let n = runs
         .iter()
         .map(|r| {
@@ -522,11 +528,8 @@ pub fn analyse(
         })
         .min()
         .unwrap_or(0);
-    let span = (n.max(1) - 1) as f64 * out_dt;
-    let mut warnings = Vec::new();
     if n < 16 {
         if let Some(stop) = runs.iter().find_map(|r| r.stop.as_ref()) {
-            // An N-body run that stopped early: the stop is the outcome (exit 5).
             return Err(Error::Partial {
                 cause: Box::new(stop.to_error()),
                 where_: format!(
@@ -540,133 +543,209 @@ pub fn analyse(
              need at least 16 (lengthen the run or shorten its output cadence)"
         )));
     }
-    let res = ARCSEC_PER_CYCLE / span;
-    // Frequencies.
+    Ok(Sampling {
+        n,
+        out_dt,
+        dir: years.signum(),
+        span: (n.max(1) - 1) as f64 * out_dt,
+        years,
+    })
+}
+
+/// The analysis of three finished runs (in [`MODELS`] order) of one system whose
+/// Laplace-Lagrange solution is `ll`, against the tolerances `tol`, with the reference
+/// values of another code `peers` shown beside milank's: the frequency rows, the obliquity
+/// rows, then the checks.
+pub fn analyse(
+    ll: &LaplaceLagrange,
+    runs: Vec<RunResult>,
+    tol: Tolerances,
+    peers: Option<&Peers>,
+) -> Result<Comparison> {
+    let bodies: Vec<String> = runs[0].bodies.iter().map(|b| b.name.clone()).collect();
+    let smp = common_sampling(&runs)?;
+    let mut warnings = Vec::new();
     let mut modes = Vec::new();
     for kind in [ModeKind::G, ModeKind::S] {
-        let f_ll: Vec<f64> = match kind {
-            ModeKind::G => &ll.ecc.freq_rad_yr,
-            ModeKind::S => &ll.inc.freq_rad_yr,
+        modes.extend(frequency_rows(
+            ll,
+            kind,
+            &runs,
+            &bodies,
+            smp,
+            peers,
+            &mut warnings,
+        ));
+    }
+    let obliquity = obliquity_rows(&runs, &bodies, smp);
+    check_tolerance_keys(&tol, &modes, bodies.len())?;
+    let mut checks = frequency_checks(&modes, &tol);
+    checks.extend(obliquity_checks(&obliquity, &tol, smp.span));
+    Ok(Comparison {
+        case_name: String::new(),
+        case_file: PathBuf::new(),
+        bodies,
+        years: smp.years,
+        output_years: smp.out_dt,
+        tolerances: tol,
+        runs,
+        modes,
+        obliquity,
+        checks,
+        ll: ll.clone(),
+        n_common: smp.n,
+        peers_file: peers.map(|p| p.file.clone()),
+        analysis_time_s: 0.0,
+        span_yr: smp.span,
+        resolution_arcsec_yr: ARCSEC_PER_CYCLE / smp.span,
+        warnings,
+    })
+}
+
+/// One row per mode of `kind` (g or s): LL2's frequency, the line RD4 and N-body show
+/// nearest it ([`identify`]), the peers' value, and why a model's line was not identified.
+fn frequency_rows(
+    ll: &LaplaceLagrange,
+    kind: ModeKind,
+    runs: &[RunResult],
+    bodies: &[String],
+    smp: Sampling,
+    peers: Option<&Peers>,
+    warnings: &mut Vec<Warning>,
+) -> Vec<ModeRow> {
+    let f_ll: Vec<f64> = match kind {
+        ModeKind::G => &ll.ecc.freq_rad_yr,
+        ModeKind::S => &ll.inc.freq_rad_yr,
+    }
+    .iter()
+    .map(|w| w * ARCSEC_PER_RAD)
+    .collect();
+    let fmax = f_ll.iter().map(|f| f.abs()).fold(0.0, f64::max);
+    let is_zero = |f: f64| kind == ModeKind::S && f.abs() <= 1e-8 * fmax.max(1e-300);
+    let mut rows = Vec::new();
+    for i in 0..bodies.len() {
+        let target = f_ll[i];
+        let label = format!("{}{}", kind.as_str(), i + 1);
+        let mut row = ModeRow {
+            kind,
+            mode: i + 1,
+            body: bodies[i].clone(),
+            ll2_arcsec_yr: target,
+            rd4_arcsec_yr: None,
+            nbody_arcsec_yr: None,
+            rebound_arcsec_yr: peers.and_then(|p| p.values.get(&label).copied()),
+            note: String::new(),
+        };
+        if is_zero(target) {
+            row.note = "zero-frequency mode of the inclinations (the invariable plane; no \
+                        amplitude in the invariable-plane frame): not identifiable"
+                .into();
+            rows.push(row);
+            continue;
         }
-        .iter()
-        .map(|w| w * ARCSEC_PER_RAD)
-        .collect();
-        let fmax = f_ll.iter().map(|f| f.abs()).fold(0.0, f64::max);
-        let is_zero = |f: f64| kind == ModeKind::S && f.abs() <= 1e-8 * fmax.max(1e-300);
-        for i in 0..nb_bodies {
-            let target = f_ll[i];
-            let label = format!("{}{}", kind.as_str(), i + 1);
-            let mut row = ModeRow {
-                kind,
-                mode: i + 1,
-                body: bodies[i].clone(),
-                ll2_arcsec_yr: target,
-                rd4_arcsec_yr: None,
-                nbody_arcsec_yr: None,
-                rebound_arcsec_yr: peers.and_then(|p| p.values.get(&label).copied()),
-                note: String::new(),
-            };
-            if is_zero(target) {
-                row.note = "zero-frequency mode of the inclinations (the invariable plane; no \
-                            amplitude in the invariable-plane frame): not identifiable"
-                    .into();
-                modes.push(row);
-                continue;
-            }
-            let others: Vec<f64> = f_ll
-                .iter()
-                .enumerate()
-                .filter(|&(k, &f)| k != i && !is_zero(f))
-                .map(|(_, &f)| f)
-                .collect();
-            let mut notes = Vec::new();
-            for (mi, m) in [(1usize, Model::Rd4), (2, Model::Nbody)] {
-                let orbit = &runs[mi].bodies[i].orbit[..n];
-                let z: Vec<Complex64> = orbit
-                    .iter()
-                    .map(|r| if kind == ModeKind::G { kh(r) } else { qp(r) })
-                    .collect();
-                let found = identify(&lines(&z, out_dt, dir), target, span, &others);
-                match found {
-                    Ok(p) => {
-                        if m == Model::Rd4 {
-                            row.rd4_arcsec_yr = Some(p.freq_arcsec_yr);
-                        } else {
-                            row.nbody_arcsec_yr = Some(p.freq_arcsec_yr);
-                        }
-                    }
-                    Err(why) => notes.push((m, why)),
+        let others: Vec<f64> = f_ll
+            .iter()
+            .enumerate()
+            .filter(|&(k, &f)| k != i && !is_zero(f))
+            .map(|(_, &f)| f)
+            .collect();
+        identify_in_models(&mut row, runs, i, smp, &others);
+        if let Some(w) = peers_numbering_warning(&row, &f_ll, i) {
+            warnings.push(w);
+        }
+        rows.push(row);
+    }
+    rows
+}
+
+/// Fills `row`'s RD4 and N-body frequencies from body `i`'s orbit in each run, or its note
+/// with why they were not identified.
+fn identify_in_models(
+    row: &mut ModeRow,
+    runs: &[RunResult],
+    i: usize,
+    smp: Sampling,
+    others: &[f64],
+) {
+    let mut notes = Vec::new();
+    for (mi, m) in [(1usize, Model::Rd4), (2, Model::Nbody)] {
+        let orbit = &runs[mi].bodies[i].orbit[..smp.n];
+        let z: Vec<Complex64> = orbit
+            .iter()
+            .map(|r| {
+                if row.kind == ModeKind::G {
+                    kh(r)
+                } else {
+                    qp(r)
                 }
-            }
-            row.note = if notes.len() == 2 && notes[0].1 == notes[1].1 {
-                format!("not identifiable: {}", notes[0].1)
-            } else {
-                notes
-                    .iter()
-                    .map(|(m, w)| format!("{} not identifiable: {w}", m.label()))
-                    .collect::<Vec<_>>()
-                    .join("; ")
-            };
-            if let Some(r) = row.rebound_arcsec_yr {
-                // A numbering mix-up puts the value nearer another mode of its kind than its
-                // own (a value far from its own mode alone can be physics: c's g2 near the 3:2
-                // with d is 59% above LL2 in REBOUND and in milank's N-body run alike).
-                let nearer_other = f_ll
-                    .iter()
-                    .enumerate()
-                    .any(|(k, f)| k != i && (r - f).abs() < (r - target).abs());
-                if nearer_other {
-                    warnings.push(Warning::Peers(format!(
-                        "peers: {label} = {r} arcsec/yr is nearer another LL2 mode than its own \
-                         ({target:.4}): is the peers file in milank's mode numbering?"
-                    )));
-                }
-            }
-            modes.push(row);
+            })
+            .collect();
+        let found = identify(
+            &lines(&z, smp.out_dt, smp.dir),
+            row.ll2_arcsec_yr,
+            smp.span,
+            others,
+        );
+        match (found, m) {
+            (Ok(p), Model::Rd4) => row.rd4_arcsec_yr = Some(p.freq_arcsec_yr),
+            (Ok(p), _) => row.nbody_arcsec_yr = Some(p.freq_arcsec_yr),
+            (Err(why), _) => notes.push((m, why)),
         }
     }
-    // Obliquity.
-    let mut obliquity = Vec::new();
-    for j in 0..nb_bodies {
+    row.note = if notes.len() == 2 && notes[0].1 == notes[1].1 {
+        format!("not identifiable: {}", notes[0].1)
+    } else {
+        notes
+            .iter()
+            .map(|(m, w)| format!("{} not identifiable: {w}", m.label()))
+            .collect::<Vec<_>>()
+            .join("; ")
+    };
+}
+
+/// A warning when the peers' value of mode `i` is nearer another LL2 mode of its kind than
+/// its own: a numbering mix-up (a value far from its own mode alone can be physics: c's g2
+/// near the 3:2 with d is 59% above LL2 in REBOUND and in milank's N-body run alike).
+fn peers_numbering_warning(row: &ModeRow, f_ll: &[f64], i: usize) -> Option<Warning> {
+    let r = row.rebound_arcsec_yr?;
+    let target = f_ll[i];
+    let nearer_other = f_ll
+        .iter()
+        .enumerate()
+        .any(|(k, f)| k != i && (r - f).abs() < (r - target).abs());
+    nearer_other.then(|| {
+        Warning::Peers(format!(
+            "peers: {} = {r} arcsec/yr is nearer another LL2 mode than its own \
+             ({target:.4}): is the peers file in milank's mode numbering?",
+            row.label()
+        ))
+    })
+}
+
+/// One row per spin body and model: the obliquity's range and amplitude, its difference
+/// from N-body's, and the drift of the dominant obliquity and inclination lines against
+/// N-body's.
+fn obliquity_rows(runs: &[RunResult], bodies: &[String], smp: Sampling) -> Vec<ObliquityRow> {
+    let mut rows = Vec::new();
+    for j in 0..bodies.len() {
         let Some(nb_spin) = runs[2].bodies[j].spin.as_ref() else {
             continue;
         };
-        let nb_spin = &nb_spin[..n.min(nb_spin.len())];
-        let obl_series = |sp: &[SpinSample]| -> Vec<Complex64> { sp.iter().map(zeta_xi).collect() };
-        let inc_series =
-            |m: usize| -> Vec<Complex64> { runs[m].bodies[j].orbit[..n].iter().map(qp).collect() };
-        let nb_obl_lines = lines_n(&obl_series(nb_spin), out_dt, dir, 1);
-        let nb_inc_lines = lines_n(&inc_series(2), out_dt, dir, 1);
-        let nb_obl = dominant(&nb_obl_lines);
-        let nb_inc = dominant(&nb_inc_lines);
+        let nb_spin = &nb_spin[..smp.n.min(nb_spin.len())];
+        let inc_series = |m: usize| -> Vec<Complex64> {
+            runs[m].bodies[j].orbit[..smp.n].iter().map(qp).collect()
+        };
+        let nb_obl = dominant(&lines_n(&obl_series(nb_spin), smp.out_dt, smp.dir, 1));
+        let nb_inc = dominant(&lines_n(&inc_series(2), smp.out_dt, smp.dir, 1));
         for (mi, m) in MODELS.iter().enumerate() {
             let Some(sp) = runs[mi].bodies[j].spin.as_ref() else {
                 continue;
             };
-            let sp = &sp[..n.min(sp.len())];
-            let obl: Vec<f64> = sp.iter().map(|s| s.obliquity_rad * DEG_PER_RAD).collect();
-            let (lo, hi) = minmax(&obl);
-            let rate: Vec<f64> = sp
-                .iter()
-                .map(|s| s.precession_rate_rad_yr * ARCSEC_PER_RAD)
-                .collect();
-            let (rlo, rhi) = minmax(&rate);
-            let mut row = ObliquityRow {
-                body: bodies[j].clone(),
-                model: *m,
-                min_deg: lo,
-                max_deg: hi,
-                amplitude_deg: hi - lo,
-                rms_diff_deg: None,
-                max_diff_deg: None,
-                obliquity_freq: Drift::default(),
-                inc_freq: Drift::default(),
-                precession_rate_min_arcsec_yr: rlo,
-                precession_rate_max_arcsec_yr: rhi,
-            };
+            let sp = &sp[..smp.n.min(sp.len())];
+            let mut row = obliquity_range_row(&bodies[j], *m, sp);
             if *m == Model::Nbody {
-                row.obliquity_freq = own(nb_obl, span);
-                row.inc_freq = own(nb_inc, span);
+                row.obliquity_freq = own(nb_obl, smp.span);
+                row.inc_freq = own(nb_inc, smp.span);
             } else {
                 let d: Vec<f64> = sp
                     .iter()
@@ -679,17 +758,53 @@ pub fn analyse(
                     row.max_diff_deg = Some(d.iter().map(|x| x.abs()).fold(0.0, f64::max));
                 }
                 let (zo, zi) = (obl_series(sp), inc_series(mi));
-                let ol = [lines_n(&zo, out_dt, dir, 1), lines(&zo, out_dt, dir)];
-                let il = [lines_n(&zi, out_dt, dir, 1), lines(&zi, out_dt, dir)];
-                row.obliquity_freq = drift(&ol, nb_obl, span, years);
-                row.inc_freq = drift(&il, nb_inc, span, years);
+                let (dt, dir) = (smp.out_dt, smp.dir);
+                let ol = [lines_n(&zo, dt, dir, 1), lines(&zo, dt, dir)];
+                let il = [lines_n(&zi, dt, dir, 1), lines(&zi, dt, dir)];
+                row.obliquity_freq = drift(&ol, nb_obl, smp.span, smp.years);
+                row.inc_freq = drift(&il, nb_inc, smp.span, smp.years);
             }
-            obliquity.push(row);
+            rows.push(row);
         }
     }
-    // Tolerance checks.
+    rows
+}
+
+/// zeta + i xi of a spin series.
+fn obl_series(sp: &[SpinSample]) -> Vec<Complex64> {
+    sp.iter().map(zeta_xi).collect()
+}
+
+/// The row of one body and model with its obliquity and precession-rate ranges (the
+/// differences and drifts still empty).
+fn obliquity_range_row(body: &str, model: Model, sp: &[SpinSample]) -> ObliquityRow {
+    let obl: Vec<f64> = sp.iter().map(|s| s.obliquity_rad * DEG_PER_RAD).collect();
+    let (lo, hi) = minmax(&obl);
+    let rate: Vec<f64> = sp
+        .iter()
+        .map(|s| s.precession_rate_rad_yr * ARCSEC_PER_RAD)
+        .collect();
+    let (rlo, rhi) = minmax(&rate);
+    ObliquityRow {
+        body: body.to_string(),
+        model,
+        min_deg: lo,
+        max_deg: hi,
+        amplitude_deg: hi - lo,
+        rms_diff_deg: None,
+        max_diff_deg: None,
+        obliquity_freq: Drift::default(),
+        inc_freq: Drift::default(),
+        precession_rate_min_arcsec_yr: rlo,
+        precession_rate_max_arcsec_yr: rhi,
+    }
+}
+
+/// The `[compare]` keys that name modes must name modes the case has.
+fn check_tolerance_keys(tol: &Tolerances, modes: &[ModeRow], nb_bodies: usize) -> Result<()> {
+    let has = |l: &str| modes.iter().any(|r| r.label() == l);
     for (label, _) in &tol.mode_frequency_rel_tol {
-        if !modes.iter().any(|r| r.label() == *label) {
+        if !has(label) {
             return Err(Error::Invalid {
                 key: format!("compare.mode_frequency_rel_tol.{label}"),
                 message: format!(
@@ -700,7 +815,7 @@ pub fn analyse(
         }
     }
     for l in &tol.require_modes {
-        if !modes.iter().any(|r| r.label() == *l) {
+        if !has(l) {
             return Err(Error::Invalid {
                 key: "compare.require_modes".into(),
                 message: format!(
@@ -710,8 +825,14 @@ pub fn analyse(
             });
         }
     }
+    Ok(())
+}
+
+/// The frequency checks of every mode: the three relative differences against the mode's
+/// tolerance, and for a required mode that both models identified it.
+fn frequency_checks(modes: &[ModeRow], tol: &Tolerances) -> Vec<Check> {
     let mut checks = Vec::new();
-    for r in &modes {
+    for r in modes {
         let l = r.label();
         let (tol_name, limit) = match tol.mode_frequency_rel_tol.iter().find(|(k, _)| *k == l) {
             Some((_, x)) => ("mode_frequency_rel_tol", *x),
@@ -741,85 +862,89 @@ pub fn analyse(
             ));
         }
     }
-    for body in obliquity.iter().filter(|r| r.model == Model::Nbody) {
+    checks
+}
+
+/// The obliquity checks of each secular model against N-body: the amplitude (absolute and
+/// relative) and the drift of the dominant obliquity line; a check that cannot be made
+/// says why.
+fn obliquity_checks(obliquity: &[ObliquityRow], tol: &Tolerances, span: f64) -> Vec<Check> {
+    let mut checks = Vec::new();
+    for nb in obliquity.iter().filter(|r| r.model == Model::Nbody) {
         for r in obliquity
             .iter()
-            .filter(|r| r.body == body.body && r.model != Model::Nbody)
+            .filter(|r| r.body == nb.body && r.model != Model::Nbody)
         {
-            let name = r.model.label();
-            checks.push(Check::made(
-                "obliquity_amplitude_tol_deg",
-                format!("{}: |obliquity amplitude {name} - N-body| (deg)", r.body),
-                (r.amplitude_deg - body.amplitude_deg).abs(),
-                tol.obliquity_amplitude_tol_for(r.model),
-            ));
-            let what = format!(
-                "{}: |obliquity amplitude {name} - N-body| / N-body's",
-                r.body
-            );
-            let limit = tol.obliquity_amplitude_rel_tol_for(r.model);
-            checks.push(if body.amplitude_deg > MIN_AMPLITUDE_DEG {
-                Check::made(
-                    "obliquity_amplitude_rel_tol",
-                    what,
-                    (r.amplitude_deg - body.amplitude_deg).abs() / body.amplitude_deg,
-                    limit,
-                )
-            } else {
-                Check::not_made(
-                    "obliquity_amplitude_rel_tol",
-                    what,
-                    limit,
-                    "N-body's obliquity amplitude is below 1e-6 deg",
-                )
-            });
-            let measurable = body
-                .obliquity_freq
-                .freq_arcsec_yr
-                .is_some_and(|f| f.abs() * span / ARCSEC_PER_CYCLE >= MIN_CYCLES);
-            let what = format!(
-                "{}: |drift of the dominant obliquity frequency, {name} vs N-body| (deg)",
-                r.body
-            );
-            let limit = tol.max_drift_for(r.model);
-            checks.push(if measurable {
-                // No matched line: the model lacks N-body's dominant obliquity line.
-                Check::made(
-                    "max_drift_deg",
-                    what,
-                    r.obliquity_freq.drift_deg.map_or(f64::INFINITY, f64::abs),
-                    limit,
-                )
-            } else {
-                Check::not_made(
-                    "max_drift_deg",
-                    what,
-                    limit,
-                    "N-body's dominant obliquity frequency is not resolved (fewer than 2 \
-                     periods in the run)",
-                )
-            });
+            checks.extend(amplitude_checks(r, nb, tol));
+            checks.push(drift_check(r, nb, tol, span));
         }
     }
-    Ok(Comparison {
-        case_name: String::new(),
-        case_file: PathBuf::new(),
-        bodies,
-        years,
-        output_years: out_dt,
-        tolerances: tol,
-        runs,
-        modes,
-        obliquity,
-        checks,
-        ll: ll.clone(),
-        n_common: n,
-        peers_file: peers.map(|p| p.file.clone()),
-        analysis_time_s: 0.0,
-        span_yr: span,
-        resolution_arcsec_yr: res,
-        warnings,
-    })
+    checks
+}
+
+/// |amplitude - N-body's| against the absolute and the relative tolerance of `r`'s model.
+fn amplitude_checks(r: &ObliquityRow, nb: &ObliquityRow, tol: &Tolerances) -> [Check; 2] {
+    let name = r.model.label();
+    let diff = (r.amplitude_deg - nb.amplitude_deg).abs();
+    let absolute = Check::made(
+        "obliquity_amplitude_tol_deg",
+        format!("{}: |obliquity amplitude {name} - N-body| (deg)", r.body),
+        diff,
+        tol.obliquity_amplitude_tol_for(r.model),
+    );
+    let what = format!(
+        "{}: |obliquity amplitude {name} - N-body| / N-body's",
+        r.body
+    );
+    let limit = tol.obliquity_amplitude_rel_tol_for(r.model);
+    let relative = if nb.amplitude_deg > MIN_AMPLITUDE_DEG {
+        Check::made(
+            "obliquity_amplitude_rel_tol",
+            what,
+            diff / nb.amplitude_deg,
+            limit,
+        )
+    } else {
+        Check::not_made(
+            "obliquity_amplitude_rel_tol",
+            what,
+            limit,
+            "N-body's obliquity amplitude is below 1e-6 deg",
+        )
+    };
+    [absolute, relative]
+}
+
+/// The drift of `r`'s dominant obliquity line against N-body's, made when N-body's line is
+/// resolved (at least [`MIN_CYCLES`] periods in the run).
+fn drift_check(r: &ObliquityRow, nb: &ObliquityRow, tol: &Tolerances, span: f64) -> Check {
+    let measurable = nb
+        .obliquity_freq
+        .freq_arcsec_yr
+        .is_some_and(|f| f.abs() * span / ARCSEC_PER_CYCLE >= MIN_CYCLES);
+    let what = format!(
+        "{}: |drift of the dominant obliquity frequency, {} vs N-body| (deg)",
+        r.body,
+        r.model.label()
+    );
+    let limit = tol.max_drift_for(r.model);
+    if measurable {
+        // No matched line: the model lacks N-body's dominant obliquity line.
+        Check::made(
+            "max_drift_deg",
+            what,
+            r.obliquity_freq.drift_deg.map_or(f64::INFINITY, f64::abs),
+            limit,
+        )
+    } else {
+        Check::not_made(
+            "max_drift_deg",
+            what,
+            limit,
+            "N-body's dominant obliquity frequency is not resolved (fewer than 2 periods in \
+             the run)",
+        )
+    }
 }
 
 pub(crate) fn minmax(x: &[f64]) -> (f64, f64) {
