@@ -17,33 +17,7 @@ use milank::io::fmt_f64;
 use milank::io::run_table::RunTable;
 use milank_report::insolation::{render, Field};
 
-/// The quantities of `--quantity`.
-/// `--quantity`: the library's [`QuantityName`], spelled as there (the one definition of
-/// the spellings, shared with the case file and Python).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct QuantityArg(pub QuantityName);
-
-/// Every `--quantity` value, in the library's order.
-const QUANTITY_ARGS: [QuantityArg; 6] = {
-    let a = QuantityName::ALL;
-    [
-        QuantityArg(a[0]),
-        QuantityArg(a[1]),
-        QuantityArg(a[2]),
-        QuantityArg(a[3]),
-        QuantityArg(a[4]),
-        QuantityArg(a[5]),
-    ]
-};
-
-impl clap::ValueEnum for QuantityArg {
-    fn value_variants<'a>() -> &'a [Self] {
-        &QUANTITY_ARGS
-    }
-    fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
-        Some(clap::builder::PossibleValue::new(self.0.as_str()).help(self.0.description()))
-    }
-}
+use super::spelled;
 
 /// Arguments of `insolation`.
 #[derive(clap::Args, Debug)]
@@ -60,8 +34,8 @@ pub struct Args {
     #[arg(long, default_value = "-90:90:181", allow_hyphen_values = true)]
     pub latitudes: String,
     /// The quantity.
-    #[arg(long, value_enum, default_value_t = QuantityArg(QuantityName::Peak))]
-    pub quantity: QuantityArg,
+    #[arg(long, value_enum, default_value_t = spelled::Arg(QuantityName::Peak))]
+    pub quantity: spelled::Arg<QuantityName>,
     /// For `daily`: true solar longitude from the vernal equinox, deg.
     #[arg(long, allow_hyphen_values = true)]
     pub solar_longitude: Option<f64>,

@@ -6,9 +6,10 @@ use std::path::PathBuf;
 use milank::analysis::obliquity_map::{obliquity_map, MapGrid};
 use milank::error::Result;
 use milank::io::map_output::{cassini_csv, map_csv, map_json};
+use milank::simulate::Model;
 use milank_report::map::render_map;
 
-use super::SpanArgs;
+use super::{spelled, SpanArgs};
 
 /// Arguments of `map`.
 #[derive(clap::Args, Debug)]
@@ -30,12 +31,10 @@ pub struct Args {
     /// Initial psi + Omega, deg (0: near Cassini state 2; 180: near state 4).
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     pub psi_plus_longa: f64,
-    /// Orbit model (overrides the case's `[run] model`).
-    #[arg(
-        long,
-        help = "Orbit model: ll2 | rd4 (overrides [run] model; nbody is refused)."
-    )]
-    pub model: Option<String>,
+    /// Orbit model (overrides the case's [run] model; nbody is refused: a map needs one
+    /// orbit for every grid point).
+    #[arg(long, value_enum)]
+    pub model: Option<spelled::Arg<Model>>,
     #[command(flatten)]
     /// Span overrides.
     pub span: SpanArgs,
@@ -46,7 +45,7 @@ pub struct Args {
 
 /// Runs `map`.
 pub fn execute(a: Args) -> Result<()> {
-    let model = super::parse_model(a.model.as_deref())?;
+    let model = a.model.map(|m| m.0);
     let c = super::load_case(&a.case, model, &a.span)?;
     let sys = c.prepare()?;
     let out = super::open_output(&a.out, &c.path)?;

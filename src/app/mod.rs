@@ -14,6 +14,7 @@ pub mod map;
 pub mod merge;
 pub mod run;
 pub mod spectrum;
+pub mod spelled;
 pub mod sweep;
 
 use std::path::{Path, PathBuf};
@@ -30,20 +31,14 @@ pub enum Command {
     /// The Laplace-Lagrange eigen-solution of a case: g_i, s_i (arcsec/yr), and with --body
     /// that body's amplitude in each mode. CSV on standard output.
     Eigen(eigen::Args),
-    /// Runs a case and writes `DIR/<body>.csv` and `DIR/summary.json`.
-    #[command(about = "Runs a case and writes DIR/<body>.csv and DIR/summary.json.")]
+    /// Runs a case and writes DIR/<body>.csv and DIR/summary.json.
     Run(run::Args),
     /// Cassini states of a body's spin axis for each inclination mode, over a range of
     /// rotation periods. CSV rot_period_days,mode,theta1_deg..theta4_deg on standard output.
     Cassini(cassini::Args),
     /// Runs a case under LL2, RD4 and N-body and compares them: frequencies, obliquity
-    /// amplitudes and drift, figures; checks the case's `[compare]` tolerances (exit 6 if
+    /// amplitudes and drift, figures; checks the case's [compare] tolerances (exit 6 if
     /// exceeded, after writing DIR).
-    #[command(
-        about = "Runs a case under LL2, RD4 and N-body and compares them: frequencies, obliquity \
-                 amplitudes and drift, figures; checks the case's [compare] tolerances (exit 6 if \
-                 exceeded, after writing DIR)."
-    )]
     Compare(compare::Args),
     /// Obliquity-amplitude map of a body over rotation periods and initial obliquities
     /// (seed paper Figs. 5, 6, 10): DIR/map.csv, cassini.csv, map.svg, map.json.
@@ -85,39 +80,16 @@ impl Command {
 /// The `[run]` overrides shared by `run`, `map` and `compare`.
 #[derive(clap::Args, Debug, Clone, Default)]
 pub struct SpanArgs {
-    /// Length of the run in years, negative into the past (overrides `[run] years`).
-    #[arg(
-        long,
-        allow_hyphen_values = true,
-        help = "Length of the run in years, negative into the past (overrides [run] years)."
-    )]
+    /// Length of the run in years, negative into the past (overrides [run] years).
+    #[arg(long, allow_hyphen_values = true)]
     pub years: Option<f64>,
-    /// Output cadence in years (overrides `[run] output_years`).
-    #[arg(
-        long,
-        allow_hyphen_values = true,
-        help = "Output cadence in years (overrides [run] output_years)."
-    )]
+    /// Output cadence in years (overrides [run] output_years).
+    #[arg(long, allow_hyphen_values = true)]
     pub output_years: Option<f64>,
-    /// Sets a case key for this run, e.g. `--set body.f.spin.obliquity_deg=7.5` (repeatable;
-    /// keys `star.K`, `run.K`, `body.NAME.K`, `body.NAME.spin.K`).
-    #[arg(
-        long = "set",
-        value_name = "KEY=VALUE",
-        help = "Sets a case key for this run, e.g. --set body.f.spin.obliquity_deg=7.5 \
-                (repeatable; keys star.K, run.K, body.NAME.K, body.NAME.spin.K)."
-    )]
+    /// Sets a case key for this run, e.g. --set body.f.spin.obliquity_deg=7.5 (repeatable;
+    /// keys star.K, run.K, body.NAME.K, body.NAME.spin.K).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
-}
-
-/// Parses `--model`.
-pub fn parse_model(m: Option<&str>) -> Result<Option<Model>> {
-    match m {
-        None => Ok(None),
-        Some(m) => Model::parse(m)
-            .map(Some)
-            .ok_or_else(|| Error::Usage(format!("--model {m}: not one of ll2, rd4, nbody"))),
-    }
 }
 
 /// Reads a case with the command line's overrides; an override refused by the reader is

@@ -7,9 +7,10 @@ use std::path::PathBuf;
 use milank::analysis::distrot_outputs;
 use milank::error::Result;
 use milank::io::run_output::write_body_csv_extra;
+use milank::simulate::Model;
 use milank::simulate::RunResult;
 
-use super::SpanArgs;
+use super::{spelled, SpanArgs};
 
 /// Arguments of `run`.
 #[derive(clap::Args, Debug)]
@@ -19,9 +20,9 @@ pub struct Args {
     #[command(flatten)]
     /// Output directory.
     pub out: super::OutArgs,
-    /// Orbit model (overrides the case's `[run] model`).
-    #[arg(long, help = "Orbit model: ll2 | rd4 | nbody (overrides [run] model).")]
-    pub model: Option<String>,
+    /// Orbit model (overrides the case's [run] model).
+    #[arg(long, value_enum)]
+    pub model: Option<spelled::Arg<Model>>,
     #[command(flatten)]
     /// Span overrides.
     pub span: SpanArgs,
@@ -43,7 +44,7 @@ pub struct Args {
 
 /// Runs `run`.
 pub fn execute(a: Args) -> Result<()> {
-    let model = super::parse_model(a.model.as_deref())?;
+    let model = a.model.map(|m| m.0);
     let vplanet_format = match a.format.as_str() {
         "csv" => false,
         "vplanet" => true,

@@ -165,7 +165,10 @@ pub fn execute(a: Args) -> Result<()> {
     );
     dir.write_file("sweep.json", json.as_bytes())?;
     dir.write_file("sweep.toml", sweep.text.as_bytes())?;
-    dir.write_file(milank::io::provenance::CASE_COPY, sweep.base_text.as_bytes())?;
+    dir.write_file(
+        milank::io::provenance::CASE_COPY,
+        sweep.base_text.as_bytes(),
+    )?;
     if !a.no_plots && shard.count == 1 {
         write_figures(&dir, &sweep, &measure, &base_sys)?;
     }

@@ -37,6 +37,15 @@ impl Model {
         Model::ALL.into_iter().find(|m| m.as_str() == s)
     }
 
+    /// What the model is, in a few words (the help of `--model`).
+    pub fn description(&self) -> &'static str {
+        match self {
+            Model::Ll2 => "2nd-order Laplace-Lagrange, explicit in time",
+            Model::Rd4 => "4th-order secular disturbing function, integrated",
+            Model::Nbody => "Wisdom-Holman N-body, filtered into mean orbits",
+        }
+    }
+
     /// The name in reports: "LL2", "RD4", "N-body".
     pub fn label(&self) -> &'static str {
         match self {
