@@ -29,7 +29,14 @@ const CRATES: &[Krate] = &[
         name: "milank",
         dir: "crates/milank",
         layers: &[
-            &["constants", "elements", "error", "warning", "interrupt"],
+            &[
+                "constants",
+                "elements",
+                "error",
+                "warning",
+                "interrupt",
+                "grid",
+            ],
             &["system"],
             &["integrate"],
             &["orbit", "spin", "nbody"],
@@ -313,17 +320,27 @@ fn each_crate_has_only_its_allowed_dependencies() {
     for k in CRATES {
         let manifest = root().join(k.dir).join("Cargo.toml");
         let deps = dependencies(&manifest);
-        assert!(!deps.is_empty(), "no [dependencies] read from {}", manifest.display());
+        assert!(
+            !deps.is_empty(),
+            "no [dependencies] read from {}",
+            manifest.display()
+        );
         for d in deps {
             if !k.dependencies.contains(&d.as_str()) {
-                violations.push(format!("{}: {d} is not an allowed dependency", manifest.display()));
+                violations.push(format!(
+                    "{}: {d} is not an allowed dependency",
+                    manifest.display()
+                ));
             }
         }
     }
     assert!(violations.is_empty(), "{}", violations.join("\n"));
     // The library's list holds no command line, terminal, signal or figure crate.
     for forbidden in ["clap", "indicatif", "ctrlc", "resvg", "ttf-parser", "pyo3"] {
-        assert!(!krate("milank").dependencies.contains(&forbidden), "{forbidden}");
+        assert!(
+            !krate("milank").dependencies.contains(&forbidden),
+            "{forbidden}"
+        );
     }
 }
 
@@ -433,8 +450,11 @@ fn one_file_dispatches_on_the_orbit_model() {
     // style in figures (milank-report's panels.rs) and its `[compare.ll2]` / `[compare.rd4]` tolerances
     // (tolerances.rs). Any other file that matches on the model fails this test.
     let mut matching = Vec::new();
-    for file in CRATES.iter().flat_map(|k| Tree::load(k).files.into_values()) {
-        let text = code(&std::fs::read_to_string(file).unwrap());
+    for file in CRATES
+        .iter()
+        .flat_map(|k| Tree::load(k).files.into_values())
+    {
+        let text = code(&std::fs::read_to_string(&file).unwrap());
         let arms = ["Model::Ll2 =>", "Model::Rd4 =>", "Model::Nbody =>"]
             .iter()
             .filter(|a| text.contains(*a))

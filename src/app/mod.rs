@@ -181,42 +181,22 @@ pub fn write_output(out: OutputDir, files: &[(String, Vec<u8>)]) -> Result<PathB
     Ok(dir)
 }
 
-/// `LO:HI:N` as numbers (None when malformed).
-fn parse_range(spec: &str) -> Option<(f64, f64, usize)> {
-    let parts: Vec<&str> = spec.split(':').collect();
-    if parts.len() != 3 {
-        return None;
-    }
-    let lo: f64 = parts[0].trim().parse().ok()?;
-    let hi: f64 = parts[1].trim().parse().ok()?;
-    let n: usize = parts[2].trim().parse().ok()?;
-    (lo.is_finite() && hi.is_finite() && (1..=100_000).contains(&n)).then_some((lo, hi, n))
-}
-
-/// Parses `LO:HI:N` (log-spaced periods in days).
+/// Parses `--periods LO:HI:N` (log-spaced rotation periods in days, LO > 0;
+/// [`milank::grid`]).
 pub fn parse_periods(spec: &str) -> Result<Vec<f64>> {
-    match parse_range(spec) {
-        Some((lo, hi, n)) if lo > 0.0 && hi > lo && n >= 2 => Ok((0..n)
-            .map(|i| lo * (hi / lo).powf(i as f64 / (n - 1) as f64))
-            .collect()),
-        _ => Err(Error::Usage(format!(
-            "--periods {spec}: expected LO:HI:N with 0 < LO < HI (days) and 2 <= N <= 100000"
-        ))),
+    let g = milank::grid::Grid::parse("--periods", spec)?;
+    if g.lo <= 0.0 {
+        return Err(Error::Usage(format!(
+            "--periods {spec}: periods must be > 0 days"
+        )));
     }
+    Ok(g.values(milank::grid::Spacing::Log))
 }
 
 /// Parses `LO:HI:N` (linearly spaced values, e.g. initial obliquities in degrees) for the
-/// option `flag`; `LO == HI` needs `N = 1`.
+/// option `flag` ([`milank::grid`]).
 pub fn parse_linear(flag: &str, spec: &str) -> Result<Vec<f64>> {
-    match parse_range(spec) {
-        Some((lo, hi, 1)) if lo == hi => Ok(vec![lo]),
-        Some((lo, hi, n)) if lo < hi && n >= 2 => Ok((0..n)
-            .map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64)
-            .collect()),
-        _ => Err(Error::Usage(format!(
-            "{flag} {spec}: expected LO:HI:N with LO <= HI and 1 <= N <= 100000 (N = 1 only when LO = HI)"
-        ))),
-    }
+    Ok(milank::grid::Grid::parse(flag, spec)?.values(milank::grid::Spacing::Linear))
 }
 
 /// Prints a command's text on standard output; a closed pipe ends quietly.

@@ -62,6 +62,9 @@ pub const MOI_DEFAULT: f64 = 0.33;
 /// from ICRF to the J2000 ecliptic in `data/solar_system_j2000_de421.csv`).
 pub const OBLIQUITY_J2000_ARCSEC: f64 = 84_381.448;
 
+/// Arcseconds per cycle (360 x 3600): a frequency in cycles/yr times this is arcsec/yr.
+pub const ARCSEC_PER_CYCLE: f64 = 1_296_000.0;
+
 /// Arcseconds per radian.
 pub const ARCSEC_PER_RAD: f64 = 180.0 * 3600.0 / PI;
 

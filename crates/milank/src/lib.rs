@@ -5,8 +5,8 @@
 //! (a module imports only modules of its own layer or below; `tests/architecture.rs` checks
 //! it):
 //!
-//! 1. [`constants`], [`elements`], [`error`], [`warning`], [`interrupt`]: units, orbital
-//!    elements and frames, typed errors and warnings, cancellation;
+//! 1. [`constants`], [`elements`], [`error`], [`warning`], [`interrupt`], [`grid`]: units,
+//!    orbital elements and frames, typed errors and warnings, cancellation, grids of values;
 //! 2. [`system`]: the domain types: a star, its bodies, their orbits and spins, built by code
 //!    or by the case reader, and the allowed range of every value ([`system::limits`]);
 //! 3. [`integrate`] (embedded Runge-Kutta pairs: DOP853 for RD4 and the spins,
@@ -46,6 +46,7 @@ pub mod case;
 pub mod constants;
 pub mod elements;
 pub mod error;
+pub mod grid;
 pub mod integrate;
 pub mod interrupt;
 pub mod io;

@@ -415,7 +415,9 @@ pub fn body_spectrum(
     }
     let n_peaks = n_peaks.min(n / 4);
     if n_peaks == 0 {
-        return Err(Error::Usage("the number of lines must be at least 1".into()));
+        return Err(Error::Usage(
+            "the number of lines must be at least 1".into(),
+        ));
     }
     let dt = s.time_yr[1] - s.time_yr[0];
     let uniform = s
@@ -508,7 +510,7 @@ pub fn padded_periodogram(z: &[Complex64], dt_yr: f64, dir: f64) -> Vec<(f64, f6
             } else {
                 k as f64 - m as f64
             };
-            let f = dir * kk / (m as f64 * dt_yr) * crate::analysis::compare::ARCSEC_PER_CYCLE;
+            let f = dir * kk / (m as f64 * dt_yr) * crate::constants::ARCSEC_PER_CYCLE;
             (f, c.norm_sqr() / (fs * s2))
         })
         .collect();

@@ -88,7 +88,7 @@ pub struct Axis {
 }
 
 /// Most points on one axis.
-pub const MAX_AXIS_POINTS: usize = 100_000;
+pub const MAX_AXIS_POINTS: usize = crate::grid::MAX_POINTS;
 /// Most points in a sweep.
 pub const MAX_POINTS: usize = 10_000_000;
 
@@ -99,17 +99,7 @@ impl Axis {
         if !(from.is_finite() && to.is_finite()) {
             return Err(axis_err(key, "from and to must be finite numbers"));
         }
-        let values = (0..n)
-            .map(|i| {
-                if n == 1 {
-                    from
-                } else if i == n - 1 {
-                    to
-                } else {
-                    from + (to - from) * i as f64 / (n - 1) as f64
-                }
-            })
-            .collect();
+        let values = crate::grid::linear(from, to, n);
         Ok(Axis {
             key: key.to_string(),
             values,
@@ -123,18 +113,7 @@ impl Axis {
         if !(from.is_finite() && to.is_finite() && from > 0.0 && to > 0.0) {
             return Err(axis_err(key, "a log axis needs from > 0 and to > 0"));
         }
-        let (l0, l1) = (from.ln(), to.ln());
-        let values = (0..n)
-            .map(|i| {
-                if n == 1 || i == 0 {
-                    from
-                } else if i == n - 1 {
-                    to
-                } else {
-                    (l0 + (l1 - l0) * i as f64 / (n - 1) as f64).exp()
-                }
-            })
-            .collect();
+        let values = crate::grid::log(from, to, n);
         Ok(Axis {
             key: key.to_string(),
             values,

@@ -12,6 +12,7 @@
 use super::reader::{Ctx, Table};
 use crate::analysis::insolation::{QuantityName, Request};
 use crate::error::Result;
+use crate::grid::{Grid, Spacing, MAX_POINTS};
 
 pub(super) const KEYS: &str = "quantity, latitudes_deg, solar_longitude_deg, threshold_w_m2";
 
@@ -40,8 +41,10 @@ pub(crate) fn parse_insolation(ctx: &Ctx, it: &toml::Table) -> Result<Request> {
             let bad = || {
                 t.err(
                     "latitudes_deg",
-                    "expected [LO, HI, N] with -90 <= LO <= HI <= 90 (deg) and 1 <= N <= 10000 \
-                     (N = 1 only when LO = HI)",
+                    format!(
+                        "expected [LO, HI, N] with -90 <= LO <= HI <= 90 (deg) and 1 <= N <= \
+                         {MAX_POINTS} (N = 1 only when LO = HI)"
+                    ),
                 )
             };
             let a = v.as_array().ok_or_else(bad)?;
@@ -54,25 +57,11 @@ pub(crate) fn parse_insolation(ctx: &Ctx, it: &toml::Table) -> Result<Request> {
                 ),
                 _ => return Err(bad()),
             };
-            let ok = (-90.0..=90.0).contains(&lo)
-                && (-90.0..=90.0).contains(&hi)
-                && lo <= hi
-                && (1..=10_000).contains(&n)
-                && (n > 1 || lo == hi)
-                && (n == 1 || lo < hi);
-            if !ok {
-                return Err(bad());
+            let in_range = (-90.0..=90.0).contains(&lo) && (-90.0..=90.0).contains(&hi);
+            match usize::try_from(n).map(|n| Grid::new(lo, hi, n)) {
+                Ok(Ok(g)) if in_range => g.values(Spacing::Linear),
+                _ => return Err(bad()),
             }
-            let n = n as usize;
-            (0..n)
-                .map(|i| {
-                    if n == 1 {
-                        lo
-                    } else {
-                        lo + (hi - lo) * i as f64 / (n - 1) as f64
-                    }
-                })
-                .collect()
         }
     };
     t.finish(KEYS)?;

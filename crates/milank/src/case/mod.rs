@@ -4,7 +4,8 @@
 //! [`body`]) or from a state-vector CSV (`[states]`, [`states`]), an optional spin per
 //! body, and how to run it (`[run]`, [`run`]); `[compare]` holds the tolerances of the
 //! `compare` command ([`compare`]). The format is documented key by key in
-//! `docs/case-file.md` ([`case_tables`] lists the keys the reader accepts). This module reads it into a [`Case`]: the domain types of [`crate::system`] and
+//! `docs/case-file.md` ([`case_tables`] lists the keys the reader accepts). This module
+//! reads it into a [`Case`]: the domain types of [`crate::system`] and
 //! [`crate::simulate::RunSettings`], each key checked once, as it is read, against its range
 //! in [`crate::system::limits`]; defaults come from the domain types' `Default` impls.
 //!
@@ -29,8 +30,8 @@ use crate::simulate::{RunResult, RunSettings};
 use crate::system::{limits, Constants, System, SystemSpec};
 use crate::warning::Warning;
 
-use reader::{type_name, Ctx, Table};
 pub use keys::case_tables;
+use reader::{type_name, Ctx, Table};
 pub use run::RunOverrides;
 pub use states::{read_state_csv, StateRow};
 

@@ -882,8 +882,7 @@ pub fn import(vpl_in: &Path, drop_unsupported: bool) -> Result<Import> {
     ));
     t.push(format!("plane = {plane:?}    # bInvPlane"));
     t.push(
-        "constants = \"vplanet\"    # VPLanet's J2 scaling and masses (README, \"Constants\")"
-            .into(),
+        "constants = \"vplanet\"    # VPLanet's J2 scaling and masses (docs/constants.md)".into(),
     );
     t.extend(layout_lines(&name, &units, &names, &bodies));
     let toml = t.join("\n") + "\n";

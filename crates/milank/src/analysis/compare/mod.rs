@@ -101,8 +101,8 @@ pub struct Peers {
     pub file: PathBuf,
 }
 
-/// One cycle in arcsec.
-pub const ARCSEC_PER_CYCLE: f64 = 1_296_000.0;
+/// One cycle in arcsec (re-exported from [`crate::constants`]).
+pub use crate::constants::ARCSEC_PER_CYCLE;
 /// The models compared, in report order.
 pub const MODELS: [Model; 3] = Model::ALL;
 /// Lines extracted by NAFF from each series.
