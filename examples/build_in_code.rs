@@ -5,12 +5,12 @@
 //! `cargo run --release --example build_in_code`
 
 use milank::analysis::spectrum::frequency_analysis;
+use milank::analysis::spectrum::Complex64;
 use milank::constants::MJUP_MSUN;
 use milank::elements::Elements;
 use milank::orbit::ll2::LaplaceLagrange;
 use milank::simulate::{run, Model, RunSettings};
 use milank::system::{BodySpec, Plane, SystemSpec};
-use milank::analysis::spectrum::Complex64;
 
 fn main() -> Result<(), milank::Error> {
     // A star of 1 Msun with two Saturn-mass planets at 1 and 2.2 au (period ratio 3.26, far

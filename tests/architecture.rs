@@ -17,6 +17,7 @@ use std::path::{Path, PathBuf};
 /// use, and the external crates its `[dependencies]` may name.
 struct Krate {
     name: &'static str,
+    package: &'static str,
     dir: &'static str,
     layers: &'static [&'static [&'static str]],
     uses: &'static [&'static str],
@@ -27,6 +28,7 @@ struct Krate {
 const CRATES: &[Krate] = &[
     Krate {
         name: "milank",
+        package: "milank",
         dir: "crates/milank",
         layers: &[
             &[
@@ -60,6 +62,7 @@ const CRATES: &[Krate] = &[
     },
     Krate {
         name: "milank_report",
+        package: "milank-report",
         dir: "crates/milank-report",
         layers: &[
             &["font", "svg", "ticks"],
@@ -68,10 +71,18 @@ const CRATES: &[Krate] = &[
             &["compare", "insolation", "map", "run", "sweep"],
         ],
         uses: &["milank"],
-        dependencies: &["milank", "serde_json", "csv", "resvg", "ttf-parser"],
+        dependencies: &[
+            "milank",
+            "serde_json",
+            "csv",
+            "resvg",
+            "ttf-parser",
+            "base64",
+        ],
     },
     Krate {
         name: "milank_cli",
+        package: "milank-cli",
         dir: ".",
         layers: &[&["progress", "signals"], &["app"]],
         uses: &["milank", "milank_report"],
@@ -89,6 +100,7 @@ const CRATES: &[Krate] = &[
     },
     Krate {
         name: "_milank",
+        package: "milank-python",
         dir: "python",
         layers: &[],
         uses: &["milank", "milank_report"],
@@ -478,4 +490,59 @@ fn one_file_dispatches_on_the_orbit_model() {
         &std::fs::read_to_string(root().join("crates/milank/src/simulate/source.rs")).unwrap(),
     );
     assert!(source.contains("LaplaceLagrange::from_system") && source.contains("NbodyRun::run"));
+}
+
+/// The row of `package` in docs/architecture.md's crate table, as its cells.
+fn doc_row(doc: &str, package: &str) -> Vec<String> {
+    let start = format!("| `{package}` |");
+    let line = doc
+        .lines()
+        .find(|l| l.starts_with(&start))
+        .unwrap_or_else(|| panic!("docs/architecture.md has no row for {package}"));
+    line.trim_matches('|')
+        .split(" | ")
+        .map(|c| c.trim().to_string())
+        .collect()
+}
+
+#[test]
+fn the_architecture_doc_names_each_crate_its_dependencies_and_every_command() {
+    let doc = std::fs::read_to_string(root().join("docs/architecture.md")).unwrap();
+    for k in CRATES {
+        let row = doc_row(&doc, k.package);
+        let documented: BTreeSet<&str> = row.last().unwrap().split(", ").collect();
+        let allowed: BTreeSet<&str> = k.dependencies.iter().copied().collect();
+        assert_eq!(
+            documented, allowed,
+            "docs/architecture.md, {}: dependencies",
+            k.package
+        );
+        assert_eq!(
+            row[1],
+            format!("`{}`", k.dir).replace("`.`", "`.` (`src/`)")
+        );
+    }
+    // The commands: one file each under src/app/ (besides mod.rs and the shared spelled.rs).
+    let mut files: BTreeSet<String> = BTreeSet::new();
+    for e in std::fs::read_dir(root().join("src/app")).unwrap() {
+        let p = e.unwrap().path();
+        let stem = p.file_stem().unwrap().to_string_lossy().to_string();
+        if !["mod", "spelled"].contains(&stem.as_str()) {
+            files.insert(stem);
+        }
+    }
+    let cli = doc_row(&doc, "milank-cli").join(" | ");
+    let list = cli
+        .split("one file per command (")
+        .nth(1)
+        .and_then(|r| r.split(')').next())
+        .expect("the command list of milank-cli's row");
+    let documented: BTreeSet<String> = list
+        .split(", ")
+        .map(|c| c.trim_matches('`').to_string())
+        .collect();
+    assert_eq!(
+        documented, files,
+        "docs/architecture.md's command list vs src/app/"
+    );
 }

@@ -357,8 +357,8 @@ fn run_writes_a_figure_per_body_unless_no_plots() {
 /// machine, with a curve that zigzags across every pixel column).
 #[test]
 fn a_20000_row_figure_is_fast() {
-    use milank_report::{render_both, Curve, Panel};
     use milank::simulate::Model;
+    use milank_report::{render_both, Curve, Panel};
     let pts: Vec<(f64, f64)> = (0..20000)
         .map(|i| {
             (
@@ -390,8 +390,9 @@ fn a_20000_row_figure_is_fast() {
     assert!(best < 0.5, "{best} s");
 }
 
-/// A dense heatmap (400 x 181 cells, the insolation figure's most) has no seams: every PNG
-/// pixel inside the cells' extent has a ramp colour, none is the white background.
+/// A dense heatmap (400 x 181 cells, the insolation figure's most) is one embedded image and
+/// has no seams: every PNG pixel inside the cells' extent has a ramp colour, none is the
+/// white background.
 #[test]
 fn dense_heatmap_has_no_seams() {
     let (nx, ny) = (400, 181);
@@ -413,13 +414,23 @@ fn dense_heatmap_has_no_seams() {
         overlays: Vec::new(),
     };
     let fig = h.render().unwrap();
-    let c = cells(&fig.svg);
-    assert_eq!(c.len(), nx * ny);
+    // Above RASTER_CELLS the cells are one embedded PNG, not one rectangle each: the SVG of
+    // the insolation figure's largest grid stays well under 1 MB (it was 6 MB of rects).
+    assert!(nx * ny > milank_report::plot::RASTER_CELLS);
+    assert!(cells(&fig.svg).is_empty());
+    assert!(fig.svg.len() < 1_000_000, "{} bytes", fig.svg.len());
+    let image = fig
+        .svg
+        .split("<image")
+        .nth(1)
+        .expect("an <image> of the cells");
+    let attr = |name: &str| -> f64 {
+        let v = image.split(&format!(" {name}=\"")).nth(1).unwrap();
+        v[..v.find('"').unwrap()].parse().unwrap()
+    };
+    let (x0, y0) = (attr("x"), attr("y"));
+    let (x1, y1) = (x0 + attr("width"), y0 + attr("height"));
     let s = PNG_SCALE as f64;
-    let x0 = c.iter().map(|c| c.0).fold(f64::INFINITY, f64::min);
-    let x1 = c.iter().map(|c| c.0 + c.2).fold(0.0, f64::max);
-    let y0 = c.iter().map(|c| c.1).fold(f64::INFINITY, f64::min);
-    let y1 = c.iter().map(|c| c.1 + c.3).fold(0.0, f64::max);
     let img = decode(&fig.png);
     // Inside by 2 device pixels (the frame line is drawn over the border).
     let (px0, px1) = ((x0 * s) as u32 + 2, (x1 * s) as u32 - 2);

@@ -5,7 +5,7 @@
 //!
 //! - `cargo test --release --test fuzz`: a fixed-seed sample (seconds; part of CI);
 //! - `MILANK_FUZZ_SECONDS=600 cargo test --release --test fuzz -- --ignored --nocapture`: a
-//!   time-bounded run (README, "Fuzzing"); a crasher is written to `target/fuzz-crashers/`
+//!   time-bounded run (docs/testing.md, "Fuzzing"); a crasher is written to `target/fuzz-crashers/`
 //!   and should be added to `tests/fuzz_crashers/`, whose files every run replays.
 
 use std::panic::AssertUnwindSafe;

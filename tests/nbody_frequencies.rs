@@ -5,8 +5,8 @@ mod common;
 use common::*;
 
 use milank::analysis::spectrum::frequency_analysis;
-use milank::orbit::ll2::LaplaceLagrange;
 use milank::analysis::spectrum::Complex64;
+use milank::orbit::ll2::LaplaceLagrange;
 
 /// Kepler-62 A with e and sin(i/2) scaled by 0.1 and GR on every planet.
 fn small_kepler62() -> (milank::case::Case, milank::system::System) {

@@ -64,7 +64,7 @@ fn map_vs_runs(model: &str, years: f64) -> f64 {
 /// equations, same tolerance 1e-10) but by another integrator: the map steps its points in
 /// lockstep lanes with Dormand-Prince 5(4), a run uses DOP853 (`spin::LANE_METHOD`,
 /// `spin::SPIN_METHOD`). Each is within ~3e-6 deg of a 1e-12 reference at these points
-/// (tests/spin.rs, README "Performance"), so min and max agree to 1e-5 deg (measured 1.4e-7).
+/// (tests/spin.rs, docs/performance.md), so min and max agree to 1e-5 deg (measured 1.4e-7).
 #[test]
 fn ll2_cells_equal_direct_runs() {
     let d = map_vs_runs("ll2", 2.0e5);

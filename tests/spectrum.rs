@@ -1,9 +1,9 @@
 //! Tests of `milank::analysis::spectrum`.
 
+use milank::analysis::spectrum::Complex64;
 use milank::analysis::spectrum::{frequency_analysis, periodogram_hann};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use milank::analysis::spectrum::Complex64;
 use std::f64::consts::PI;
 
 const ARCSEC_PER_CYCLE: f64 = 1_296_000.0;

@@ -177,7 +177,10 @@ fn model_arg(model: Option<&str>) -> PyResult<Option<Model>> {
     model
         .map(|m| {
             Model::parse(m).ok_or_else(|| {
-                let all: Vec<String> = Model::ALL.iter().map(|m| format!("{:?}", m.as_str())).collect();
+                let all: Vec<String> = Model::ALL
+                    .iter()
+                    .map(|m| format!("{:?}", m.as_str()))
+                    .collect();
                 PyValueError::new_err(format!("model = {m:?}: not one of {}", all.join(", ")))
             })
         })
@@ -370,8 +373,8 @@ fn cassini<'py>(
 #[pyfunction]
 fn read_run_table<'py>(py: Python<'py>, dir: &str, body: &str) -> PyResult<Bound<'py, PyDict>> {
     milank::system::validate_name("body", body).map_err(py_err)?;
-    let t = milank::io::run_table::RunTable::read(std::path::Path::new(dir), body)
-        .map_err(py_err)?;
+    let t =
+        milank::io::run_table::RunTable::read(std::path::Path::new(dir), body).map_err(py_err)?;
     let d = PyDict::new_bound(py);
     for name in t.columns() {
         if let Some(c) = t.col(name) {
@@ -425,9 +428,15 @@ fn spectrum<'py>(
     };
     let series: Vec<&str> = lines.iter().map(|l| l.series).collect();
     d.set_item(SPECTRUM_COLUMNS[0], series)?;
-    d.set_item(SPECTRUM_COLUMNS[1], col(&|l| l.rank.map_or(f64::NAN, |r| r as f64)))?;
+    d.set_item(
+        SPECTRUM_COLUMNS[1],
+        col(&|l| l.rank.map_or(f64::NAN, |r| r as f64)),
+    )?;
     d.set_item(SPECTRUM_COLUMNS[2], col(&|l| l.freq_arcsec_yr))?;
-    d.set_item(SPECTRUM_COLUMNS[3], col(&|l| l.amplitude.unwrap_or(f64::NAN)))?;
+    d.set_item(
+        SPECTRUM_COLUMNS[3],
+        col(&|l| l.amplitude.unwrap_or(f64::NAN)),
+    )?;
     d.set_item(SPECTRUM_COLUMNS[4], col(&|l| l.period_yr))?;
     Ok(d)
 }
@@ -530,7 +539,9 @@ fn insolation<'py>(
         need("precession_angle_deg")?,
     );
     if flux_w_m2.len() != e.len() {
-        return Err(PyValueError::new_err("insolation: one flux per output time"));
+        return Err(PyValueError::new_err(
+            "insolation: one flux per output time",
+        ));
     }
     let geoms = Geometry::of_columns(&e, &varpi, &obl, &psi);
     let lats: Vec<f64> = latitudes_deg.iter().map(|l| l.to_radians()).collect();

@@ -1,6 +1,6 @@
 //! `milank run CASE --out DIR`: runs a case and writes `DIR/<body>.csv`, the figure of each
 //! body `DIR/<body>.svg` and `.png` (unless `--no-plots`; [`milank_report::run`]) and
-//! `DIR/summary.json` (README.md, "Commands").
+//! `DIR/summary.json` (docs/commands.md, `milank run`).
 
 use std::path::PathBuf;
 
@@ -33,11 +33,11 @@ pub struct Args {
     #[arg(long)]
     pub no_plots: bool,
     /// Also write DistRot's diagnostics for spin bodies: cassini_one, cassini_two,
-    /// dyn_ellip, prec_f_nat_arcsec_yr, copp (README, `milank run`).
+    /// dyn_ellip, prec_f_nat_arcsec_yr, copp (docs/commands.md, milank run).
     #[arg(long)]
     pub distrot_columns: bool,
     /// Output format: `csv` (default) or `vplanet`, which also writes VPLanet's
-    /// `<system>.<body>.forward` files and `<system>.log` (README, `milank run`).
+    /// `<system>.<body>.forward` files and `<system>.log` (docs/commands.md, milank run).
     #[arg(long, default_value = "csv")]
     pub format: String,
 }

@@ -27,8 +27,9 @@ pub struct Args {
     /// Output directory: created, or resumed when it holds this sweep's unfinished points.
     #[arg(long)]
     pub out: PathBuf,
-    /// Run only shard I of N (1 <= I <= N): the points i with i % N == I - 1; join the shard
-    /// directories with `milank merge`.
+    /// Run only shard I of N (1 <= I <= N): the blocks of points b with b % N == I - 1,
+    /// where a block is one point, or for a spin-only sweep the 25 points integrated in
+    /// lockstep (block b = points 25b..25b+24); join the shard directories with milank merge.
     #[arg(long)]
     pub shard: Option<String>,
     /// Worker threads (default: every core, or RAYON_NUM_THREADS).

@@ -115,8 +115,18 @@ class Points:
         return [(xs[i], v[i]) for i in peaks]
 
 
+# The title of each sweep's figures (the sweep's `name`), by its file stem.
+SWEEP_TITLES = {
+    "fig5_nbody": "Kepler-62 f: Prot x eps0, RD4 vs N-body (seed paper Fig. 5)",
+    "fig11_hd40307": "HD 40307 g: Prot x eps0 (seed paper Fig. 11)",
+    "fig13_tsys_e0_i0": "TSYS planet 2: e0 x i0 (seed paper Fig. 13 left)",
+    "fig13_tsys_prot_eps": "TSYS planet 2: Prot x eps0 (seed paper Fig. 13 right)",
+    "fig18_chaos": "TSYS planet 2: twin runs 0.01 deg apart (seed paper Fig. 18)",
+}
+
+
 def toml_sweep(name, base, body, models, records, sets, axes, extra=""):
-    lines = [f'name = "{name}"', f'base = "{os.path.join(CASES, base)}"', f'body = "{body}"',
+    lines = [f'name = "{SWEEP_TITLES.get(name, name)}"', f'base = "{os.path.join(CASES, base)}"', f'body = "{body}"',
              "models = [" + ", ".join(f'"{m}"' for m in models) + "]",
              "record = [" + ", ".join(f'"{r}"' for r in records) + "]", "", "[set]"]
     lines += [f'"{k}" = {v}' for k, v in sets.items()]

@@ -163,8 +163,10 @@ pub fn render(title: &str, panels: &[Panel], width: u32, panel_height: u32) -> R
         .map(|p| p.curves.iter().collect())
         .unwrap_or_default();
     first.sort_by_key(|c| draw_rank(c.model));
+    // A one-series figure needs no legend: its title names the model.
     let legend: Vec<LegendEntry> = first
         .iter()
+        .filter(|_| first.len() > 1)
         .map(|c| LegendEntry {
             label: c.label.clone(),
             stroke: Stroke {
@@ -183,8 +185,19 @@ pub fn render(title: &str, panels: &[Panel], width: u32, panel_height: u32) -> R
     draw_title(&mut svg, title, w);
     draw_legend(&mut svg, &legend, 20.0, title_h - 4.0, w - 40.0);
     let frames: Vec<Frame> = layout(panels, w, header, panel_height as f64);
-    for (panel, f) in panels.iter().zip(&frames) {
-        draw_axes(&mut svg, f, &panel.x_label, &panel.y_label, true);
+    // Panels that share their x axis (label and range) name it once, under the last.
+    let shared_x = panels.windows(2).all(|p| p[0].x_label == p[1].x_label)
+        && frames
+            .windows(2)
+            .all(|f| (f[0].x.lo, f[0].x.hi) == (f[1].x.lo, f[1].x.hi));
+    for (k, (panel, f)) in panels.iter().zip(&frames).enumerate() {
+        let last = k + 1 == panels.len();
+        let x_label = if shared_x && !last {
+            ""
+        } else {
+            &panel.x_label
+        };
+        draw_axes(&mut svg, f, x_label, &panel.y_label, true);
         // No clip path (a clipped group costs the PNG renderer a canvas-sized layer): the
         // curves are cut to the x range here and the y range holds every point inside it.
         draw_vlines(&mut svg, f, panel);

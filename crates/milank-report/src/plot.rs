@@ -202,6 +202,11 @@ pub const SERIES_COLORS: [Rgb; 8] = [
 /// Colour of a heatmap cell without a value.
 pub const MISSING: Rgb = Rgb(190, 190, 190);
 
+/// Heatmaps of more cells than this embed their cells as one PNG image instead of one
+/// rectangle per cell (the map figures of the paper, up to 50 x 50 = 2500 cells, stay
+/// rectangles).
+pub const RASTER_CELLS: usize = 4096;
+
 /// Anchors of the colour ramp (close to matplotlib's viridis), from 0 to 1.
 const RAMP: [(u8, u8, u8); 5] = [
     (68, 1, 84),
@@ -411,16 +416,18 @@ pub(crate) fn draw_axes(svg: &mut Svg, f: &Frame, x_label: &str, y_label: &str, 
     }
     svg.frame(l, t, f.width, f.height, &axis);
     let xl_y = b + 8.0 + 1.2 * TICK_PX + 10.0 + ASCENT * LABEL_PX;
-    svg.text(
-        l + 0.5 * f.width,
-        xl_y,
-        x_label,
-        LABEL_PX,
-        Anchor::Middle,
-        BLACK,
-        None,
-        Some("xlabel"),
-    );
+    if !x_label.is_empty() {
+        svg.text(
+            l + 0.5 * f.width,
+            xl_y,
+            x_label,
+            LABEL_PX,
+            Anchor::Middle,
+            BLACK,
+            None,
+            Some("xlabel"),
+        );
+    }
     let yl_x = l - 8.0 - widest_label(&yt) - 10.0 - 0.26 * LABEL_PX;
     svg.text(
         yl_x,
@@ -796,36 +803,91 @@ impl Heatmap {
         Ok(svg.finish())
     }
 
-    fn draw_cells(&self, svg: &mut Svg, f: &Frame, xe: &[f64], ye: &[f64], (zlo, zhi): (f64, f64)) {
-        let nx = self.x.values.len();
-        // crispEdges: neighbouring cells meet without anti-aliased seams; edges snapped to
-        // the PNG's device pixels, so that a cell ends exactly where the next begins (no
-        // row of pixels left white between them).
+    /// The colour of cell (ix, iy).
+    fn cell_colour(&self, ix: usize, iy: usize, (zlo, zhi): (f64, f64)) -> Rgb {
+        let z = self.z[iy * self.x.values.len() + ix];
+        if z.is_finite() {
+            ramp((z - zlo) / (zhi - zlo))
+        } else {
+            MISSING
+        }
+    }
+
+    /// The cells: one `<rect class="cell">` each up to [`RASTER_CELLS`] cells (every cell
+    /// an element one can read back), one embedded PNG above (the same cells drawn at the
+    /// PNG's device pixels: an insolation field of 201 x 181 cells is ~0.2 MB instead of
+    /// 3 MB of rectangles). Edges are snapped to the PNG's device pixels, so that a cell
+    /// ends exactly where the next begins (no row of pixels left white between them).
+    fn draw_cells(&self, svg: &mut Svg, f: &Frame, xe: &[f64], ye: &[f64], z: (f64, f64)) {
         let snap = |p: f64| (p * PNG_SCALE as f64).round() / PNG_SCALE as f64;
         let xp: Vec<f64> = xe.iter().map(|x| snap(f.x.px(*x))).collect();
         let yp: Vec<f64> = ye.iter().map(|y| snap(f.y.px(*y))).collect();
+        if self.z.len() > RASTER_CELLS {
+            if let Some(image) = self.cells_image(&xp, &yp, z) {
+                svg.raw(&image);
+                return;
+            }
+        }
+        // crispEdges: neighbouring cells meet without anti-aliased seams.
         svg.open_group("shape-rendering=\"crispEdges\"");
         for iy in 0..self.y.values.len() {
             let (ya, yb) = (yp[iy], yp[iy + 1]);
-            for ix in 0..nx {
+            for ix in 0..self.x.values.len() {
                 let (xa, xb) = (xp[ix], xp[ix + 1]);
-                let z = self.z[iy * nx + ix];
-                let c = if z.is_finite() {
-                    ramp((z - zlo) / (zhi - zlo))
-                } else {
-                    MISSING
-                };
                 svg.rect(
                     xa.min(xb),
                     ya.min(yb),
                     (xb - xa).abs(),
                     (yb - ya).abs(),
-                    c,
+                    self.cell_colour(ix, iy, z),
                     "class=\"cell\"",
                 );
             }
         }
         svg.close_group();
+    }
+
+    /// The cells as one `<image class="cells">` holding a PNG of the cells' extent at
+    /// [`PNG_SCALE`] device pixels per SVG pixel (None if the pixmap cannot be made).
+    fn cells_image(&self, xp: &[f64], yp: &[f64], z: (f64, f64)) -> Option<String> {
+        use base64::Engine;
+        use resvg::tiny_skia::{Color, Paint, Pixmap, Rect, Transform};
+        let s = PNG_SCALE as f64;
+        let (x0, x1) = range_of(xp.iter().copied())?;
+        let (y0, y1) = range_of(yp.iter().copied())?;
+        let dev = |p: f64, o: f64| ((p - o) * s).round();
+        let mut pixmap = Pixmap::new(dev(x1, x0) as u32, dev(y1, y0) as u32)?;
+        let mut paint = Paint {
+            anti_alias: false,
+            ..Paint::default()
+        };
+        for iy in 0..self.y.values.len() {
+            let (ya, yb) = (dev(yp[iy], y0), dev(yp[iy + 1], y0));
+            for ix in 0..self.x.values.len() {
+                let (xa, xb) = (dev(xp[ix], x0), dev(xp[ix + 1], x0));
+                let Rgb(r, g, b) = self.cell_colour(ix, iy, z);
+                paint.set_color(Color::from_rgba8(r, g, b, 255));
+                // A cell narrower than a device pixel is covered by its neighbours.
+                let Some(cell) = Rect::from_ltrb(
+                    xa.min(xb) as f32,
+                    ya.min(yb) as f32,
+                    xa.max(xb) as f32,
+                    ya.max(yb) as f32,
+                ) else {
+                    continue;
+                };
+                pixmap.fill_rect(cell, &paint, Transform::identity(), None);
+            }
+        }
+        let png = pixmap.encode_png().ok()?;
+        Some(format!(
+            "<image class=\"cells\" x=\"{x0:.2}\" y=\"{y0:.2}\" width=\"{:.2}\" height=\"{:.2}\" \
+             preserveAspectRatio=\"none\" style=\"image-rendering:pixelated\" \
+             href=\"data:image/png;base64,{}\"/>\n",
+            x1 - x0,
+            y1 - y0,
+            base64::engine::general_purpose::STANDARD.encode(png)
+        ))
     }
 
     /// The SVG and its PNG.

@@ -2,8 +2,9 @@
 //!
 //! Every variant's `Display` is written for the person running the program: it names the
 //! file, the key (with the body) and the allowed range where that applies. No variant names
-//! a command-line flag: the command layer ([`crate::app`]) adds those words. The process exit
-//! status of each kind is [`Error::exit_code`] (documented in README.md).
+//! a command-line flag: the command layer (the `milank-cli` crate's `app` module) adds those
+//! words. The process exit status of each kind is [`Error::exit_code`] (documented in
+//! docs/commands.md).
 
 use std::fmt;
 use std::path::PathBuf;
@@ -235,7 +236,7 @@ pub enum ErrorKind {
 }
 
 impl ErrorKind {
-    /// Process exit status (README.md, "Commands").
+    /// Process exit status (docs/commands.md, "Exit status, errors and warnings").
     pub fn exit_code(self) -> u8 {
         match self {
             ErrorKind::BadInput => 2,
@@ -268,7 +269,7 @@ impl Error {
         }
     }
 
-    /// Process exit status for this error (documented in README.md):
+    /// Process exit status for this error (documented in docs/commands.md):
     /// 2 bad input (case file, arguments), 3 physics or integration failure,
     /// 4 I/O failure, 5 a run stopped early (its partial output is kept), 6 a comparison
     /// outside its tolerance (its report is written).

@@ -4,7 +4,7 @@
 //! # Geometry
 //! With obliquity `eps`, eccentricity `e` and the longitude of perihelion `varpi` measured
 //! from the moving vernal equinox (La2004's convention: in milank's variables
-//! `varpi + psi`, see README "Conventions"), a planet at true solar longitude `lambda`
+//! `varpi + psi`, see docs/case-file.md, "Conventions"), a planet at true solar longitude `lambda`
 //! (the longitude of the star seen from the planet, from the vernal equinox) has
 //! - declination of the star `sin(delta) = sin(eps) sin(lambda)`;
 //! - distance `a / r = (1 - e cos(lambda - varpi)) / (1 - e^2)` (the star's perihelion

@@ -1,5 +1,5 @@
-//! The outputs of a run: one CSV table per body and `summary.json` (README.md, "Commands,
-//! `milank run`").
+//! The outputs of a run: one CSV table per body and `summary.json` (docs/commands.md,
+//! `milank run`).
 
 use std::path::Path;
 

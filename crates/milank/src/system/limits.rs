@@ -8,7 +8,7 @@ use crate::error::{Error, Result};
 /// An allowed range: a test and the words that describe it.
 #[derive(Clone, Copy)]
 pub struct Limit {
-    /// The range as written in messages and in README.md, e.g. `"[0, 1)"`.
+    /// The range as written in messages and in docs/case-file.md, e.g. `"[0, 1)"`.
     pub allowed: &'static str,
     test: fn(f64) -> bool,
 }

@@ -70,7 +70,7 @@
 //! `data/peers/rebound_<case-stem>_freqs.json` by [`crate::io::peers`]) are shown beside
 //! milank's in a `rebound_arcsec_yr` column. Format:
 //! `{"values": {"g4": 57.26, "s5": -22.88, ...}, "source": "..."}`, keys in **milank's mode
-//! numbering** (mode i dominated by body i; README "Commands, `compare`").
+//! numbering** (mode i dominated by body i; docs/commands.md, `milank compare`).
 
 pub mod tolerances;
 
