@@ -446,3 +446,48 @@ fn dense_heatmap_has_no_seams() {
     }
     assert_eq!(white, 0, "white pixels between cells");
 }
+
+/// A one-model figure has no legend (its title names the model), and stacked panels that
+/// share their x axis name it once, under the last panel; panels with different x axes keep
+/// each its own label.
+#[test]
+fn one_series_has_no_legend_and_a_shared_x_axis_is_named_once() {
+    use milank::simulate::Model;
+    use milank_report::{render, Curve, Panel};
+    let curve = |label: &str, model: Model| Curve {
+        label: label.into(),
+        model,
+        points: (0..50)
+            .map(|i| (i as f64, (i as f64 * 0.2).sin()))
+            .collect(),
+    };
+    let panel = |x: &str, curves: Vec<Curve>| Panel {
+        x_label: x.into(),
+        y_label: "y".into(),
+        curves,
+        vlines: Vec::new(),
+        x_range: None,
+    };
+    let count = |svg: &str, class: &str| svg.matches(&format!("class=\"{class}\"")).count();
+    let one = [1, 2, 3].map(|_| panel("time (kyr)", vec![curve("RD4", Model::Rd4)]));
+    let svg = render("one model", &one, 800, 200).unwrap();
+    assert_eq!(count(&svg, "legend"), 0, "one series: no legend");
+    assert_eq!(count(&svg, "xlabel"), 1, "a shared x axis is named once");
+    assert_eq!(svg.matches(">time (kyr)</text>").count(), 1);
+    let two = [1, 2].map(|_| {
+        panel(
+            "time (kyr)",
+            vec![curve("RD4", Model::Rd4), curve("LL2", Model::Ll2)],
+        )
+    });
+    let svg = render("two models", &two, 800, 200).unwrap();
+    assert_eq!(count(&svg, "legend"), 2, "one legend entry per series");
+    let apart = [
+        panel("time (kyr)", vec![curve("RD4", Model::Rd4)]),
+        panel("frequency (″/yr)", vec![curve("RD4", Model::Rd4)]),
+    ];
+    assert_eq!(
+        count(&render("apart", &apart, 800, 200).unwrap(), "xlabel"),
+        2
+    );
+}

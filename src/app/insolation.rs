@@ -66,16 +66,16 @@ fn run_case(dir: &Path) -> Option<Case> {
     Case::from_file(&path, &RunOverrides::default()).ok()
 }
 
-/// Runs `insolation`.
-pub fn execute(a: Args) -> Result<()> {
-    milank::system::validate_name("--body", &a.body)?;
-    let lats_deg = super::parse_linear("--latitudes", &a.latitudes)?;
-    if lats_deg.iter().any(|l| !(-90.0..=90.0).contains(l)) {
-        return Err(Error::Usage(format!(
-            "--latitudes {}: latitudes must lie in [-90, 90] deg",
-            a.latitudes
-        )));
-    }
+/// The body's columns a field is made of: times, semi-major axes and the geometry at each
+/// row (from `RUN_DIR/<body>.csv`).
+struct BodyColumns {
+    time: Vec<f64>,
+    a_au: Vec<f64>,
+    geoms: Vec<Geometry>,
+}
+
+/// Reads the body's table of the run directory.
+fn body_columns(a: &Args) -> Result<BodyColumns> {
     let t = RunTable::read(&a.dir, &a.body)?;
     let path = a.dir.join(format!("{}.csv", a.body));
     let col = |n: &str| {
@@ -87,13 +87,22 @@ pub fn execute(a: Args) -> Result<()> {
             ),
         })
     };
-    let (time, a_au, e) = (col("time_yr")?, col("a_au")?, col("e")?);
     let (varpi, obl, psi) = (
         col("varpi_deg")?,
         col("obliquity_deg")?,
         col("precession_angle_deg")?,
     );
-    // Stellar flux and the length of the body's year.
+    Ok(BodyColumns {
+        time: col("time_yr")?,
+        a_au: col("a_au")?,
+        geoms: Geometry::of_columns(&col("e")?, &varpi, &obl, &psi),
+    })
+}
+
+/// The stellar flux at each row's semi-major axis (`--flux` scaled as 1/a^2, else from the
+/// run's case) and the length of the body's year (s; Kepler's third law around a
+/// solar-mass star when the case is unknown).
+fn flux_and_year(a: &Args, a_au: &[f64]) -> Result<(Vec<f64>, f64)> {
     let case = run_case(&a.dir);
     let sys = case.as_ref().and_then(|c| c.prepare().ok());
     let j = sys.as_ref().and_then(|s| s.index_of(&a.body));
@@ -118,17 +127,31 @@ pub fn execute(a: Args) -> Result<()> {
             ))),
         }
     };
-    let fluxes: Vec<f64> = (0..time.len()).map(flux_at).collect::<Result<_>>()?;
+    let fluxes: Vec<f64> = (0..a_au.len()).map(flux_at).collect::<Result<_>>()?;
     let year_s = match (&sys, j) {
         (Some(s), Some(j)) => s.period_yr(j) * DAYS_PER_YEAR * 86400.0,
         _ => {
-            // Kepler's third law around a solar-mass star when the case is unknown.
             std::f64::consts::TAU
                 * (a_au[0].powi(3) / G_AU3_MSUN_YR2).sqrt()
                 * DAYS_PER_YEAR
                 * 86400.0
         }
     };
+    Ok((fluxes, year_s))
+}
+
+/// Runs `insolation`.
+pub fn execute(a: Args) -> Result<()> {
+    milank::system::validate_name("--body", &a.body)?;
+    let lats_deg = super::parse_linear("--latitudes", &a.latitudes)?;
+    if lats_deg.iter().any(|l| !(-90.0..=90.0).contains(l)) {
+        return Err(Error::Usage(format!(
+            "--latitudes {}: latitudes must lie in [-90, 90] deg",
+            a.latitudes
+        )));
+    }
+    let b = body_columns(&a)?;
+    let (fluxes, year_s) = flux_and_year(&a, &b.a_au)?;
     let quantity = a
         .quantity
         .0
@@ -140,18 +163,11 @@ pub fn execute(a: Args) -> Result<()> {
         })?;
     let out = super::open_output(&a.out, &a.dir.join(format!("{}.csv", a.body)))?;
     let start = std::time::Instant::now();
-    let geoms: Vec<Geometry> = (0..time.len())
-        .map(|k| Geometry {
-            e: e[k],
-            obliquity_rad: obl[k].to_radians(),
-            varpi_rad: (varpi[k] + psi[k]).to_radians(),
-        })
-        .collect();
     let lats: Vec<f64> = lats_deg.iter().map(|l| l.to_radians()).collect();
-    let values = field(quantity, &geoms, &fluxes, &lats);
+    let values = field(quantity, &b.geoms, &fluxes, &lats);
     let compute_s = start.elapsed().as_secs_f64();
     let files = output_files(
-        &a, quantity, &time, &lats_deg, &geoms, &fluxes, &values, compute_s,
+        &a, quantity, &b.time, &lats_deg, &b.geoms, &fluxes, &values, compute_s,
     )?;
     let dir = super::write_output(out, &files)?;
     if !a.quiet {
@@ -159,7 +175,7 @@ pub fn execute(a: Args) -> Result<()> {
             "milank: insolation of {} ({:?}, {} times x {} latitudes) written to {} in {:.2} s",
             a.body,
             a.quantity.0,
-            time.len(),
+            b.time.len(),
             lats_deg.len(),
             dir.display(),
             compute_s

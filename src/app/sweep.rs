@@ -70,8 +70,21 @@ struct Plan {
     shared: Vec<SharedOrbit>,
 }
 
-/// Runs `sweep`.
-pub fn execute(a: Args) -> Result<()> {
+/// A sweep read and checked, before any point runs.
+struct Setup {
+    sweep: SweepFile,
+    base: milank::case::Case,
+    base_sys: milank::system::System,
+    measure: Measure,
+    shard: Shard,
+    identity: SweepIdentity,
+    /// The shard's points.
+    points: Vec<usize>,
+}
+
+/// Reads the sweep file and its base case, and fixes what the sweep measures and which
+/// points this shard runs.
+fn setup(a: &Args) -> Result<Setup> {
     let shard_arg = parse_shard(a.shard.as_deref())?;
     if a.threads == Some(0) {
         return Err(Error::Usage("--threads 0: give at least 1".into()));
@@ -104,74 +117,98 @@ pub fn execute(a: Args) -> Result<()> {
         header: header.join(","),
     };
     let points = shard.points(sweep.grid.len());
-    let warnings = check_points(&sweep, &measure, &points)?;
-    let dir = SweepDir::open(&a.out, &identity, a.restart)?;
-    for (w, n) in &warnings {
-        eprintln!("warning: {w}{}", at_points(*n, points.len()));
-    }
-    let pending: Vec<Vec<usize>> = shard
-        .blocks(sweep.grid.len())
+    Ok(Setup {
+        sweep,
+        base,
+        base_sys,
+        measure,
+        shard,
+        identity,
+        points,
+    })
+}
+
+/// The shard's blocks with a point not yet in the journal, and how many such points.
+fn pending_blocks(st: &Setup, dir: &SweepDir) -> (Vec<Vec<usize>>, usize) {
+    let done = |i: &usize| dir.resumed().contains_key(i);
+    let pending: Vec<Vec<usize>> = st
+        .shard
+        .blocks(st.sweep.grid.len())
         .into_iter()
-        .filter(|b| b.iter().any(|i| !dir.resumed().contains_key(i)))
+        .filter(|b| b.iter().any(|i| !done(i)))
         .collect();
-    let n_pending: usize = pending
+    let n = pending
         .iter()
-        .map(|b| b.iter().filter(|i| !dir.resumed().contains_key(i)).count())
+        .map(|b| b.iter().filter(|i| !done(i)).count())
         .sum();
-    let threads = a.threads.unwrap_or_else(rayon::current_num_threads);
-    dir.write_file(
-        "sweep.json",
-        sweep_json(&sweep, &measure, &identity, false, 0.0, &[], (0, threads)).as_bytes(),
-    )?;
-    let start = Instant::now();
+    (pending, n)
+}
+
+/// Runs the pending blocks (on `--threads` threads when given); returns each point's time.
+fn run_pending(a: &Args, st: &Setup, dir: &SweepDir, pending: &[Vec<usize>]) -> Result<Vec<f64>> {
     let run = || -> Result<Vec<f64>> {
-        let shared = if sweep.spin_only && !pending.is_empty() {
-            measure
+        let shared = if st.sweep.spin_only && !pending.is_empty() {
+            st.measure
                 .models
                 .iter()
-                .map(|m| SharedOrbit::new(&base_sys, &base.run.with_model(*m), body))
+                .map(|m| {
+                    SharedOrbit::new(&st.base_sys, &st.base.run.with_model(*m), st.measure.body)
+                })
                 .collect::<Result<Vec<_>>>()?
         } else {
             Vec::new()
         };
         let plan = Plan {
-            sweep: sweep.clone(),
-            measure: measure.clone(),
+            sweep: st.sweep.clone(),
+            measure: st.measure.clone(),
             shared,
         };
-        run_blocks(&plan, &dir, &pending, a.quiet)
+        run_blocks(&plan, dir, pending, a.quiet)
     };
-    let times = match a.threads {
+    match a.threads {
         Some(n) => rayon::ThreadPoolBuilder::new()
             .num_threads(n)
             .build()
             .map_err(|e| Error::Usage(format!("--threads {n}: {e}")))?
-            .install(run)?,
-        None => run()?,
-    };
-    let n = dir.write_points()?;
-    let elapsed = start.elapsed().as_secs_f64();
+            .install(run),
+        None => run(),
+    }
+}
+
+/// Runs `sweep`.
+pub fn execute(a: Args) -> Result<()> {
+    let st = setup(&a)?;
+    let warnings = check_points(&st.sweep, &st.measure, &st.points)?;
+    let dir = SweepDir::open(&a.out, &st.identity, a.restart)?;
     let ws: Vec<String> = warnings
         .iter()
-        .map(|(w, k)| format!("{w}{}", at_points(*k, points.len())))
+        .map(|(w, k)| format!("{w}{}", at_points(*k, st.points.len())))
         .collect();
-    let json = sweep_json(
-        &sweep,
-        &measure,
-        &identity,
-        true,
-        elapsed,
-        &ws,
-        (pending.len(), threads),
-    );
-    dir.write_file("sweep.json", json.as_bytes())?;
-    dir.write_file("sweep.toml", sweep.text.as_bytes())?;
+    for w in &ws {
+        eprintln!("warning: {w}");
+    }
+    let (pending, n_pending) = pending_blocks(&st, &dir);
+    let threads = a.threads.unwrap_or_else(rayon::current_num_threads);
+    let json = |done: bool, elapsed: f64, ws: &[String], blocks: usize| {
+        let t = (blocks, threads);
+        sweep_json(&st.sweep, &st.measure, &st.identity, done, elapsed, ws, t)
+    };
+    dir.write_file("sweep.json", json(false, 0.0, &[], 0).as_bytes())?;
+    let start = Instant::now();
+    let times = run_pending(&a, &st, &dir, &pending)?;
+    let n = dir.write_points()?;
+    let elapsed = start.elapsed().as_secs_f64();
+    dir.write_file(
+        "sweep.json",
+        json(true, elapsed, &ws, pending.len()).as_bytes(),
+    )?;
+    dir.write_file("sweep.toml", st.sweep.text.as_bytes())?;
     dir.write_file(
         milank::io::provenance::CASE_COPY,
-        sweep.base_text.as_bytes(),
+        st.sweep.base_text.as_bytes(),
     )?;
-    if !a.no_plots && shard.count == 1 {
-        write_figures(&dir, &sweep, &measure, &base_sys)?;
+    if !a.no_plots && st.shard.count == 1 {
+        write_figures(&dir, &st.sweep, &st.measure, &st.base_sys)?;
     }
     if !a.quiet {
         let per = if times.is_empty() {
@@ -185,7 +222,7 @@ pub fn execute(a: Args) -> Result<()> {
         eprintln!(
             "milank: sweep {}: {n} points ({} run now, {} resumed) in {elapsed:.1} s{per}; \
              written to {}",
-            sweep.name,
+            st.sweep.name,
             n_pending,
             n - n_pending,
             dir.path().display()

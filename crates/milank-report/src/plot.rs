@@ -286,6 +286,41 @@ pub(crate) struct Frame {
     pub(crate) yticks: Vec<f64>,
 }
 
+impl Frame {
+    /// The frame of the plot rectangle `(left, top, width, height)` (px) over the x axis
+    /// `(log, lo, hi)` and the y axis likewise (y up), with the y ticks chosen for it and
+    /// the x ticks as many as fit its width.
+    pub(crate) fn new(
+        (left, top, width, height): (f64, f64, f64, f64),
+        (xl, x0, x1): (bool, f64, f64),
+        (yl, y0, y1): (bool, f64, f64),
+        yticks: Vec<f64>,
+    ) -> Frame {
+        Frame {
+            left,
+            top,
+            width,
+            height,
+            x: AxisMap {
+                log: xl,
+                lo: x0,
+                hi: x1,
+                p0: left,
+                p1: left + width,
+            },
+            y: AxisMap {
+                log: yl,
+                lo: y0,
+                hi: y1,
+                p0: top + height,
+                p1: top,
+            },
+            xticks: choose_ticks(xl, x0, x1, width, true),
+            yticks,
+        }
+    }
+}
+
 /// Ticks for an axis of `length_px`: as many as fit (horizontal: labels at least 14 px
 /// apart; vertical: 2.6 font sizes apart).
 pub(crate) fn choose_ticks(
@@ -760,28 +795,12 @@ impl Heatmap {
         let yticks = choose_ticks(yl, y0, y1, height, false);
         let left = left_margin(widest_label(&yticks));
         let width = w - left - right;
-        let frame = Frame {
-            left,
-            top: top + 8.0,
-            width,
-            height,
-            x: AxisMap {
-                log: xl,
-                lo: x0,
-                hi: x1,
-                p0: left,
-                p1: left + width,
-            },
-            y: AxisMap {
-                log: yl,
-                lo: y0,
-                hi: y1,
-                p0: top + 8.0 + height,
-                p1: top + 8.0,
-            },
-            xticks: choose_ticks(xl, x0, x1, width, true),
+        let frame = Frame::new(
+            (left, top + 8.0, width, height),
+            (xl, x0, x1),
+            (yl, y0, y1),
             yticks,
-        };
+        );
         self.draw_cells(&mut svg, &frame, &xe, &ye, (zlo, zhi));
         open_clip(&mut svg, &frame, "plot");
         for (i, o) in self.overlays.iter().enumerate() {
@@ -1034,7 +1053,9 @@ impl LinePlot {
         let (y0, y1) = self.limits(&self.y, |p| p.1)?;
         let mut svg = Svg::new(w, h);
         let mut top = draw_title(&mut svg, &self.title, w);
+        // One series needs no legend: the title and the y label name it.
         let legend: Vec<LegendEntry> = (0..self.series.len())
+            .filter(|_| self.series.len() > 1)
             .map(|i| LegendEntry {
                 label: self.series[i].label.clone(),
                 stroke: self.stroke(i),
@@ -1047,28 +1068,12 @@ impl LinePlot {
         let yticks = choose_ticks(yl, y0, y1, height, false);
         let left = left_margin(widest_label(&yticks));
         let width = w - left - 30.0;
-        let frame = Frame {
-            left,
-            top: top + 8.0,
-            width,
-            height,
-            x: AxisMap {
-                log: xl,
-                lo: x0,
-                hi: x1,
-                p0: left,
-                p1: left + width,
-            },
-            y: AxisMap {
-                log: yl,
-                lo: y0,
-                hi: y1,
-                p0: top + 8.0 + height,
-                p1: top + 8.0,
-            },
-            xticks: choose_ticks(xl, x0, x1, width, true),
+        let frame = Frame::new(
+            (left, top + 8.0, width, height),
+            (xl, x0, x1),
+            (yl, y0, y1),
             yticks,
-        };
+        );
         draw_axes(&mut svg, &frame, &self.x.label, &self.y.label, true);
         open_clip(&mut svg, &frame, "plot");
         for (i, s) in self.series.iter().enumerate() {

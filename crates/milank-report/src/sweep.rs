@@ -61,7 +61,8 @@ fn scale(s: AxisScale) -> Scale {
     }
 }
 
-/// The figures of a sweep: (file stem, rendered) per plotted quantity.
+/// The figures of a sweep: (file stem, rendered) per plotted quantity: a line plot over
+/// one axis, a heatmap over two (none over three).
 /// `cassini`: curves over the first axis (rotation periods) drawn at |theta| where theta has
 /// the sign `side` (+1: the side of (psi + Omega)_0 = 0, -1: of 180 deg).
 pub fn sweep_figures(
@@ -72,95 +73,106 @@ pub fn sweep_figures(
     side: f64,
 ) -> Result<Vec<(String, Rendered)>> {
     let mut out = Vec::new();
-    match grid.axes.len() {
-        1 => {
-            let a = &grid.axes[0];
-            for p in plotted {
-                let points: Vec<(f64, f64)> = a
-                    .values
-                    .iter()
-                    .copied()
-                    .zip(p.values.iter().copied())
-                    .collect();
-                let fig = LinePlot {
-                    title: format!("{name}: {}", p.title),
-                    x: Axis {
-                        label: axis_label(&a.key),
-                        scale: scale(a.scale),
-                        range: None,
-                    },
-                    y: Axis {
-                        label: p.label.clone(),
-                        scale: Scale::Linear,
-                        range: None,
-                    },
-                    series: vec![Series {
-                        label: p.title.clone(),
-                        points,
-                        style: LineStyle::Solid,
-                        markers: true,
-                        color: None,
-                    }],
-                };
-                out.push((p.stem.clone(), fig.render()?));
-            }
-        }
-        2 => {
-            let (ax, ay) = (&grid.axes[0], &grid.axes[1]);
-            let (nx, ny) = (ax.values.len(), ay.values.len());
-            for p in plotted {
-                // points.csv: first axis slowest; the heatmap: z[iy * nx + ix].
-                let mut z = vec![f64::NAN; nx * ny];
-                for ix in 0..nx {
-                    for iy in 0..ny {
-                        z[iy * nx + ix] = p.values[ix * ny + iy];
-                    }
-                }
-                let overlays = cassini
-                    .iter()
-                    .map(|c| Overlay {
-                        label: format!(
-                            "Cassini {} (s{} = {:.2}″/yr)",
-                            c.state, c.mode, c.s_arcsec_yr
-                        ),
-                        style: if c.state == 2 {
-                            LineStyle::Solid
-                        } else {
-                            LineStyle::Dashed
-                        },
-                        color: None,
-                        points: ax
-                            .values
-                            .iter()
-                            .zip(&c.theta_deg)
-                            .map(|(&x, t)| match t {
-                                Some(t) if t * side > 0.0 => (x, t.abs()),
-                                _ => (x, f64::NAN),
-                            })
-                            .collect(),
-                    })
-                    .collect();
-                let fig = Heatmap {
-                    title: format!("{name}: {}", p.title),
-                    x: GridAxis {
-                        label: axis_label(&ax.key),
-                        scale: scale(ax.scale),
-                        values: ax.values.clone(),
-                    },
-                    y: GridAxis {
-                        label: axis_label(&ay.key),
-                        scale: scale(ay.scale),
-                        values: ay.values.clone(),
-                    },
-                    z,
-                    z_label: p.label.clone(),
-                    z_range: None,
-                    overlays,
-                };
-                out.push((p.stem.clone(), fig.render()?));
-            }
-        }
-        _ => {}
+    for p in plotted {
+        let fig = match grid.axes.len() {
+            1 => line_figure(name, grid, p)?,
+            2 => heatmap_figure(name, grid, p, cassini, side)?,
+            _ => continue,
+        };
+        out.push((p.stem.clone(), fig));
     }
     Ok(out)
+}
+
+/// A quantity over a one-axis sweep.
+fn line_figure(name: &str, grid: &Grid, p: &Plotted) -> Result<Rendered> {
+    let a = &grid.axes[0];
+    let points: Vec<(f64, f64)> = a
+        .values
+        .iter()
+        .copied()
+        .zip(p.values.iter().copied())
+        .collect();
+    LinePlot {
+        title: format!("{name}: {}", p.title),
+        x: Axis {
+            label: axis_label(&a.key),
+            scale: scale(a.scale),
+            range: None,
+        },
+        y: Axis {
+            label: p.label.clone(),
+            scale: Scale::Linear,
+            range: None,
+        },
+        series: vec![Series {
+            label: p.title.clone(),
+            points,
+            style: LineStyle::Solid,
+            markers: true,
+            color: None,
+        }],
+    }
+    .render()
+}
+
+/// A quantity over a two-axis sweep, with the Cassini states over it.
+fn heatmap_figure(
+    name: &str,
+    grid: &Grid,
+    p: &Plotted,
+    cassini: &[CassiniCurve],
+    side: f64,
+) -> Result<Rendered> {
+    let (ax, ay) = (&grid.axes[0], &grid.axes[1]);
+    let (nx, ny) = (ax.values.len(), ay.values.len());
+    // points.csv: first axis slowest; the heatmap: z[iy * nx + ix].
+    let mut z = vec![f64::NAN; nx * ny];
+    for ix in 0..nx {
+        for iy in 0..ny {
+            z[iy * nx + ix] = p.values[ix * ny + iy];
+        }
+    }
+    let overlays = cassini
+        .iter()
+        .map(|c| Overlay {
+            label: format!(
+                "Cassini {} (s{} = {:.2}″/yr)",
+                c.state, c.mode, c.s_arcsec_yr
+            ),
+            style: if c.state == 2 {
+                LineStyle::Solid
+            } else {
+                LineStyle::Dashed
+            },
+            color: None,
+            points: ax
+                .values
+                .iter()
+                .zip(&c.theta_deg)
+                .map(|(&x, t)| match t {
+                    Some(t) if t * side > 0.0 => (x, t.abs()),
+                    _ => (x, f64::NAN),
+                })
+                .collect(),
+        })
+        .collect();
+    Heatmap {
+        title: format!("{name}: {}", p.title),
+        x: GridAxis {
+            label: axis_label(&ax.key),
+            scale: scale(ax.scale),
+            values: ax.values.clone(),
+        },
+        y: GridAxis {
+            label: axis_label(&ay.key),
+            scale: scale(ay.scale),
+            values: ay.values.clone(),
+        },
+        z,
+        z_label: p.label.clone(),
+        z_range: None,
+        overlays,
+    }
+    .render()
 }
