@@ -866,7 +866,9 @@ impl Heatmap {
         svg.close_group();
     }
 
-    /// The cells as one `<image class="cells">` holding a PNG of the cells' extent at
+    /// The cells as one `<image class="cells">` over the cells' extent, drawn without
+    /// smoothing: one image pixel per cell when the cells are evenly spaced in pixels
+    /// (every linear or log grid of evenly spaced values), else the cells drawn at
     /// [`PNG_SCALE`] device pixels per SVG pixel (None if the pixmap cannot be made).
     fn cells_image(&self, xp: &[f64], yp: &[f64], z: (f64, f64)) -> Option<String> {
         use base64::Engine;
@@ -874,16 +876,43 @@ impl Heatmap {
         let s = PNG_SCALE as f64;
         let (x0, x1) = range_of(xp.iter().copied())?;
         let (y0, y1) = range_of(yp.iter().copied())?;
-        let dev = |p: f64, o: f64| ((p - o) * s).round();
-        let mut pixmap = Pixmap::new(dev(x1, x0) as u32, dev(y1, y0) as u32)?;
+        // Evenly spaced to the snapping of the edges (one device pixel).
+        let even = |e: &[f64]| {
+            let step = (e[e.len() - 1] - e[0]) / (e.len() - 1) as f64;
+            e.windows(2)
+                .all(|w| ((w[1] - w[0]) - step).abs() <= 1.01 / s)
+        };
+        let per_cell = even(xp) && even(yp);
+        // Device coordinate of an edge: the cell index (per cell) or its pixel.
+        let dev = |e: &[f64], k: usize, o: f64| -> f64 {
+            if per_cell {
+                let increasing = e[e.len() - 1] > e[0];
+                if increasing {
+                    k as f64
+                } else {
+                    (e.len() - 1 - k) as f64
+                }
+            } else {
+                ((e[k] - o) * s).round()
+            }
+        };
+        let (w, h) = if per_cell {
+            (self.x.values.len() as u32, self.y.values.len() as u32)
+        } else {
+            (
+                ((x1 - x0) * s).round() as u32,
+                ((y1 - y0) * s).round() as u32,
+            )
+        };
+        let mut pixmap = Pixmap::new(w, h)?;
         let mut paint = Paint {
             anti_alias: false,
             ..Paint::default()
         };
         for iy in 0..self.y.values.len() {
-            let (ya, yb) = (dev(yp[iy], y0), dev(yp[iy + 1], y0));
+            let (ya, yb) = (dev(yp, iy, y0), dev(yp, iy + 1, y0));
             for ix in 0..self.x.values.len() {
-                let (xa, xb) = (dev(xp[ix], x0), dev(xp[ix + 1], x0));
+                let (xa, xb) = (dev(xp, ix, x0), dev(xp, ix + 1, x0));
                 let Rgb(r, g, b) = self.cell_colour(ix, iy, z);
                 paint.set_color(Color::from_rgba8(r, g, b, 255));
                 // A cell narrower than a device pixel is covered by its neighbours.
