@@ -447,7 +447,7 @@ fn insolation_command_writes_its_files() {
         ("daily", vec!["--solar-longitude", "90"], "insolation_w_m2"),
         ("peak", vec![], "insolation_w_m2"),
         ("annual", vec![], "insolation_w_m2"),
-        ("summer-energy", vec!["--threshold", "150"], "energy_gj_m2"),
+        ("summer_energy", vec!["--threshold", "150"], "energy_gj_m2"),
     ] {
         let out = tmp.path().join(q);
         let mut args = vec![

@@ -523,6 +523,17 @@ impl SharedOrbit {
     }
 }
 
+/// The value of `$r` (a `Result`), or, when it is a stop or an integration failure, an
+/// early `return Ok` of the point's outcome with that stop (`$none` makes the outcome).
+macro_rules! or_stopped {
+    ($r:expr, $none:expr) => {
+        match catch_stop($r)? {
+            Ok(v) => v,
+            Err(stop) => return Ok($none(PointStatus::Stopped(stop))),
+        }
+    };
+}
+
 /// Runs point `sys` under `settings` (its model) and measures the recorded body. With
 /// `shared`, only the body's spin is integrated, on that orbit; otherwise the point runs its
 /// own orbit as `milank run` does. Stops and integration failures become
@@ -533,154 +544,86 @@ pub fn evaluate(
     measure: &Measure,
     shared: Option<&SharedOrbit>,
 ) -> Result<ModelOutcome> {
-    let j = measure.body;
-    let none = |status| ModelOutcome {
-        status,
-        values: vec![None; measure.quantity_columns().len()],
-    };
-    let opts = spin_options(settings.tolerance);
-    let want_twin = measure.records.contains(&Record::Chaos);
     match shared {
-        Some(sh) => {
-            let src = match (&sh.stop, &sh.source) {
-                (None, Some(src)) => src,
-                (Some(stop), _) => return Ok(none(PointStatus::Stopped(stop.clone()))),
-                (None, None) => return Err(Error::Argument("sweep: no shared orbit".into())),
-            };
-            let (p, init) = src.spin_start(sys, j)?;
-            let run = |init: SpinState| -> Result<Vec<SpinSample>> {
-                let mut h = src.shared_history()?;
-                integrate_spin(h.as_mut(), j, &p, init, 0.0, &sh.times, opts)
-            };
-            let spin = match catch_stop(run(init))? {
-                Ok(s) => s,
-                Err(stop) => return Ok(none(PointStatus::Stopped(stop))),
-            };
-            let twin = if want_twin {
-                match catch_stop(run(twin_state(init, &measure.chaos)))? {
-                    Ok(s) => Some(s),
-                    Err(stop) => return Ok(none(PointStatus::Stopped(stop))),
-                }
-            } else {
-                None
-            };
-            Ok(ModelOutcome {
-                status: PointStatus::Ok,
-                values: measure_series(measure, settings, &sh.rows, &spin, twin.as_deref()),
-            })
-        }
-        None => {
-            let mut source = match OrbitSource::new(sys, settings, Reuse::Once, &mut |_| {}) {
-                Ok(s) => s,
-                Err(e) => match catch_stop(Err(e))? {
-                    Err(stop) => return Ok(none(PointStatus::Stopped(stop))),
-                    Ok(()) => unreachable!(),
-                },
-            };
-            let res = match catch_stop(run_on(sys, settings, &mut source, &mut |_| {}))? {
-                Ok(r) => r,
-                Err(stop) => return Ok(none(PointStatus::Stopped(stop))),
-            };
-            if let Some(stop) = res.stop {
-                return Ok(none(PointStatus::Stopped(stop)));
-            }
-            let series = &res.bodies[j];
-            let spin = series.spin.as_deref().unwrap_or(&[]);
-            let twin = if want_twin {
-                let (p, init) = source.spin_start(sys, j)?;
-                let times: Vec<f64> = spin.iter().map(|s| s.t_yr).collect();
-                let mut h = source.history(false)?;
-                let r = integrate_spin(
-                    h.as_mut(),
-                    j,
-                    &p,
-                    twin_state(init, &measure.chaos),
-                    0.0,
-                    &times,
-                    opts,
-                );
-                match catch_stop(r)? {
-                    Ok(s) => Some(s),
-                    Err(stop) => return Ok(none(PointStatus::Stopped(stop))),
-                }
-            } else {
-                None
-            };
-            Ok(ModelOutcome {
-                status: PointStatus::Ok,
-                values: measure_series(measure, settings, &series.orbit, spin, twin.as_deref()),
-            })
-        }
+        Some(sh) => evaluate_on_shared(sys, settings, measure, sh),
+        None => evaluate_own_orbit(sys, settings, measure),
     }
 }
 
-/// Runs the points `systems` of one block of a spin-only sweep in lockstep on the shared
-/// orbit ([`crate::spin::integrate_spin_lanes`]: the orbit sampled once per stage for all,
-/// the step chosen by the worst lane, Dormand-Prince 5(4)), one outcome per point: each
-/// equal to its one-point run to the integrator's tolerance.
-pub fn evaluate_block(
-    systems: &[&System],
-    settings: &RunSettings,
-    measure: &Measure,
-    shared: &SharedOrbit,
-) -> Result<Vec<ModelOutcome>> {
-    let j = measure.body;
-    let none = |status: PointStatus| ModelOutcome {
+/// The outcome of a point with no values.
+fn no_values(measure: &Measure, status: PointStatus) -> ModelOutcome {
+    ModelOutcome {
         status,
         values: vec![None; measure.quantity_columns().len()],
-    };
-    let all = |status: PointStatus| Ok(vec![none(status); systems.len()]);
-    let src = match (&shared.stop, &shared.source) {
+    }
+}
+
+/// [`evaluate`] on a shared orbit: the body's spin (and its twin) only.
+fn evaluate_on_shared(
+    sys: &System,
+    settings: &RunSettings,
+    measure: &Measure,
+    sh: &SharedOrbit,
+) -> Result<ModelOutcome> {
+    let j = measure.body;
+    let none = |status| no_values(measure, status);
+    let src = match (&sh.stop, &sh.source) {
         (None, Some(src)) => src,
-        (Some(stop), _) => return all(PointStatus::Stopped(stop.clone())),
+        (Some(stop), _) => return Ok(none(PointStatus::Stopped(stop.clone()))),
         (None, None) => return Err(Error::Argument("sweep: no shared orbit".into())),
     };
-    let mut lanes = Vec::with_capacity(systems.len());
-    for sys in systems {
-        let (params, init) = src.spin_start(sys, j)?;
-        lanes.push(SpinLane { params, init });
-    }
-    let opts = crate::integrate::Options {
-        method: LANE_METHOD,
-        ..spin_options(settings.tolerance)
-    };
-    let run = |lanes: &[SpinLane]| -> Result<Vec<Vec<SpinSample>>> {
+    let opts = spin_options(settings.tolerance);
+    let (p, init) = src.spin_start(sys, j)?;
+    let run = |init: SpinState| -> Result<Vec<SpinSample>> {
         let mut h = src.shared_history()?;
-        integrate_spin_lanes(h.as_mut(), j, lanes, 0.0, &shared.times, opts)
+        integrate_spin(h.as_mut(), j, &p, init, 0.0, &sh.times, opts)
     };
-    let spins = match catch_stop(run(&lanes))? {
-        Ok(s) => s,
-        Err(stop) => return all(PointStatus::Stopped(stop)),
-    };
-    let twins = if measure.records.contains(&Record::Chaos) {
-        let tl: Vec<SpinLane> = lanes
-            .iter()
-            .map(|l| SpinLane {
-                params: l.params,
-                init: twin_state(l.init, &measure.chaos),
-            })
-            .collect();
-        match catch_stop(run(&tl))? {
-            Ok(s) => Some(s),
-            Err(stop) => return all(PointStatus::Stopped(stop)),
-        }
+    let spin = or_stopped!(run(init), none);
+    let twin = if measure.records.contains(&Record::Chaos) {
+        Some(or_stopped!(run(twin_state(init, &measure.chaos)), none))
     } else {
         None
     };
-    Ok(spins
-        .iter()
-        .enumerate()
-        .map(|(k, spin)| ModelOutcome {
-            status: PointStatus::Ok,
-            values: measure_series(
-                measure,
-                settings,
-                &shared.rows,
-                spin,
-                twins.as_ref().map(|t| t[k].as_slice()),
-            ),
-        })
-        .collect())
+    Ok(ModelOutcome {
+        status: PointStatus::Ok,
+        values: measure_series(measure, settings, &sh.rows, &spin, twin.as_deref()),
+    })
+}
+
+/// [`evaluate`] of a point that runs its own orbit, as `milank run` does (and the twin's
+/// spin on the same orbit).
+fn evaluate_own_orbit(
+    sys: &System,
+    settings: &RunSettings,
+    measure: &Measure,
+) -> Result<ModelOutcome> {
+    let j = measure.body;
+    let none = |status| no_values(measure, status);
+    let mut source = or_stopped!(
+        OrbitSource::new(sys, settings, Reuse::Once, &mut |_| {}),
+        none
+    );
+    let res = or_stopped!(run_on(sys, settings, &mut source, &mut |_| {}), none);
+    if let Some(stop) = res.stop {
+        return Ok(none(PointStatus::Stopped(stop)));
+    }
+    let series = &res.bodies[j];
+    let spin = series.spin.as_deref().unwrap_or(&[]);
+    let twin = if measure.records.contains(&Record::Chaos) {
+        let (p, init) = source.spin_start(sys, j)?;
+        let times: Vec<f64> = spin.iter().map(|s| s.t_yr).collect();
+        let mut h = source.history(false)?;
+        let twin0 = twin_state(init, &measure.chaos);
+        let opts = spin_options(settings.tolerance);
+        let r = integrate_spin(h.as_mut(), j, &p, twin0, 0.0, &times, opts);
+        Some(or_stopped!(r, none))
+    } else {
+        None
+    };
+    Ok(ModelOutcome {
+        status: PointStatus::Ok,
+        values: measure_series(measure, settings, &series.orbit, spin, twin.as_deref()),
+    })
 }
 
 /// `Ok(Ok(x))` for a value, `Ok(Err(stop))` for a stop or an integration failure, `Err` for

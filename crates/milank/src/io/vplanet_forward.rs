@@ -173,17 +173,8 @@ fn order_of(layout: &ForwardLayout, b: &crate::simulate::BodySeries) -> Vec<Stri
     if let Some((_, o)) = layout.output_order.iter().find(|(n, _)| *n == b.name) {
         return o.clone();
     }
-    let mut v: Vec<String> = [
-        "Time",
-        "SemiMajorAxis",
-        "Eccentricity",
-        "Inc",
-        "LongA",
-        "LongP",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect();
+    // The default orbit columns: the first ones of KNOWN, Time to LongP.
+    let mut v: Vec<String> = KNOWN[..6].iter().map(|s| s.to_string()).collect();
     if b.spin.is_some() {
         v.extend(["Obliquity".to_string(), "PrecA".to_string()]);
     }

@@ -387,6 +387,16 @@ impl LaplaceLagrange {
         self.len() == 0
     }
 
+    /// The fastest secular rate, max over the modes of |g_i| and |s_i| (rad/yr): it sets the
+    /// shortest secular period (N-body averaging blocks, stored-orbit nodes).
+    pub fn fastest_rate_rad_yr(&self) -> f64 {
+        self.ecc
+            .freq_rad_yr
+            .iter()
+            .chain(&self.inc.freq_rad_yr)
+            .fold(0.0f64, |m, w| m.max(w.abs()))
+    }
+
     /// g_i in arcsec/yr.
     pub fn g_arcsec_yr(&self) -> Vec<f64> {
         self.ecc

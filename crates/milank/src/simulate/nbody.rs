@@ -115,14 +115,7 @@ impl NbodyRun {
         let block = match settings.nbody.filter_years {
             Some(b) => b,
             None => {
-                let ll = LaplaceLagrange::from_system(sys)?;
-                let fastest = ll
-                    .ecc
-                    .freq_rad_yr
-                    .iter()
-                    .chain(&ll.inc.freq_rad_yr)
-                    .map(|f| f.abs())
-                    .fold(0.0, f64::max);
+                let fastest = LaplaceLagrange::from_system(sys)?.fastest_rate_rad_yr();
                 default_block_yr(&periods, std::f64::consts::TAU / fastest)
             }
         };

@@ -86,13 +86,7 @@ impl OrbitSource {
                     })))
                 }
                 Reuse::Shared => {
-                    let ll = LaplaceLagrange::from_system(sys)?;
-                    let fastest = ll
-                        .ecc
-                        .freq_rad_yr
-                        .iter()
-                        .chain(&ll.inc.freq_rad_yr)
-                        .fold(0.0f64, |m, w| m.max(w.abs()));
+                    let fastest = LaplaceLagrange::from_system(sys)?.fastest_rate_rad_yr();
                     let period = std::f64::consts::TAU / fastest.max(1e-30);
                     let dt = (period / NODES_PER_PERIOD).min(settings.output_years);
                     Ok(OrbitSource::StoredRd4(SampledHistory::from_rd4(
