@@ -227,8 +227,8 @@ fn lockstep_lanes_equal_one_point_runs_to_the_tolerance() {
     use milank::orbit::sampled::SampledHistory;
     use milank::simulate::{output_times, spin_options, spin_params};
     use milank::spin::{
-        integrate_spin, integrate_spin_lanes, spin_lanes_obliquity_range, SpinLane, SpinState,
-        LANE_METHOD,
+        integrate_spin, integrate_spin_lanes, spin_lanes_obliquity_range, LaneRun, SpinLane,
+        SpinState, LANE_METHOD,
     };
     let years = 3.0e5;
     let case = case_at(15.0, 1.091, "rd4", years);
@@ -265,12 +265,16 @@ fn lockstep_lanes_equal_one_point_runs_to_the_tolerance() {
                 }
             })
             .collect();
-        let mut h = stored.clone();
-        let together = integrate_spin_lanes(&mut h, j, &lanes, 0.0, &times, opts(1e-10)).unwrap();
+        let run = LaneRun {
+            body: j,
+            lanes: &lanes,
+            t0_yr: 0.0,
+            t_out_yr: &times,
+            opts: opts(1e-10),
+        };
+        let together = integrate_spin_lanes(&mut stored.clone(), run).unwrap();
         // What the map calls: the same runs, only the extremes kept (bit for bit).
-        let mut h = stored.clone();
-        let ranges =
-            spin_lanes_obliquity_range(&mut h, j, &lanes, 0.0, &times, opts(1e-10)).unwrap();
+        let ranges = spin_lanes_obliquity_range(&mut stored.clone(), run).unwrap();
         for (s, &(lo, hi)) in together.iter().zip(&ranges) {
             let lo_s = s
                 .iter()

@@ -1,6 +1,8 @@
 //! Tests of the obliquity solver (DISTROT, `milank::spin`).
 //!
-//! Oracles: closed forms for a fixed orbit; the chain rule applied to the (eps, psi) form of
+//! Oracles: closed forms for a fixed orbit and, through one checker for both spin drivers
+//! (`integrate_spin` and `integrate_spin_lanes`), for a uniformly precessing orbit under a
+//! constant precession rate; the chain rule applied to the (eps, psi) form of
 //! seed paper Eqs. 12-13; an independent integration of the spin *vector* in the inertial
 //! frame (`ds/dt = alpha (s.n)(s x n) + p_g (n x s)`, the bulge torque of e.g. Ward 1973 /
 //! Colombo 1966 written as a vector equation), converted with `elements::spin_vector`; the
@@ -12,10 +14,12 @@ use common::k62f;
 
 use milank::constants::{arcsec_yr_to_rad_yr, ARCSEC_PER_RAD, MEARTH_MSUN, REARTH_AU};
 use milank::elements::{orbit_normal, spin_vector, wrap_pi};
-use milank::integrate::dopri5::integrate_to_outputs;
-use milank::integrate::Options;
+use milank::integrate::{integrate_to_outputs, Method, Options};
 use milank::orbit::{OrbitHistory, OrbitSample};
-use milank::spin::{integrate_spin, spin_derivatives, SpinParams, SpinSample, SpinState};
+use milank::spin::{
+    integrate_spin, integrate_spin_lanes, spin_derivatives, LaneRun, SpinLane, SpinParams,
+    SpinSample, SpinState,
+};
 use milank::Result;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -37,6 +41,7 @@ impl OrbitHistory for FixedOrbit {
 
 /// `q + i p = sum_j S_j exp(i (s_j t + g_j))` with analytic derivatives; e and a fixed.
 /// Counts samples requested before the last `release_before` time (should be none).
+#[derive(Clone)]
 struct Modes {
     a_au: f64,
     e: f64,
@@ -689,32 +694,222 @@ fn errors_not_panics() {
     assert_eq!(o[0].obliquity_rad, init.obliquity_rad());
 }
 
-#[test]
-fn obliquity_beyond_90_degrees() {
-    // chi keeps its sign: a retrograde spin on a fixed orbit precesses at R = alpha cos eps < 0.
-    let orbit = OrbitSample {
-        a_au: 0.718,
-        k: 0.094,
+/// A spin driver under test: integrates every lane on a copy of `orbit` from 0 to the output
+/// times `ts` with `opts`, returning each lane's samples and the accepted steps its run took
+/// (the orbit's `release_before` calls after the one at the start), and checks that the
+/// orbit was never sampled before a released time.
+type SpinDriver = fn(&Modes, &[SpinLane], &[f64], Options) -> Vec<(Vec<SpinSample>, usize)>;
+
+/// `integrate_spin`, one lane at a time.
+fn one_point_driver(
+    orbit: &Modes,
+    lanes: &[SpinLane],
+    ts: &[f64],
+    opts: Options,
+) -> Vec<(Vec<SpinSample>, usize)> {
+    lanes
+        .iter()
+        .map(|ln| {
+            let mut h = orbit.clone();
+            let out = integrate_spin(&mut h, 0, &ln.params, ln.init, 0.0, ts, opts).unwrap();
+            assert_eq!(h.violations, 0, "integrate_spin sampled a released time");
+            (out, h.releases - 1)
+        })
+        .collect()
+}
+
+/// `integrate_spin_lanes`, all lanes in lockstep (one step sequence).
+fn lockstep_driver(
+    orbit: &Modes,
+    lanes: &[SpinLane],
+    ts: &[f64],
+    opts: Options,
+) -> Vec<(Vec<SpinSample>, usize)> {
+    let mut h = orbit.clone();
+    let run = LaneRun {
+        body: 0,
+        lanes,
+        t0_yr: 0.0,
+        t_out_yr: ts,
+        opts,
+    };
+    let out = integrate_spin_lanes(&mut h, run).unwrap();
+    assert_eq!(
+        h.violations, 0,
+        "integrate_spin_lanes sampled a released time"
+    );
+    out.into_iter().map(|s| (s, h.releases - 1)).collect()
+}
+
+/// The closed-form inertial spin vector at `t` of a planet whose orbit keeps its inclination
+/// while its node moves uniformly at `node_rate` (rad/yr; normal `n0` at t = 0), the spin
+/// precessing at the constant rate `rate` (rad/yr, geodetic rate included). The inertial
+/// equation `ds/dt = rate (s x n)` (the bulge torque as a vector equation, Colombo 1966; Ward
+/// 1973; `inertial_reference` above) becomes, in the frame turning with the node about the
+/// reference pole z (where n is fixed; Goldstein, *Classical Mechanics*, Sect. 4.9),
+/// `ds/dt = -W x s` with the constant `W = rate n0 + node_rate z`: a uniform rotation by
+/// `-|W| t` about W (Rodrigues' formula), then turned back by `node_rate t` about z.
+fn uniformly_precessing_spin(
+    s0: [f64; 3],
+    n0: [f64; 3],
+    rate: f64,
+    node_rate: f64,
+    t: f64,
+) -> [f64; 3] {
+    let w = [rate * n0[0], rate * n0[1], rate * n0[2] + node_rate];
+    let w_len = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
+    let k = w.map(|c| c / w_len);
+    let (sn, cs) = (-w_len * t).sin_cos();
+    let k_dot_s = k[0] * s0[0] + k[1] * s0[1] + k[2] * s0[2];
+    let k_x_s = [
+        k[1] * s0[2] - k[2] * s0[1],
+        k[2] * s0[0] - k[0] * s0[2],
+        k[0] * s0[1] - k[1] * s0[0],
+    ];
+    let r: [f64; 3] =
+        std::array::from_fn(|i| s0[i] * cs + k_x_s[i] * sn + k[i] * k_dot_s * (1.0 - cs));
+    let (sz, cz) = (node_rate * t).sin_cos();
+    [r[0] * cz - r[1] * sz, r[0] * sz + r[1] * cz, r[2]]
+}
+
+/// One batch of the spin checker: an orbit and lanes of one body whose spins have a closed
+/// form, with the sensitivity `growth` of each lane (how much an error made at `t` can grow
+/// by the end of the run, per unit of error).
+struct SpinBatch {
+    orbit: Modes,
+    lanes: Vec<SpinLane>,
+    /// Each lane's constant precession rate (rad/yr, minus the geodetic rate).
+    rates: Vec<f64>,
+    growth: Vec<f64>,
+    t_end: f64,
+}
+
+/// A random batch (`rng`): odd batches keep the orbit fixed and let the lanes precess at
+/// their natural rate `R(eps0) = alpha cos(eps0)` (constant, as the obliquity is; one lane
+/// retrograde, eps0 > 90 deg), even batches move the node uniformly (inclination up to 40
+/// deg) and force constant rates; batch 2 runs backward in time, batches 0 and 3 with GR.
+fn spin_batch(rng: &mut ChaCha8Rng, batch: usize) -> SpinBatch {
+    let fixed = batch % 2 == 1;
+    let t_end: f64 = if batch == 2 { -2.0e5 } else { 2.0e5 };
+    let inc: f64 = rng.gen_range(2f64.to_radians()..40f64.to_radians());
+    let node_rate = if fixed {
+        0.0
+    } else {
+        arcsec_yr_to_rad_yr(rng.gen_range(10.0..80.0)) * if rng.gen_bool(0.5) { 1.0 } else { -1.0 }
+    };
+    let mut orbit = Modes::new(
+        0.718,
+        0.094,
+        vec![((inc / 2.0).sin(), node_rate, rng.gen_range(0.0..TAU))],
+    );
+    orbit.dir = t_end.signum();
+    let (mut lanes, mut rates, mut growth) = (Vec::new(), Vec::new(), Vec::new());
+    for l in 0..4 {
+        let mut params = k62f(rng.gen_range(0.5..3.0));
+        params.gr = batch.is_multiple_of(3);
+        let eps0: f64 = if l == 3 && fixed {
+            rng.gen_range(100f64.to_radians()..170f64.to_radians())
+        } else {
+            rng.gen_range(0.05..PI - 0.05)
+        };
+        let pg = params.gr_precession_rad_yr(orbit.a_au, orbit.e);
+        let rate = if fixed {
+            params.precession_rate_rad_yr(orbit.a_au, orbit.e, eps0)
+        } else {
+            let f = rng.gen_range(-80.0..80.0);
+            params.physics.forced_precession_arcsec_yr = Some(f);
+            arcsec_yr_to_rad_yr(f)
+        };
+        // Forced: the equations are linear with an antisymmetric matrix, so the flow is a
+        // rotation (no growth). Natural: an error in chi changes the rate by alpha per unit,
+        // so a position error grows by at most 1 + |alpha| |t_end|.
+        let alpha = params.precession_constant_rad_yr(orbit.a_au, orbit.e);
+        growth.push(if fixed {
+            1.0 + alpha.abs() * t_end.abs()
+        } else {
+            1.0
+        });
+        rates.push(rate - pg);
+        lanes.push(SpinLane {
+            params,
+            init: SpinState::from_angles(eps0, rng.gen_range(0.0..TAU)),
+        });
+    }
+    SpinBatch {
+        orbit,
+        lanes,
+        rates,
+        growth,
+        t_end,
+    }
+}
+
+/// The spin checker: every spin driver against the closed-form spin of
+/// [`uniformly_precessing_spin`], on random batches ([`spin_batch`], fixed seed) with both
+/// pairs. Bound (the RK checker's argument, `milank::integrate`'s tests): each accepted step
+/// of a lane has local error `|d|_2 <= sqrt(3) (atol + rtol)` (error norm <= 1 over the lane's
+/// three components, all at most 1 in size), the dense output adds one more, each step its
+/// rounding (4 ulps), and every error grows by at most the lane's `growth`; so after N steps
+/// `|s - s_exact| <= (N + 1) (sqrt(3) (atol + rtol) + 4 eps) growth`, plus the conversion of
+/// the sample to an inertial vector (16 ulps).
+fn check_spin_driver(name: &str, driver: SpinDriver, method: Method) {
+    let opts = Options {
+        rtol: 1e-10,
+        atol: 1e-13,
+        method,
         ..Default::default()
     };
-    let par = k62f(1.0);
-    let eps0 = 2.5;
-    let mut h = FixedOrbit { s: orbit };
-    let ts = linspace(0.0, 1e5, 11);
-    let out = integrate_spin(
-        &mut h,
-        0,
-        &par,
-        SpinState::from_angles(eps0, 0.0),
-        0.0,
-        &ts,
-        tight(),
-    )
-    .unwrap();
-    let psi = unwrap(out.iter().map(|s| s.psi_rad));
-    let rate = (psi[10] - psi[0]) / 1e5;
-    let expect = par.precession_rate_rad_yr(0.718, 0.094, eps0);
-    assert!(expect < 0.0);
-    assert!((rate / expect - 1.0).abs() < 1e-9, "{rate} {expect}");
-    assert!(out.iter().all(|s| (s.obliquity_rad - eps0).abs() < 1e-12));
+    let mut rng = ChaCha8Rng::seed_from_u64(2018);
+    for batch in 0..6 {
+        let b = spin_batch(&mut rng, batch);
+        let ts = linspace(0.0, b.t_end, 201);
+        let (i, node0) = b.orbit.inc_node(0.0);
+        let n0 = orbit_normal(i, node0);
+        let runs = driver(&b.orbit, &b.lanes, &ts, opts);
+        for (l, (samples, steps)) in runs.iter().enumerate() {
+            let init = b.lanes[l].init;
+            let s0 = spin_vector(init.obliquity_rad(), init.psi_rad(), i, node0);
+            let per_step = 3f64.sqrt() * (opts.atol + opts.rtol) + 4.0 * f64::EPSILON;
+            let bound = (*steps as f64 + 1.0) * per_step * b.growth[l] + 16.0 * f64::EPSILON;
+            assert_eq!(samples.len(), ts.len());
+            let mut worst: f64 = 0.0;
+            for s in samples {
+                let (i_t, node_t) = b.orbit.inc_node(s.t_yr);
+                let v = spin_vector(s.obliquity_rad, s.psi_rad, i_t, node_t);
+                let size = s.state.norm_sq().sqrt();
+                let exact =
+                    uniformly_precessing_spin(s0, n0, b.rates[l], b.orbit.modes[0].1, s.t_yr);
+                worst = worst.max(
+                    (0..3)
+                        .map(|k| (size * v[k] - exact[k]).powi(2))
+                        .sum::<f64>()
+                        .sqrt(),
+                );
+            }
+            println!(
+                "{name} {method:?} batch {batch} lane {l}: {steps} steps, worst |s - s_exact| \
+                 {worst:.2e} (bound {bound:.2e})"
+            );
+            assert!(
+                worst <= bound,
+                "{name} {method:?} batch {batch} lane {l}: {worst:e} > {bound:e}"
+            );
+        }
+    }
+}
+
+/// Both spin drivers through the one checker, with both Runge-Kutta pairs. (This replaces
+/// a fixed-orbit retrograde-spin test of `integrate_spin` alone: the odd batches hold one
+/// lane beyond 90 deg, where `chi` keeps its sign and the precession runs backward.)
+#[test]
+fn every_spin_driver_meets_the_closed_form_precession() {
+    let drivers: [(&str, SpinDriver); 2] = [
+        ("integrate_spin", one_point_driver),
+        ("integrate_spin_lanes", lockstep_driver),
+    ];
+    for (name, driver) in drivers {
+        for method in [Method::Dopri5, Method::Dop853] {
+            check_spin_driver(name, driver, method);
+        }
+    }
 }

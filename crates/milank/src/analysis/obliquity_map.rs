@@ -30,7 +30,7 @@ use crate::error::{Error, Result};
 use crate::integrate::Options;
 use crate::orbit::ll2::LaplaceLagrange;
 use crate::simulate::{spin_options, Model, OrbitSource, Reuse, RunSettings};
-use crate::spin::{spin_lanes_obliquity_range, SpinLane, SpinState, LANE_METHOD};
+use crate::spin::{spin_lanes_obliquity_range, LaneRun, SpinLane, SpinState, LANE_METHOD};
 use crate::system::System;
 use crate::warning::Warning;
 
@@ -180,8 +180,14 @@ pub fn obliquity_map(
                 })
                 .collect();
             let mut hist = source.shared_history()?;
-            let ranges =
-                spin_lanes_obliquity_range(hist.as_mut(), j, &lanes, 0.0, &times, lane_opts)?;
+            let run = LaneRun {
+                body: j,
+                lanes: &lanes,
+                t0_yr: 0.0,
+                t_out_yr: &times,
+                opts: lane_opts,
+            };
+            let ranges = spin_lanes_obliquity_range(hist.as_mut(), run)?;
             Ok(ios
                 .iter()
                 .zip(&ranges)

@@ -50,7 +50,7 @@ use crate::simulate::{
     run_on, spin_options, Model, OrbitRow, OrbitSource, Reuse, RunSettings, Stop, StopCause,
 };
 use crate::spin::{
-    integrate_spin, integrate_spin_lanes, SpinLane, SpinSample, SpinState, LANE_METHOD,
+    integrate_spin, integrate_spin_lanes, LaneRun, SpinLane, SpinSample, SpinState, LANE_METHOD,
 };
 use crate::system::System;
 
@@ -667,7 +667,14 @@ pub fn evaluate_block(
     };
     let run = |lanes: &[SpinLane]| -> Result<Vec<Vec<SpinSample>>> {
         let mut h = src.shared_history()?;
-        integrate_spin_lanes(h.as_mut(), j, lanes, 0.0, &shared.times, opts)
+        let run = LaneRun {
+            body: j,
+            lanes,
+            t0_yr: 0.0,
+            t_out_yr: &shared.times,
+            opts,
+        };
+        integrate_spin_lanes(h.as_mut(), run)
     };
     let spins = match catch_stop(run(&lanes))? {
         Ok(s) => s,

@@ -73,16 +73,10 @@ pub trait EmbeddedPair {
     /// Stage storage for a state of `n` components.
     fn with_dim(n: usize) -> Self;
 
-    /// Attempts a step of signed size `h` from `(core.t, core.y)` ending at `t_new`: all
-    /// stages, the propagated solution in `core.ynew`, the right-hand-side count in
-    /// `core.n_rhs`. Returns the error norm, non-finite when a stage or the solution is.
-    fn attempt<S: OdeSystem + ?Sized>(
-        &mut self,
-        core: &mut Core,
-        sys: &mut S,
-        h: f64,
-        t_new: f64,
-    ) -> f64;
+    /// Attempts the trial step: all stages, the propagated solution in `core.ynew`, the
+    /// right-hand-side count in `core.n_rhs`. Returns the error norm, non-finite when a stage
+    /// or the solution is.
+    fn attempt<S: OdeSystem + ?Sized>(&mut self, trial: Trial<'_, S>) -> f64;
 
     /// Step-size factor after accepting a step with error norm `err <= 1`.
     fn accept_factor(&self, err: f64) -> f64;
@@ -93,18 +87,22 @@ pub trait EmbeddedPair {
     /// Records an accepted step's error norm in the controller's memory (if it has one).
     fn record_accepted(&mut self, _err: f64) {}
 
-    /// The dense output of the accepted step of size `h` to `t_new` (extra stages counted
-    /// in `core.n_rhs`); `None` when f at the new point is not finite.
-    fn dense_output<S: OdeSystem + ?Sized>(
-        &mut self,
-        core: &mut Core,
-        sys: &mut S,
-        h: f64,
-        t_new: f64,
-    ) -> Option<DenseSegment>;
+    /// The dense output of the trial step once accepted (extra stages counted in
+    /// `core.n_rhs`); `None` when f at the new point is not finite.
+    fn dense_output<S: OdeSystem + ?Sized>(&mut self, trial: Trial<'_, S>) -> Option<DenseSegment>;
 
     /// Swaps f at the new point (first-same-as-last stage) into `core.k1`.
     fn swap_fsal(&mut self, core: &mut Core);
+}
+
+/// One trial step as the driver hands it to its pair: from the current point `(core.t,
+/// core.y)` of signed size `h`, ending at `t_new` (`t_end` itself on the step that lands
+/// there, else `core.t + h`), of the system `sys`.
+pub struct Trial<'a, S: ?Sized> {
+    pub(crate) core: &'a mut Core,
+    pub(crate) sys: &'a mut S,
+    pub(crate) h: f64,
+    pub(crate) t_new: f64,
 }
 
 /// The state the driver shares with its pair: the current point, work vectors, step size,
@@ -130,15 +128,9 @@ pub struct Core {
 }
 
 impl Core {
-    /// Checks the initial state, evaluates f there and sets up the work vectors (`h` is
-    /// left 0).
-    fn new<S: OdeSystem + ?Sized>(
-        sys: &mut S,
-        t0: f64,
-        y0: &[f64],
-        direction: f64,
-        opts: Options,
-    ) -> Result<Self> {
+    /// Checks the initial state and sets up the work vectors, integrating in the direction
+    /// of `direction` (its sign); f at the start is not yet evaluated (`k1` and `h` are 0).
+    pub(crate) fn new(t0: f64, y0: &[f64], direction: f64, opts: Options) -> Result<Self> {
         let n = y0.len();
         if y0.iter().any(|v| !v.is_finite()) || !t0.is_finite() {
             return Err(Error::Integration {
@@ -148,19 +140,11 @@ impl Core {
         }
         let dir = if direction < 0.0 { -1.0 } else { 1.0 };
         let lane = super::lane_width(&opts, n)?;
-        let mut k1 = vec![0.0; n];
-        sys.rhs(t0, y0, &mut k1);
-        if k1.iter().any(|v| !v.is_finite()) {
-            return Err(Error::Integration {
-                t_yr: t0,
-                message: "non-finite derivative at the initial state".into(),
-            });
-        }
         Ok(Core {
             n,
             t: t0,
             y: y0.to_vec(),
-            k1,
+            k1: vec![0.0; n],
             ytmp: vec![0.0; n],
             ynew: vec![0.0; n],
             h: 0.0,
@@ -168,10 +152,33 @@ impl Core {
             opts,
             lane,
             last: None,
-            n_rhs: 1,
+            n_rhs: 0,
             n_accepted: 0,
             n_rejected: 0,
         })
+    }
+
+    /// Evaluates f at the start into `k1`: an error when it is not finite.
+    fn evaluate_start<S: OdeSystem + ?Sized>(&mut self, sys: &mut S) -> Result<()> {
+        sys.rhs(self.t, &self.y, &mut self.k1);
+        self.n_rhs += 1;
+        if self.k1.iter().any(|v| !v.is_finite()) {
+            return Err(Error::Integration {
+                t_yr: self.t,
+                message: "non-finite derivative at the initial state".into(),
+            });
+        }
+        Ok(())
+    }
+
+    /// The trial step of size `h` to `t_new` of `sys` from the current point.
+    fn trial<'a, S: ?Sized>(&'a mut self, sys: &'a mut S, h: f64, t_new: f64) -> Trial<'a, S> {
+        Trial {
+            core: self,
+            sys,
+            h,
+            t_new,
+        }
     }
 
     /// Initial step size (Hairer et al. 1993, II.4, "starting step size") for an error
@@ -278,15 +285,12 @@ pub struct Adaptive<P> {
 }
 
 impl<P: EmbeddedPair> Adaptive<P> {
-    /// Starts at `(t0, y0)`, integrating in the direction of `direction` (its sign).
-    pub fn new<S: OdeSystem + ?Sized>(
-        sys: &mut S,
-        t0: f64,
-        y0: &[f64],
-        direction: f64,
-        opts: Options,
-    ) -> Result<Self> {
-        let mut core = Core::new(sys, t0, y0, direction, opts)?;
+    /// Starts from the point of `core` ([`Core::new`]): f there, the starting step size
+    /// (`opts.h_init`, or the rule of the module documentation) and the pair's storage.
+    /// [`super::Integrator::new`] is the constructor for users.
+    pub(crate) fn start<S: OdeSystem + ?Sized>(sys: &mut S, mut core: Core) -> Result<Self> {
+        core.evaluate_start(sys)?;
+        let opts = core.opts;
         core.h = match opts.h_init {
             Some(h) => h.abs().min(opts.h_max) * core.dir,
             None => core.initial_step(sys, P::ORDER),
@@ -347,7 +351,7 @@ impl<P: EmbeddedPair> Adaptive<P> {
                 return Ok(self.core.t);
             };
             let t_new = if last_step { t_end } else { self.core.t + h };
-            let err = self.pair.attempt(&mut self.core, sys, h, t_new);
+            let err = self.pair.attempt(self.core.trial(sys, h, t_new));
             if !err.is_finite() {
                 self.core.retry_nonfinite(h, &mut nonfinite)?;
                 rejected_last = true;
@@ -356,7 +360,7 @@ impl<P: EmbeddedPair> Adaptive<P> {
             if err <= 1.0 {
                 let fac = self.pair.accept_factor(err);
                 let fac = if rejected_last { fac.min(1.0) } else { fac };
-                let Some(seg) = self.pair.dense_output(&mut self.core, sys, h, t_new) else {
+                let Some(seg) = self.pair.dense_output(self.core.trial(sys, h, t_new)) else {
                     // f at the new point is not finite: retry shorter.
                     self.core.retry_nonfinite(h, &mut nonfinite)?;
                     rejected_last = true;

@@ -10,6 +10,17 @@
 //!
 //! The coefficient vectors are built by the integrators; a segment only evaluates them.
 
+/// The first four coefficients of one component, common to both forms: with `th = (t -
+/// t0) / h`, `r1 + th (r2 + (1-th) (r3 + th r4))` is the cubic Hermite interpolant of the
+/// step's ends `y`, `y_new` and slopes `f_old`, `f_new` (the `rcont1..4` of the codes DOPRI5
+/// and DOP853, Hairer et al. Sect. II.6 and II.10).
+#[inline(always)]
+pub(crate) fn hermite_coefficients(y: f64, y_new: f64, h: f64, f_old: f64, f_new: f64) -> [f64; 4] {
+    let ydiff = y_new - y;
+    let bspl = h * f_old - ydiff;
+    [y, ydiff, bspl, ydiff - h * f_new - bspl]
+}
+
 /// Which continuous extension a segment holds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Form {

@@ -37,11 +37,10 @@
 // The coefficients keep the published digits (the compiler rounds them to f64).
 #![allow(clippy::excessive_precision)]
 
-use super::adaptive::{Adaptive, Core, EmbeddedPair};
+use super::adaptive::{Adaptive, Core, EmbeddedPair, Trial};
+use super::dense::hermite_coefficients;
 pub use super::dense::DenseSegment;
 use super::OdeSystem;
-#[cfg(test)]
-use super::Options;
 
 // The tableau of DOP853 (Hairer, Nørsett & Wanner 1993, Sect. II.10, code DOP853), stages
 // numbered 1..16 (13 = f at the new point, 14-16 for the dense output only).
@@ -377,13 +376,13 @@ impl Dop853Pair {
 
     /// After an accepted step to `t_new`: f at the new point (stage 13), the three extra
     /// stages and the dense-output coefficients of the step.
-    fn dense<S: OdeSystem + ?Sized>(
-        &mut self,
-        core: &mut Core,
-        sys: &mut S,
-        h: f64,
-        t_new: f64,
-    ) -> DenseSegment {
+    fn dense<S: OdeSystem + ?Sized>(&mut self, trial: Trial<'_, S>) -> DenseSegment {
+        let Trial {
+            core,
+            sys,
+            h,
+            t_new,
+        } = trial;
         let n = core.n;
         let t = core.t;
         let y = &core.y;
@@ -443,12 +442,12 @@ impl Dop853Pair {
         core.n_rhs += 4;
         let mut rc = vec![0.0; 8 * n];
         for i in 0..n {
-            let ydiff = ynew[i] - y[i];
-            let bspl = h * k1[i] - ydiff;
-            rc[i] = y[i];
-            rc[n + i] = ydiff;
-            rc[2 * n + i] = bspl;
-            rc[3 * n + i] = ydiff - h * k13[i] - bspl;
+            for (j, c) in hermite_coefficients(y[i], ynew[i], h, k1[i], k13[i])
+                .into_iter()
+                .enumerate()
+            {
+                rc[j * n + i] = c;
+            }
             let ks = [
                 k1[i], k6[i], k7[i], k8[i], k9[i], k10[i], k11[i], k12[i], k13[i], k14[i], k15[i],
                 k16[i],
@@ -475,15 +474,10 @@ impl EmbeddedPair for Dop853Pair {
         }
     }
 
-    fn attempt<S: OdeSystem + ?Sized>(
-        &mut self,
-        core: &mut Core,
-        sys: &mut S,
-        h: f64,
-        t_new: f64,
-    ) -> f64 {
-        self.stages(core, sys, h, t_new);
-        self.solution_and_error(core, h)
+    fn attempt<S: OdeSystem + ?Sized>(&mut self, trial: Trial<'_, S>) -> f64 {
+        let core = trial.core;
+        self.stages(core, trial.sys, trial.h, trial.t_new);
+        self.solution_and_error(core, trial.h)
     }
 
     /// `clamp(0.9 err^(-1/8), 1/3, 6)` (DOP853's defaults, no PI term).
@@ -501,14 +495,8 @@ impl EmbeddedPair for Dop853Pair {
 
     /// Stage 13 (f at the new point), the three extra stages and the 7th-order dense
     /// output; `None` when stage 13 is not finite.
-    fn dense_output<S: OdeSystem + ?Sized>(
-        &mut self,
-        core: &mut Core,
-        sys: &mut S,
-        h: f64,
-        t_new: f64,
-    ) -> Option<DenseSegment> {
-        let seg = self.dense(core, sys, h, t_new);
+    fn dense_output<S: OdeSystem + ?Sized>(&mut self, trial: Trial<'_, S>) -> Option<DenseSegment> {
+        let seg = self.dense(trial);
         if self.k[11].iter().any(|v| !v.is_finite()) {
             return None;
         }
@@ -539,25 +527,6 @@ const DENSE: [[f64; 12]; 4] = [
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// Integrates to each of `t_out` through dense output.
-    fn outputs<S: OdeSystem>(sys: &mut S, y0: &[f64], t_out: &[f64], o: Options) -> Vec<Vec<f64>> {
-        let mut ig = Dop853::new(sys, 0.0, y0, 1.0, o).unwrap();
-        let mut out = Vec::new();
-        let mut idx = 0;
-        let t_last = *t_out.last().unwrap();
-        ig.step_until(sys, t_last, |seg, _| {
-            while idx < t_out.len() && t_out[idx] <= seg.t1() {
-                let mut v = vec![0.0; seg.dim()];
-                seg.eval(t_out[idx], &mut v);
-                out.push(v);
-                idx += 1;
-            }
-            Ok(())
-        })
-        .unwrap();
-        out
-    }
 
     /// The tableau satisfies the order conditions it must (Hairer et al. 1993, Sect. II.2):
     /// row sums `c_i = sum_j a_ij` (all 16 stages), the quadrature conditions
@@ -695,140 +664,5 @@ mod tests {
                 b[j] * (1.0 - c[j])
             );
         }
-    }
-
-    /// y'' = -y from (1, 0): exact y = cos t (closed form), through the dense output.
-    #[test]
-    fn harmonic_oscillator_accuracy_and_dense_output() {
-        let mut sys = |_t: f64, y: &[f64], d: &mut [f64]| {
-            d[0] = y[1];
-            d[1] = -y[0];
-        };
-        let ts: Vec<f64> = (1..=200).map(|i| i as f64 * 0.37).collect();
-        for &tol in &[1e-6, 1e-9, 1e-12] {
-            let o = Options {
-                rtol: tol,
-                atol: tol,
-                ..Default::default()
-            };
-            let ys = outputs(&mut sys, &[1.0, 0.0], &ts, o);
-            let worst = ts
-                .iter()
-                .zip(&ys)
-                .map(|(t, y)| (y[0] - t.cos()).abs().max((y[1] + t.sin()).abs()))
-                .fold(0.0, f64::max);
-            // Global error over ~12 periods: at most ~100x the per-step tolerance.
-            assert!(worst < 300.0 * tol, "tol {tol}: worst {worst}");
-        }
-    }
-
-    /// y' = y (exact e^t) forward and y' = -2 t y (exact e^(-t^2)).
-    #[test]
-    fn exponentials() {
-        let mut grow = |_t: f64, y: &[f64], d: &mut [f64]| d[0] = y[0];
-        let y = outputs(&mut grow, &[1.0], &[1.0, 5.0], Options::default());
-        assert!((y[0][0] / 1f64.exp() - 1.0).abs() < 1e-9);
-        assert!((y[1][0] / 5f64.exp() - 1.0).abs() < 1e-9);
-        let mut gauss = |t: f64, y: &[f64], d: &mut [f64]| d[0] = -2.0 * t * y[0];
-        let o = Options {
-            rtol: 1e-12,
-            atol: 1e-15,
-            ..Default::default()
-        };
-        let ts = [0.5, 1.0, 2.0, 3.0];
-        let y = outputs(&mut gauss, &[1.0], &ts, o);
-        for (t, v) in ts.iter().zip(&y) {
-            let exact = (-t * t).exp();
-            assert!((v[0] - exact).abs() < 1e-10 * exact.max(1e-4), "t {t}");
-        }
-        // Backwards: y' = y from 0 to -2.
-        let mut ig = Dop853::new(&mut grow, 0.0, &[1.0], -1.0, Options::default()).unwrap();
-        ig.step_until(&mut grow, -2.0, |_, _| Ok(())).unwrap();
-        assert!((ig.y()[0] - (-2.0f64).exp()).abs() < 1e-10);
-    }
-
-    /// Kepler two-body problem (GM = 1, a = 1, e = 0.6): the energy -1/(2a) is kept and the
-    /// orbit closes after one period 2 pi a^(3/2) (Kepler's third law), both closed forms.
-    #[test]
-    fn kepler_energy_and_period() {
-        let mut sys = |_t: f64, y: &[f64], d: &mut [f64]| {
-            let r3 = (y[0] * y[0] + y[1] * y[1]).powf(1.5);
-            d[0] = y[2];
-            d[1] = y[3];
-            d[2] = -y[0] / r3;
-            d[3] = -y[1] / r3;
-        };
-        let e: f64 = 0.6;
-        // Pericentre: r = a (1 - e), v = sqrt((1 + e) / (1 - e)).
-        let y0 = [1.0 - e, 0.0, 0.0, ((1.0 + e) / (1.0 - e)).sqrt()];
-        let period = std::f64::consts::TAU;
-        let o = Options {
-            rtol: 1e-12,
-            atol: 1e-14,
-            ..Default::default()
-        };
-        let mut ig = Dop853::new(&mut sys, 0.0, &y0, 1.0, o).unwrap();
-        let mut worst_energy: f64 = 0.0;
-        for k in 1..=10 {
-            ig.step_until(&mut sys, k as f64 * period, |_, y| {
-                let en = 0.5 * (y[2] * y[2] + y[3] * y[3]) - 1.0 / y[0].hypot(y[1]);
-                worst_energy = worst_energy.max((en + 0.5).abs());
-                Ok(())
-            })
-            .unwrap();
-            let y = ig.y();
-            let dist = (y[0] - y0[0]).hypot(y[1] - y0[1]);
-            assert!(dist < 1e-9 * k as f64, "after {k} periods: {dist:e}");
-        }
-        assert!(worst_energy < 1e-10, "energy error {worst_energy:e}");
-    }
-
-    /// Fixed steps (h_max = h_init, tolerances so loose that every step is accepted) on the
-    /// harmonic oscillator over [0, 8]: halving h divides the global error by ~2^8 (order 8),
-    /// and the dense output's error at mid-steps by at least ~2^7 (order 7).
-    #[test]
-    fn observed_order_of_convergence() {
-        fn oscillator(_t: f64, y: &[f64], d: &mut [f64]) {
-            d[0] = y[1];
-            d[1] = -y[0];
-        }
-        let run = |h: f64| -> (f64, f64) {
-            let mut sys = oscillator;
-            let sys = &mut sys;
-            let o = Options {
-                rtol: 1e6,
-                atol: 1e6,
-                h_max: h,
-                h_init: Some(h),
-                ..Default::default()
-            };
-            let mut ig = Dop853::new(sys, 0.0, &[1.0, 0.0], 1.0, o).unwrap();
-            let mut dense_err: f64 = 0.0;
-            ig.step_until(sys, 8.0, |seg, _| {
-                let tm = seg.t0 + 0.5 * seg.h;
-                dense_err = dense_err.max((seg.eval_component(tm, 0) - tm.cos()).abs());
-                Ok(())
-            })
-            .unwrap();
-            assert_eq!(ig.n_rejected(), 0);
-            ((ig.y()[0] - 8f64.cos()).abs(), dense_err)
-        };
-        let (e1, d1) = run(0.4);
-        let (e2, d2) = run(0.2);
-        let p = (e1 / e2).log2();
-        assert!(
-            (7.5..8.8).contains(&p),
-            "observed order {p} ({e1:e} -> {e2:e})"
-        );
-        let pd = (d1 / d2).log2();
-        assert!(pd > 6.8, "dense-output order {pd} ({d1:e} -> {d2:e})");
-    }
-
-    #[test]
-    fn blow_up_is_an_error() {
-        // y' = y^2 from y(0) = 1 blows up at t = 1.
-        let mut sys = |_t: f64, y: &[f64], d: &mut [f64]| d[0] = y[0] * y[0];
-        let mut ig = Dop853::new(&mut sys, 0.0, &[1.0], 1.0, Options::default()).unwrap();
-        assert!(ig.step_until(&mut sys, 2.0, |_, _| Ok(())).is_err());
     }
 }

@@ -18,10 +18,10 @@
 //! output); the step loop, starting step size (Hairer et al. II.4 with `q = 5`) and failure
 //! handling are the driver [`super::adaptive::Adaptive`] shared with [`super::dop853`].
 
-use super::adaptive::{Adaptive, Core, EmbeddedPair};
+use super::adaptive::{Adaptive, Core, EmbeddedPair, Trial};
+use super::dense::hermite_coefficients;
 pub use super::dense::DenseSegment;
 pub use super::{OdeSystem, Options};
-use crate::error::Result;
 
 // Butcher tableau (Dormand & Prince 1980).
 const C2: f64 = 1.0 / 5.0;
@@ -161,15 +161,10 @@ impl EmbeddedPair for Dopri5Pair {
         }
     }
 
-    fn attempt<S: OdeSystem + ?Sized>(
-        &mut self,
-        core: &mut Core,
-        sys: &mut S,
-        h: f64,
-        t_new: f64,
-    ) -> f64 {
-        self.stages(core, sys, h, t_new);
-        let err = self.error_norm_squared(core, h);
+    fn attempt<S: OdeSystem + ?Sized>(&mut self, trial: Trial<'_, S>) -> f64 {
+        let core = trial.core;
+        self.stages(core, trial.sys, trial.h, trial.t_new);
+        let err = self.error_norm_squared(core, trial.h);
         if !err.is_finite() || core.ynew.iter().any(|v| !v.is_finite()) {
             return f64::NAN;
         }
@@ -196,13 +191,8 @@ impl EmbeddedPair for Dopri5Pair {
 
     /// The 4th-order continuous extension (coefficients d1..d7 of DOPRI5); k7 is already
     /// known, so this costs no right-hand side and never fails.
-    fn dense_output<S: OdeSystem + ?Sized>(
-        &mut self,
-        core: &mut Core,
-        _sys: &mut S,
-        h: f64,
-        _t_new: f64,
-    ) -> Option<DenseSegment> {
+    fn dense_output<S: OdeSystem + ?Sized>(&mut self, trial: Trial<'_, S>) -> Option<DenseSegment> {
+        let Trial { core, h, .. } = trial;
         let n = core.n;
         let y = &core.y;
         let ynew = &core.ynew;
@@ -210,12 +200,12 @@ impl EmbeddedPair for Dopri5Pair {
         let [_, k3, k4, k5, k6, k7] = &self.k;
         let mut rc = vec![0.0; 5 * n];
         for i in 0..n {
-            let ydiff = ynew[i] - y[i];
-            let bspl = h * k1[i] - ydiff;
-            rc[i] = y[i];
-            rc[n + i] = ydiff;
-            rc[2 * n + i] = bspl;
-            rc[3 * n + i] = ydiff - h * k7[i] - bspl;
+            for (j, c) in hermite_coefficients(y[i], ynew[i], h, k1[i], k7[i])
+                .into_iter()
+                .enumerate()
+            {
+                rc[j * n + i] = c;
+            }
             rc[4 * n + i] =
                 h * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);
         }
@@ -224,87 +214,5 @@ impl EmbeddedPair for Dopri5Pair {
 
     fn swap_fsal(&mut self, core: &mut Core) {
         std::mem::swap(&mut core.k1, &mut self.k[5]);
-    }
-}
-
-/// Integrates `sys` from `(t0, y0)` and returns the state at each of `t_out` (monotone in the
-/// direction of integration, all on the same side of `t0`), through dense output.
-pub fn integrate_to_outputs<S: OdeSystem + ?Sized>(
-    sys: &mut S,
-    t0: f64,
-    y0: &[f64],
-    t_out: &[f64],
-    opts: Options,
-) -> Result<Vec<Vec<f64>>> {
-    let n = y0.len();
-    let Some(&t_last) = t_out.last() else {
-        return Ok(Vec::new());
-    };
-    let dir = if t_last < t0 { -1.0 } else { 1.0 };
-    let mut out = Vec::with_capacity(t_out.len());
-    let mut idx = 0;
-    while idx < t_out.len() && (t_out[idx] - t0) * dir <= 0.0 {
-        out.push(y0.to_vec());
-        idx += 1;
-    }
-    if idx == t_out.len() {
-        return Ok(out);
-    }
-    let mut ig = Dopri5::new(sys, t0, y0, dir, opts)?;
-    ig.step_until(sys, t_last, |seg, _y| {
-        while idx < t_out.len() && (t_out[idx] - seg.t1()) * dir <= 0.0 {
-            let mut v = vec![0.0; n];
-            seg.eval(t_out[idx], &mut v);
-            out.push(v);
-            idx += 1;
-        }
-        Ok(())
-    })?;
-    Ok(out)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn harmonic_oscillator_accuracy_and_dense_output() {
-        // y'' = -y; exact y = cos t. Closed-form oracle.
-        let mut sys = |_t: f64, y: &[f64], d: &mut [f64]| {
-            d[0] = y[1];
-            d[1] = -y[0];
-        };
-        let ts: Vec<f64> = (0..=200).map(|i| i as f64 * 0.37).collect();
-        for &tol in &[1e-6, 1e-9, 1e-12] {
-            let o = Options {
-                rtol: tol,
-                atol: tol,
-                ..Default::default()
-            };
-            let ys = integrate_to_outputs(&mut sys, 0.0, &[1.0, 0.0], &ts, o).unwrap();
-            let worst = ts
-                .iter()
-                .zip(&ys)
-                .map(|(t, y)| (y[0] - t.cos()).abs())
-                .fold(0.0, f64::max);
-            // Global error over ~12 periods: about 100x the per-step tolerance at most.
-            assert!(worst < 300.0 * tol, "tol {tol}: worst {worst}");
-        }
-    }
-
-    #[test]
-    fn backward_integration() {
-        let mut sys = |_t: f64, y: &[f64], d: &mut [f64]| d[0] = y[0];
-        let ys =
-            integrate_to_outputs(&mut sys, 0.0, &[1.0], &[-1.0, -2.0], Options::default()).unwrap();
-        assert!((ys[1][0] - (-2.0f64).exp()).abs() < 1e-9);
-    }
-
-    #[test]
-    fn blow_up_is_an_error() {
-        // y' = y^2 from y(0) = 1 blows up at t = 1.
-        let mut sys = |_t: f64, y: &[f64], d: &mut [f64]| d[0] = y[0] * y[0];
-        let r = integrate_to_outputs(&mut sys, 0.0, &[1.0], &[2.0], Options::default());
-        assert!(r.is_err());
     }
 }

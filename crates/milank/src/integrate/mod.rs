@@ -9,10 +9,16 @@
 //!   7, 67; Hairer, Nørsett & Wanner, Sect. II.10, code DOP853) with 7th-order dense output.
 //!   Fewer steps at tight tolerances (12 stages per step, 3 more for dense output).
 //!
-//! [`Integrator`] holds either, chosen by [`Options::method`], behind one interface; both
-//! produce [`DenseSegment`]s. Both are one driver, [`adaptive::Adaptive`] (step loop,
-//! starting step size of Hairer et al. II.4, failure handling), over the pair's stages,
-//! error norm, controller and dense output.
+//! [`Integrator`] holds either, chosen by [`Options::method`], behind one interface, and is
+//! how both are built ([`Integrator::new`]); both produce [`DenseSegment`]s, and
+//! [`integrate_to_outputs`] samples either at given times through them. Both are one driver,
+//! [`adaptive::Adaptive`] (step loop, starting step size of Hairer et al. II.4, failure
+//! handling), over the pair's stages, error norm, controller and dense output.
+//!
+//! Both pairs go through one test, the checker of this module's `tests` (closed-form
+//! oracles: exponential growth and decay, the harmonic oscillator, the first integrals of a
+//! Kepler orbit, the observed order of convergence; bounds from each pair's order and the
+//! requested tolerance).
 
 pub mod adaptive;
 pub mod dense;
@@ -24,6 +30,7 @@ pub use dop853::Dop853;
 pub use dopri5::Dopri5;
 
 use crate::error::Result;
+use adaptive::Adaptive;
 
 /// A first-order system `dy/dt = f(t, y)`.
 pub trait OdeSystem {
@@ -101,13 +108,10 @@ impl Integrator {
         direction: f64,
         opts: Options,
     ) -> Result<Self> {
+        let core = adaptive::Core::new(t0, y0, direction, opts)?;
         Ok(match opts.method {
-            Method::Dopri5 => {
-                Integrator::Dopri5(Box::new(Dopri5::new(sys, t0, y0, direction, opts)?))
-            }
-            Method::Dop853 => {
-                Integrator::Dop853(Box::new(Dop853::new(sys, t0, y0, direction, opts)?))
-            }
+            Method::Dopri5 => Integrator::Dopri5(Box::new(Adaptive::start(sys, core)?)),
+            Method::Dop853 => Integrator::Dop853(Box::new(Adaptive::start(sys, core)?)),
         })
     }
 
@@ -145,15 +149,61 @@ impl Integrator {
 
     /// Statistics: (accepted steps, rejected steps, right-hand-side evaluations).
     pub fn stats(&self) -> (u64, u64, u64) {
-        self.stats_inner()
-    }
-
-    fn stats_inner(&self) -> (u64, u64, u64) {
         match self {
             Integrator::Dopri5(i) => (i.n_accepted(), i.n_rejected(), i.n_rhs()),
             Integrator::Dop853(i) => (i.n_accepted(), i.n_rejected(), i.n_rhs()),
         }
     }
+
+    /// Integrates to `t_end` exactly, calling `on_step` with each accepted step's dense
+    /// segment and new state (in order); see [`Adaptive::step_until`].
+    pub fn step_until<S, F>(&mut self, sys: &mut S, t_end: f64, on_step: F) -> Result<()>
+    where
+        S: OdeSystem + ?Sized,
+        F: FnMut(&DenseSegment, &[f64]) -> Result<()>,
+    {
+        match self {
+            Integrator::Dopri5(i) => i.step_until(sys, t_end, on_step),
+            Integrator::Dop853(i) => i.step_until(sys, t_end, on_step),
+        }
+    }
+}
+
+/// Integrates `sys` from `(t0, y0)` with the pair of `opts.method` and returns the state at
+/// each of `t_out` (monotone in the direction of integration, all on the same side of `t0`;
+/// those at `t0` are `y0`), through dense output.
+pub fn integrate_to_outputs<S: OdeSystem + ?Sized>(
+    sys: &mut S,
+    t0: f64,
+    y0: &[f64],
+    t_out: &[f64],
+    opts: Options,
+) -> Result<Vec<Vec<f64>>> {
+    let n = y0.len();
+    let Some(&t_last) = t_out.last() else {
+        return Ok(Vec::new());
+    };
+    let dir = if t_last < t0 { -1.0 } else { 1.0 };
+    let mut out = Vec::with_capacity(t_out.len());
+    let mut idx = 0;
+    while idx < t_out.len() && (t_out[idx] - t0) * dir <= 0.0 {
+        out.push(y0.to_vec());
+        idx += 1;
+    }
+    if idx == t_out.len() {
+        return Ok(out);
+    }
+    let mut ig = Integrator::new(sys, t0, y0, dir, opts)?;
+    ig.step_until(sys, t_last, |seg, _y| {
+        while idx < t_out.len() && (t_out[idx] - seg.t1()) * dir <= 0.0 {
+            let mut v = vec![0.0; n];
+            seg.eval(t_out[idx], &mut v);
+            out.push(v);
+            idx += 1;
+        }
+        Ok(())
+    })?;
+    Ok(out)
 }
 
 /// The lane width of `opts` for a state of `n` components (see [`Options::lane_width`]).
@@ -166,3 +216,6 @@ pub(crate) fn lane_width(opts: &Options, n: usize) -> Result<usize> {
         ))),
     }
 }
+
+#[cfg(test)]
+mod tests;

@@ -194,6 +194,20 @@ impl SpinState {
         }
     }
 
+    /// From the integrated variables `y = (xi, zeta, chi)` (the first three of `y`).
+    pub(crate) fn from_slice(y: &[f64]) -> Self {
+        SpinState {
+            xi: y[0],
+            zeta: y[1],
+            chi: y[2],
+        }
+    }
+
+    /// The integrated variables `(xi, zeta, chi)`.
+    pub(crate) fn to_array(self) -> [f64; 3] {
+        [self.xi, self.zeta, self.chi]
+    }
+
     /// Obliquity, rad in [0, pi]: `atan2(hypot(xi, zeta), chi)` (exact for any norm).
     pub fn obliquity_rad(&self) -> f64 {
         self.xi.hypot(self.zeta).atan2(self.chi)

@@ -51,6 +51,11 @@
 //! 50.290966 arcsec/yr, Laskar 1993). The reference code ignores the forced rate under its
 //! Laplace-Lagrange orbit model; this module applies it always.
 //!
+//! Both solvers, [`integrate_spin`] for one axis and [`integrate_spin_lanes`] for many axes of
+//! one body in lockstep, run one adaptive step loop with error control and dense output
+//! ([`crate::integrate::Integrator`]; the orbit history sampled inside the right-hand side);
+//! they differ only in the equations they advance and in what they record.
+//!
 //! # Validity
 //!
 //! Rigid body in principal-axis rotation about its figure axis (no wobble, no nutation at the
@@ -66,10 +71,11 @@
 //! corrected in the seed paper; Barker & O'Connell (1970, Phys. Rev. D 2, 1428) for `p_g`;
 //! Brasser et al. (2014, MNRAS 444, 3721) for the J2 scaling; Yoder (1995) for Venus's J2.
 
+mod driver;
 mod equations;
 mod lanes;
 mod solver;
 
 pub use equations::{orbit_rotation_terms, spin_derivatives, SpinParams, SpinState};
-pub use lanes::{integrate_spin_lanes, spin_lanes_obliquity_range, SpinLane, LANE_METHOD};
+pub use lanes::{integrate_spin_lanes, spin_lanes_obliquity_range, LaneRun, SpinLane, LANE_METHOD};
 pub use solver::{integrate_spin, SpinSample, SPIN_METHOD};
