@@ -1,4 +1,8 @@
-#![allow(unexpected_cfgs)] // pyo3 0.22 macros test a `gil-refs` feature this crate does not have
+#![allow(unexpected_cfgs)]
+// pyo3 0.22 macros test a `gil-refs` feature this crate does not have
+// pyo3 0.22's #[pyfunction] expansion converts each PyResult into itself (a lint of the
+// macro's code, not of ours).
+#![allow(clippy::useless_conversion)]
 //! Python bindings of milank (`milank._milank`; the Python API is `python/milank/__init__.py`).
 //!
 //! Every function takes a case as a Python dict (the case file's tables, turned into a TOML
@@ -494,11 +498,12 @@ fn compare<'py>(
 }
 
 /// Insolation of spin body `body` over the columns of its table
-/// ([`milank::analysis::insolation::body_field`]): (values [time, latitude] flattened).
+/// ([`milank::analysis::insolation::field`]): (values [time, latitude] flattened).
 /// `quantity` is one of [`milank::analysis::insolation::QuantityName`]'s spellings; `flux_w_m2`
 /// the stellar flux at each output time, `year_s` the body's year (s).
 #[pyfunction]
 #[pyo3(signature = (columns, quantity, latitudes_deg, flux_w_m2, year_s, solar_longitude_deg=None, threshold_w_m2=275.0))]
+#[allow(clippy::too_many_arguments)] // the Python keyword signature
 fn insolation<'py>(
     py: Python<'py>,
     columns: &Bound<'py, PyDict>,

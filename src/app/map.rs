@@ -31,7 +31,7 @@ pub struct Args {
     /// Initial psi + Omega, deg (0: near Cassini state 2; 180: near state 4).
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     pub psi_plus_longa: f64,
-    /// Orbit model (overrides the case's [run] model; nbody is refused: a map needs one
+    /// Orbit model (overrides the case's run.model; nbody is refused: a map needs one
     /// orbit for every grid point).
     #[arg(long, value_enum)]
     pub model: Option<spelled::Arg<Model>>,

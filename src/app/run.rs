@@ -20,7 +20,7 @@ pub struct Args {
     #[command(flatten)]
     /// Output directory.
     pub out: super::OutArgs,
-    /// Orbit model (overrides the case's [run] model).
+    /// Orbit model (overrides the case's run.model).
     #[arg(long, value_enum)]
     pub model: Option<spelled::Arg<Model>>,
     #[command(flatten)]

@@ -50,7 +50,7 @@ use crate::simulate::{
     run_on, spin_options, Model, OrbitRow, OrbitSource, Reuse, RunSettings, Stop, StopCause,
 };
 use crate::spin::{
-    integrate_spin, integrate_spin_lanes, SpinLane, SpinSample, SpinState, LANE_METHOD,
+    integrate_spin, integrate_spin_lanes, LaneRun, SpinLane, SpinSample, SpinState, LANE_METHOD,
 };
 use crate::system::System;
 
@@ -624,6 +624,82 @@ fn evaluate_own_orbit(
         status: PointStatus::Ok,
         values: measure_series(measure, settings, &series.orbit, spin, twin.as_deref()),
     })
+}
+
+/// Runs the points `systems` of one block of a spin-only sweep in lockstep on the shared
+/// orbit ([`crate::spin::integrate_spin_lanes`]: the orbit sampled once per stage for all,
+/// the step chosen by the worst lane, Dormand-Prince 5(4)), one outcome per point: each
+/// equal to its one-point run to the integrator's tolerance.
+pub fn evaluate_block(
+    systems: &[&System],
+    settings: &RunSettings,
+    measure: &Measure,
+    shared: &SharedOrbit,
+) -> Result<Vec<ModelOutcome>> {
+    let j = measure.body;
+    let none = |status: PointStatus| ModelOutcome {
+        status,
+        values: vec![None; measure.quantity_columns().len()],
+    };
+    let all = |status: PointStatus| Ok(vec![none(status); systems.len()]);
+    let src = match (&shared.stop, &shared.source) {
+        (None, Some(src)) => src,
+        (Some(stop), _) => return all(PointStatus::Stopped(stop.clone())),
+        (None, None) => return Err(Error::Argument("sweep: no shared orbit".into())),
+    };
+    let mut lanes = Vec::with_capacity(systems.len());
+    for sys in systems {
+        let (params, init) = src.spin_start(sys, j)?;
+        lanes.push(SpinLane { params, init });
+    }
+    let opts = crate::integrate::Options {
+        method: LANE_METHOD,
+        ..spin_options(settings.tolerance)
+    };
+    let run = |lanes: &[SpinLane]| -> Result<Vec<Vec<SpinSample>>> {
+        let mut h = src.shared_history()?;
+        let run = LaneRun {
+            body: j,
+            lanes,
+            t0_yr: 0.0,
+            t_out_yr: &shared.times,
+            opts,
+        };
+        integrate_spin_lanes(h.as_mut(), run)
+    };
+    let spins = match catch_stop(run(&lanes))? {
+        Ok(s) => s,
+        Err(stop) => return all(PointStatus::Stopped(stop)),
+    };
+    let twins = if measure.records.contains(&Record::Chaos) {
+        let tl: Vec<SpinLane> = lanes
+            .iter()
+            .map(|l| SpinLane {
+                params: l.params,
+                init: twin_state(l.init, &measure.chaos),
+            })
+            .collect();
+        match catch_stop(run(&tl))? {
+            Ok(s) => Some(s),
+            Err(stop) => return all(PointStatus::Stopped(stop)),
+        }
+    } else {
+        None
+    };
+    Ok(spins
+        .iter()
+        .enumerate()
+        .map(|(k, spin)| ModelOutcome {
+            status: PointStatus::Ok,
+            values: measure_series(
+                measure,
+                settings,
+                &shared.rows,
+                spin,
+                twins.as_ref().map(|t| t[k].as_slice()),
+            ),
+        })
+        .collect())
 }
 
 /// `Ok(Ok(x))` for a value, `Ok(Err(stop))` for a stop or an integration failure, `Err` for
