@@ -17,7 +17,7 @@
 //! lowest, highest and last points are kept, so extremes stay visible.
 //!
 //! ```
-//! use milank::report::plot::{GridAxis, Heatmap, LineStyle, Overlay, Scale};
+//! use milank_report::plot::{GridAxis, Heatmap, LineStyle, Overlay, Scale};
 //!
 //! let periods = vec![0.5, 1.0, 2.0];
 //! let obliquities = vec![0.0, 20.0];
