@@ -1,7 +1,7 @@
 //! The star terms of the Jacobi kick on SIMD lanes, one planet per lane, in groups of
 //! [`LANES`] planets (any number of groups): what [`super::NbodyMap::JacobiLanes`] adds to
 //! the lane drifts of [`super::lanes`] and, for at most [`LANES`] planets, to its lane pair
-//! forces (more planets: the pairs are scalar, [`super::whfast`]).
+//! forces (more planets: the pairs are scalar); the map is [`super::maps::jacobi_lanes`].
 //!
 //! # Equations (Wisdom & Holman 1991; Rein & Tamayo 2015, MNRAS 452, 376, Sect. 2)
 //! In Jacobi coordinates the interaction part of the Hamiltonian gives, per planet `i`, the
@@ -16,7 +16,7 @@
 //!
 //! and after the transform to Jacobi accelerations `a'_i`, the velocity update
 //! `v'_i += h (a'_i + G eta_i x'_i / |x'_i|^3)`. These are the scalar kernels' expressions
-//! ([`super::whfast`]); only the order of the sums differs, so the orbits agree to rounding
+//! ([`super::maps::jacobi`]); only the order of the sums differs, so the orbits agree to rounding
 //! (tests/nbody_lanes.rs). Unused lanes hold a unit vector and zero constants: they compute,
 //! finitely, and add nothing.
 

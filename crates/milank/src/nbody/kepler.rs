@@ -2,10 +2,11 @@
 //!
 //! # When to use it
 //! Whenever a position/velocity pair must be advanced along a Keplerian orbit of gravitational
-//! parameter `mu` for a time `dt` of either sign: the drift step of [`super::whfast`], and any
-//! test needing an exact two-body propagator. It works for elliptic, parabolic and hyperbolic
-//! orbits; it is robust (converged to machine precision) for every e < 1 and for steps much
-//! longer than the orbital period (whole periods are removed first).
+//! parameter `mu` for a time `dt` of either sign: the drift step of the maps
+//! ([`super::maps`]), and any test needing an exact two-body propagator. It works for
+//! elliptic, parabolic and hyperbolic orbits; it is robust (converged to machine precision)
+//! for every e < 1 and for steps much longer than the orbital period (whole periods are
+//! removed first).
 //!
 //! # Method (Danby 1988, "Fundamentals of Celestial Mechanics", ch. 6.9; Stumpff 1959;
 //! Wisdom & Hernandez 2015, MNRAS 453, 3015; Rein & Tamayo 2015, MNRAS 452, 376, Sect. 2.3)

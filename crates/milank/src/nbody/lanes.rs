@@ -1,29 +1,21 @@
 //! Eight planets at once: the democratic-heliocentric Wisdom-Holman kernels written across
 //! bodies, one planet per SIMD lane (AVX-512: all 8 in one register).
 //!
-//! # The Jacobi map on lanes (the default)
-//! [`super::NbodyMap::JacobiLanes`] uses [`Lanes8::drift_group`]s: each lane drifts about
-//! its own Kepler parameter `G eta_i` (Jacobi coordinates), groups of [`LANES`] planets
-//! cover any number of planets, and for one group [`Lanes8::pair_accelerations`] gives the
-//! kick's planet-pair forces from the inertial positions (the same four lane shifts; the
-//! star-planet terms, the Jacobi transforms and the corrector stay scalar in
-//! [`super::whfast`]). Same map and corrector as the scalar Jacobi kernels, so the orbits
-//! agree to rounding and the energy error is the corrected one (tests/nbody_lanes.rs).
-//!
-//! # When to use the democratic lanes
-//! Through [`super::NbodyMap::DemocraticLanes`] (`[run] nbody_map = "democratic_lanes"` in a
-//! case), for systems of at most [`LANES`] planets, when the cost per step matters (runs of
-//! 10-100 Myr, parameter grids): about 3x faster than the scalar kernels on AVX-512
-//! (Sun + 8 planets at dt = 8 d: 0.26 us/step, 1.3x WHFast512; 3-5 planets: at parity; see
-//! `benches/kernels.rs`, `validation/peers/bench_rebound.py`). It integrates the same map as
-//! the scalar democratic-heliocentric path of [`super::whfast`]
-//! (`D(dt/2) J(dt/2) K(dt) J(dt/2) D(dt/2)`, Duncan, Levison & Lee 1998, AJ 116, 2067), so
-//! the two agree to rounding (tests/nbody_lanes.rs). No correctors (those need Jacobi
-//! coordinates): its energy error is the uncorrected O(eps dt^2), 8e-8 at most over 2e5 yr
-//! for the Sun + 8 planets at dt = 8 d, against 5e-11 for Jacobi with corrector 11 (the
-//! mars_past case over 2e5 yr: Mars's obliquity differs by 1.3e-3 deg, e by 4e-6, between
-//! the two maps). For frequencies and obliquity histories that is far below what matters;
-//! for energy bookkeeping use Jacobi. Choose dt as in [`super::whfast`].
+//! # The maps that use them
+//! - [`super::NbodyMap::JacobiLanes`] (the default; [`super::maps::jacobi_lanes`]) uses
+//!   [`Lanes8::drift_group`]s: each lane drifts about its own Kepler parameter `G eta_i`
+//!   (Jacobi coordinates), groups of [`LANES`] planets cover any number of planets, and for
+//!   one group [`Lanes8::pair_accelerations`] gives the kick's planet-pair forces from the
+//!   inertial positions (the same four lane shifts; the star-planet terms are in
+//!   [`super::jacobi_lanes`], the Jacobi transforms and the corrector stay scalar in the
+//!   map). Same map and corrector as the scalar Jacobi kernels, so the orbits agree to
+//!   rounding and the energy error is the corrected one (tests/nbody_lanes.rs).
+//! - [`super::NbodyMap::DemocraticLanes`] ([`super::maps::democratic_lanes`], which says
+//!   when to use it) runs the whole democratic-heliocentric step on one [`Lanes8`]
+//!   ([`Lanes8::drift`], [`Lanes8::interaction`]): the map of the scalar kernels
+//!   [`super::maps::democratic`] (`D(dt/2) J(dt/2) K(dt) J(dt/2) D(dt/2)`, Duncan, Levison &
+//!   Lee 1998, AJ 116, 2067), so the two agree to rounding (tests/nbody_lanes.rs). Choose
+//!   dt as for the map ([`super::maps::democratic`]).
 //!
 //! # Method (the idea of WHFast512, Javaheri, Rein & Tamayo 2023, MNRAS 523, 2519; written
 //! here from the equations, not from its code)

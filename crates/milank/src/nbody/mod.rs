@@ -6,10 +6,16 @@
 //!
 //! - [`coords`]: Jacobi and democratic heliocentric coordinates, exact conversions;
 //! - [`kepler`]: the exact Kepler drift (universal variables, staged solver);
-//! - [`whfast`]: the WH map, symplectic correctors (orders 3-17), lazy synchronisation,
-//!   close-encounter and unbound detection: [`Simulation`];
-//! - [`lanes`]: the Kepler drifts and pair forces eight planets at a time (SIMD lanes);
-//! - [`jacobi_lanes`]: the Jacobi kick's star, GR and Jacobi terms on the same lanes;
+//! - [`whfast`]: [`Simulation`], the one interface to the maps: lazy synchronisation,
+//!   close-encounter and unbound detection, outputs; [`NbodyMap`], [`WhOptions`];
+//! - [`maps`]: the four Wisdom-Holman maps, one type and one file each behind one trait
+//!   ([`maps::jacobi`], [`maps::jacobi_lanes`] (the default), [`maps::democratic`],
+//!   [`maps::democratic_lanes`]), and the symplectic correctors (orders 3-17,
+//!   [`maps::corrector`]);
+//! - [`lanes`]: kernels: the Kepler drifts and pair forces eight planets at a time (SIMD
+//!   lanes);
+//! - [`jacobi_lanes`]: kernels: the Jacobi kick's star, GR and Jacobi terms on the same
+//!   lanes;
 //! - [`gr`]: the GR potential (Nobili & Roxburgh 1986, REBOUNDx `gr_potential`);
 //! - [`ensemble`]: many independent systems in parallel (sweeps, chaos ensembles);
 //! - [`diagnostics`]: energy, angular momentum, Hill radii, trends;
@@ -36,6 +42,7 @@ pub mod history;
 pub mod jacobi_lanes;
 pub mod kepler;
 pub mod lanes;
+pub mod maps;
 pub mod whfast;
 
 pub use coords::Coordinates;

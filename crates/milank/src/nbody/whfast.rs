@@ -1,67 +1,34 @@
-//! The Wisdom-Holman map (WHFast class) with symplectic correctors, lazy synchronisation and
-//! a GR potential: the N-body integrator whose orbits drive the obliquity solver.
+//! The Wisdom-Holman N-body integrator (WHFast class): [`Simulation`], the one interface to
+//! the four maps of [`NbodyMap`], with lazy synchronisation, symplectic correctors, a GR
+//! potential and close-encounter and unbound detection. Its orbits drive the obliquity
+//! solver.
 //!
-//! # When to use it
-//! Long (1e3-1e9 yr) integrations of planetary systems that stay hierarchical and
-//! well-separated (no close encounters, no orbit crossing), where a secular model's
-//! truncation (Laplace-Lagrange, 4th order) is in doubt: near resonances, for large e or i,
-//! or to validate the secular models. It is not for close encounters (the run stops, see
-//! [`WhOptions::encounter_hill_factor`]) nor for e -> 1.
+//! # Which map
+//! Each map is its own type in its own file under [`super::maps`], which says when to use
+//! it, how to choose dt and which papers it implements:
+//! - [`NbodyMap::JacobiLanes`] (the default; [`super::maps::jacobi_lanes`]): Jacobi
+//!   coordinates (Wisdom & Holman 1991, AJ 102, 1528; WHFast, Rein & Tamayo 2015, MNRAS
+//!   452, 376) with a symplectic corrector (Wisdom, Holman & Touma 1996; Wisdom 2006; Rein,
+//!   Tamayo & Brown 2019; [`super::maps::corrector`]), its kernels on SIMD lanes;
+//! - [`NbodyMap::Jacobi`] ([`super::maps::jacobi`]): the same map on scalar kernels, the
+//!   oracle of the lanes in the tests; the choice of dt is discussed there;
+//! - [`NbodyMap::Democratic`] ([`super::maps::democratic`]): democratic heliocentric
+//!   coordinates (Duncan, Levison & Lee 1998, AJ 116, 2067), no corrector;
+//! - [`NbodyMap::DemocraticLanes`] ([`super::maps::democratic_lanes`]): the same on SIMD
+//!   lanes, at most eight planets.
 //!
-//! # Choosing dt
-//! The error is `O(eps dt^2)` (`eps` ~ planet/star mass ratio) without correctors and
-//! `O(eps dt^2 (eps + dt^p))` with a corrector of order p. Use `dt` <= 1/20 of the innermost
-//! orbital period (a common choice: Rein & Tamayo 2015 use P/20 or less), and smaller for
-//! eccentric orbits: a pericentre passage should span several steps
-//! (`dt <~ P (1-e)^{3/2} / 20`; Wisdom 2015, AJ 150, 127; Hernandez 2019). dt must not be
-//! commensurate with any orbital period (step-size resonances, Rauch & Holman 1999). The
-//! Kepler solver itself is exact for any dt.
+//! In short: long integrations of hierarchical, well-separated planetary systems (no close
+//! encounters, no orbit crossing, e well below 1); `dt` <= 1/20 of the innermost orbital
+//! period, smaller for eccentric orbits, never commensurate with an orbital period.
 //!
-//! # Method
-//! Wisdom & Holman 1991 (AJ 102, 1528), as implemented in WHFast (Rein & Tamayo 2015,
-//! MNRAS 452, 376). In Jacobi coordinates (`r'_i`, `v'_i`, interior masses
-//! `eta_i = m_0 + ... + m_i`, see [`super::coords`]) the Hamiltonian splits into
-//!
-//! ```text
-//! H_K = sum_i [ m'_i v'_i^2 / 2 - G m_i eta_{i-1} / r'_i ]   (m'_i = m_i eta_{i-1} / eta_i)
-//! H_I = sum_{i>=2} G m_i eta_{i-1} / r'_i - sum_{i<j, (i,j) != (0,1)} G m_i m_j / r_ij
-//!       + sum_i U_GR,i                                         (GR, super::gr)
-//! ```
-//!
-//! `H_K` is a sum of Kepler problems with `mu_i = G eta_i`, solved exactly by
-//! [`super::kepler::kepler_drift`] (drift D). `H_I` depends on positions only (kick K):
-//! `dv'_i = dt [ J(a)_i + [i>=2] G eta_i r'_i / r'_i^3 ]` where `a` are the inertial
-//! accelerations from the pair forces (without the star-planet-1 pair, which cancels exactly
-//! against the i = 1 Jacobi term) and the GR forces, and `J` is the Jacobi transform. One
-//! step is the symmetric map `D(dt/2) K(dt) D(dt/2)` (second order, symplectic,
-//! time-reversible; `M(-dt) = M(dt)^-1`).
-//!
-//! *Lazy synchronisation*: consecutive half drifts are combined, so a step between outputs
-//! costs one drift (N Kepler solves) and one kick (N(N-1)/2 pairs). The stored state is then
-//! "half a drift short" of the time [`Simulation::t_yr`]; [`Simulation::synchronized`]
-//! completes it on a copy, so outputs do not disturb the sequence of steps.
-//!
-//! *Symplectic correctors* (Wisdom, Holman & Touma 1996, Fields Inst. Commun. 10, 217;
-//! Wisdom 2006, AJ 131, 2294; Rein, Tamayo & Brown 2019, MNRAS 489, 4632): the map is
-//! conjugate, `M = C^-1 exp(dt H~) C`, to the flow of a Hamiltonian `H~` that differs from H
-//! by `O(eps^2 dt^2)` only. Applying `C` once at the start and `C^-1` at every output
-//! removes the `O(eps dt^2)` error up to `O(eps dt^p)`, p = 3, 5, 7, 11, 17. `C` is a product
-//! of `Z(a, b) = D(a) K(-b) D(-2a) K(b) D(a)` with `a = k alpha dt`, `alpha = sqrt(7/40)`
-//! and the coefficients `b` of Wisdom et al. 1996 (orders 3-7), Wisdom 2006 (order 11) and
-//! Rein, Tamayo & Brown 2019 (order 17), in the order used by REBOUND's WHFast (the literature
-//! values are reproduced in [`CORRECTOR_B_3`] etc.). Correctors need Jacobi coordinates ([`NbodyMap`] allows no other pairing). The
-//! approximate corrector is not exactly even in dt, so reversing a corrected run returns
-//! to the start only to the corrector's truncation error (the uncorrected map is exact).
-//!
-//! *Democratic heliocentric* (Duncan, Levison & Lee 1998): `H = H_K + H_I + H_J` with Kepler
-//! problems about the star (`mu = G m_0`), planet-planet interactions only in `H_I`, and the
-//! "jump" `H_J = |sum p_i|^2 / (2 m_0)`; step `D(dt/2) J(dt/2) K(dt) J(dt/2) D(dt/2)`.
-//!
-//! *Kernels*: the default map ([`NbodyMap::JacobiLanes`]) runs the Jacobi map above with its
-//! Kepler drifts and the kick's star, GR and Jacobi terms ([`super::jacobi_lanes`]) on SIMD
-//! lanes (groups of eight planets, any number of groups) and, for at most eight planets, the
-//! kick's planet-pair forces ([`super::lanes`]) too; the transforms and the corrector's
-//! bookkeeping stay here. [`NbodyMap::Jacobi`] is the same map on scalar kernels, its oracle in the tests.
+//! # Lazy synchronisation
+//! Consecutive half drifts are combined, so a step between outputs costs one drift (N
+//! Kepler solves) and one kick (N(N-1)/2 pairs). The stored state is then "half a drift
+//! short" of the time [`Simulation::t_yr`] (and, with a corrector, still in the corrected
+//! variables); [`Simulation::synchronized`] completes it on a copy, so outputs do not
+//! disturb the sequence of steps, and [`Simulation::synchronize`] completes it in place (the
+//! next step re-applies the corrector). This bookkeeping is the interface's, the same for
+//! every map: a map's step is told the step size and whether the state was synchronised.
 //!
 //! # Diagnostics and stopping
 //! Every kick compares each planet pair's separation with `encounter_hill_factor` mutual Hill
@@ -75,130 +42,51 @@
 //! conserved to a bounded, oscillating error (Sun + 8 planets, dt = 8 d, corrector 11:
 //! ~1e-11), with no secular drift beyond round-off.
 
-// Literature digits of the corrector coefficients are kept as published; index loops over
-// the three components of a vector read best in the numeric kernels.
-#![allow(clippy::excessive_precision, clippy::needless_range_loop)]
-
 use crate::constants::G_AU3_MSUN_YR2;
 use crate::elements::{from_state, to_state, Elements, Vec3};
 use crate::error::{Error, Result, StopReason};
 
 use super::coords::{
-    democratic_to_inertial, democratic_to_inertial_pos, heliocentric_to_barycentric,
-    inertial_to_democratic, inertial_to_jacobi, interior_masses, jacobi_to_heliocentric,
-    jacobi_to_inertial, jacobi_weights, Coordinates,
+    heliocentric_to_barycentric, inertial_to_jacobi, interior_masses, jacobi_to_inertial,
+    Coordinates,
 };
 use super::diagnostics::{angular_momentum, mutual_hill_radius, total_energy};
-use super::gr::gr_acc_prefactor;
-use super::jacobi_lanes::JacobiKickLanes;
-use super::kepler::kepler_drift;
-use super::lanes::{Lanes8, LANES};
+use super::lanes::LANES;
+use super::maps::democratic::Democratic;
+use super::maps::democratic_lanes::DemocraticLanes;
+use super::maps::jacobi::Jacobi;
+use super::maps::jacobi_lanes::JacobiLanes;
+use super::maps::{Bodies, Map, WhMap};
 
-/// `alpha = sqrt(7/40)`: the corrector drifts are multiples `k alpha dt` (Wisdom et al. 1996).
-pub const CORRECTOR_ALPHA: f64 =
-    0.418_330_013_267_037_773_989_086_012_892_593_744_696_407_684_649_34;
-/// Third-order corrector coefficient (Wisdom, Holman & Touma 1996).
-pub const CORRECTOR_B_3: [f64; 1] =
-    [-0.024_900_596_027_799_867_499_350_357_910_273_437_184_309_981_229_127];
-/// Fifth-order corrector coefficients (Wisdom, Holman & Touma 1996).
-pub const CORRECTOR_B_5: [f64; 2] = [
-    -0.008_300_198_675_933_289_166_450_119_303_424_479_061_436_660_409_709_0,
-    0.041_500_993_379_666_445_832_250_596_517_122_395_307_183_302_048_545,
-];
-/// Seventh-order corrector coefficients (Wisdom, Holman & Touma 1996).
-pub const CORRECTOR_B_7: [f64; 3] = [
-    0.002_492_681_142_692_210_577_903_059_395_277_696_445_053_900_858_221_9,
-    -0.018_270_923_246_702_131_478_062_356_884_535_264_841_652_263_842_597,
-    0.053_964_399_093_127_498_721_765_893_493_510_877_532_452_806_339_655,
-];
-/// Eleventh-order corrector coefficients (Wisdom 2006; Rein & Tamayo 2015, Table 1).
-pub const CORRECTOR_B_11: [f64; 5] = [
-    0.000_203_615_796_478_546_513_016_328_187_746_337_164_736_965_374_368_47,
-    -0.002_348_721_529_229_535_418_830_732_885_105_548_987_625_509_741_975_4,
-    0.012_309_078_592_019_946_317_544_564_763_237_909_911_330_686_448_336,
-    -0.038_121_613_681_288_650_508_647_613_260_247_372_125_243_616_270_670,
-    0.072_593_394_748_842_738_674_253_180_742_744_961_827_622_366_521_517,
-];
-/// Seventeenth-order corrector coefficients (Rein, Tamayo & Brown 2019).
-pub const CORRECTOR_B_17: [f64; 8] = [
-    -0.000_004_334_741_547_337_358_019_065_022_349_812_494_489_678_984_143_224_1,
-    0.000_076_436_355_227_935_738_363_241_846_979_413_475_106_795_392_377_415,
-    -0.000_635_999_830_758_176_589_831_668_816_250_785_458_641_408_485_602_59,
-    0.003_313_257_706_938_065_565_549_019_683_345_199_408_006_680_161_145_9,
-    -0.012_071_760_822_342_291_062_449_751_726_959_664_253_913_904_872_527,
-    0.032_422_198_864_713_580_293_681_523_029_577_130_832_258_806_467_604,
-    -0.065_192_863_576_377_893_658_290_760_803_725_762_027_864_651_086_787,
-    0.093_056_103_771_425_958_591_541_059_067_553_547_100_903_397_724_386,
-];
-
-/// The symplectic corrector of the Jacobi map: its order p removes the `O(eps dt^2)` error
-/// up to `O(eps dt^p)` (Wisdom et al. 1996; Wisdom 2006; Rein, Tamayo & Brown 2019).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Corrector {
-    /// No corrector.
-    None,
-    /// Third order.
-    Order3,
-    /// Fifth order.
-    Order5,
-    /// Seventh order.
-    Order7,
-    /// Eleventh order (default: energy error ~1e-11 for the Sun + 8 planets at dt = 8 d).
-    #[default]
-    Order11,
-    /// Seventeenth order.
-    Order17,
-}
-
-impl Corrector {
-    /// The order p (0 for none).
-    pub fn order(self) -> u32 {
-        match self {
-            Corrector::None => 0,
-            Corrector::Order3 => 3,
-            Corrector::Order5 => 5,
-            Corrector::Order7 => 7,
-            Corrector::Order11 => 11,
-            Corrector::Order17 => 17,
-        }
-    }
-
-    /// The corrector of order `p` (0, 3, 5, 7, 11 or 17).
-    pub fn of_order(p: u32) -> Option<Corrector> {
-        [
-            Corrector::None,
-            Corrector::Order3,
-            Corrector::Order5,
-            Corrector::Order7,
-            Corrector::Order11,
-            Corrector::Order17,
-        ]
-        .into_iter()
-        .find(|c| c.order() == p)
-    }
-}
+pub use super::maps::corrector::{
+    Corrector, CORRECTOR_ALPHA, CORRECTOR_B_11, CORRECTOR_B_17, CORRECTOR_B_3, CORRECTOR_B_5,
+    CORRECTOR_B_7,
+};
 
 /// The Wisdom-Holman map of a run: every valid combination of coordinates, corrector and
-/// kernels, and no invalid one (correctors need Jacobi coordinates; the SIMD lanes run the
-/// democratic map). `[run] nbody_map` in a case file.
+/// kernels, and no invalid one (correctors need Jacobi coordinates). `[run] nbody_map` in a
+/// case file. Each variant is its own type in [`super::maps`] (one file each).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum NbodyMap {
     /// Jacobi coordinates (Wisdom & Holman 1991) with a symplectic corrector
-    /// (`"jacobi"`: corrector 11, energy error ~1e-11 for the Sun + 8 planets at 8 d).
+    /// (`"jacobi"`: corrector 11, energy error ~1e-11 for the Sun + 8 planets at 8 d), on
+    /// scalar kernels ([`super::maps::jacobi`]).
     Jacobi {
         /// The corrector.
         corrector: Corrector,
     },
     /// Democratic heliocentric coordinates (Duncan, Levison & Lee 1998), no corrector
-    /// (`"democratic"`: energy error ~1e-7 for the Sun + 8 planets at 8 d).
+    /// (`"democratic"`: energy error ~1e-7 for the Sun + 8 planets at 8 d), on scalar
+    /// kernels ([`super::maps::democratic`]).
     Democratic,
     /// The democratic map on SIMD lanes, one planet per lane, at most [`LANES`] planets
-    /// ([`super::lanes`]; `"democratic_lanes"`): the same orbits as `Democratic` to rounding.
+    /// ([`super::maps::democratic_lanes`], kernels [`super::lanes`]; `"democratic_lanes"`):
+    /// the same orbits as `Democratic` to rounding.
     DemocraticLanes,
     /// The Jacobi map with its corrector, its Kepler drifts and the kick's star terms on SIMD
     /// lanes (groups of [`LANES`] planets, any number of groups) and, for at most [`LANES`]
     /// planets, its planet-pair forces too (`"jacobi_lanes"` in a case). The same orbits as
-    /// `Jacobi` (the scalar kernels) to rounding.
+    /// `Jacobi` (the scalar kernels) to rounding ([`super::maps::jacobi_lanes`]).
     JacobiLanes {
         /// The corrector.
         corrector: Corrector,
@@ -265,31 +153,6 @@ impl NbodyMap {
     pub fn max_planets(self) -> Option<usize> {
         (self == NbodyMap::DemocraticLanes).then_some(LANES)
     }
-}
-
-/// The sequence of `Z(a, b)` stages of the corrector `C` of a given order, as
-/// `(a / dt, b / dt)`; the inverse `C^-1` is the same sequence with `b -> -b`.
-fn corrector_stages(order: u32) -> Vec<(f64, f64)> {
-    let b: &[f64] = match order {
-        3 => {
-            let b = CORRECTOR_B_3[0];
-            return vec![(CORRECTOR_ALPHA, -b), (-CORRECTOR_ALPHA, b)];
-        }
-        5 => &CORRECTOR_B_5,
-        7 => &CORRECTOR_B_7,
-        11 => &CORRECTOR_B_11,
-        17 => &CORRECTOR_B_17,
-        _ => return Vec::new(),
-    };
-    let m = b.len();
-    let mut st = Vec::with_capacity(2 * m);
-    for (j, &bj) in b.iter().enumerate() {
-        st.push((-((m - j) as f64) * CORRECTOR_ALPHA, -bj));
-    }
-    for (j, &bj) in b.iter().enumerate().rev() {
-        st.push((((m - j) as f64) * CORRECTOR_ALPHA, bj));
-    }
-    st
 }
 
 /// Options of a WH run.
@@ -412,31 +275,16 @@ fn unbound_error(i: usize, t_yr: f64, frame: &str) -> Error {
 /// A WH N-body simulation (index 0 = star). See the module docs.
 #[derive(Debug, Clone)]
 pub struct Simulation {
-    masses: Vec<f64>,
-    /// `G m_i`.
-    gm: Vec<f64>,
-    /// Interior masses `eta_i`.
-    eta: Vec<f64>,
-    /// `m_i / eta_i` ([`super::coords::jacobi_weights`]).
-    jacobi_w: Vec<f64>,
-    /// Kepler parameter per slot (slot 0 unused).
-    mu_kep: Vec<f64>,
-    /// GR flags per planet, and the acceleration prefactor per slot (0 = off).
+    /// The system and its canonical state, shared by the maps.
+    bodies: Bodies,
+    /// The map ([`NbodyMap`]) with its own state.
+    map: Map,
+    /// GR flags per planet.
     gr_flags: Vec<bool>,
-    gr_k: Vec<f64>,
-    coordinates: Coordinates,
     corrector_order: u32,
-    corrector: Vec<(f64, f64)>,
-    /// Canonical coordinates (Jacobi or democratic heliocentric); slot 0 = barycentre.
-    x: Vec<Vec3>,
-    v: Vec<Vec3>,
-    /// Scratch: inertial positions and accelerations, Jacobi accelerations.
+    /// Scratch: inertial positions and velocities ([`Simulation::raw_state`]).
     pos: Vec<Vec3>,
     vel: Vec<Vec3>,
-    acc: Vec<Vec3>,
-    accj: Vec<Vec3>,
-    /// `(factor R_H,ij)^2` for planet pairs, row-major n x n (0 = no test).
-    thr2: Vec<f64>,
     /// `((m_i + m_j) / (3 m_0))^(1/3)` for planet pairs, row-major n x n.
     hill_mass: Vec<f64>,
     /// Scratch: semi-major axes found by the last check.
@@ -448,22 +296,7 @@ pub struct Simulation {
     t_base: f64,
     n_steps: u64,
     synchronized: bool,
-    /// Closest pair found below the threshold by a kick: (i, j, separation^2 au^2).
-    encounter: Option<(usize, usize, f64)>,
-    /// First body whose Kepler drift failed.
-    kepler_failure: Option<usize>,
     names: Vec<String>,
-    /// The Jacobi kick's star terms on lanes ([`NbodyMap::JacobiLanes`]).
-    jacobi_kick: Option<JacobiKickLanes>,
-    /// The SIMD lanes ([`NbodyMap::DemocraticLanes`]).
-    lanes: Option<Box<Lanes8>>,
-    /// Drift-only lane groups of [`LANES`] planets ([`NbodyMap::JacobiLanes`]): group `g`
-    /// holds planets `g LANES + 1 ..`; `x`, `v` stay the state (loaded and stored per drift).
-    drift_groups: Vec<Lanes8>,
-    /// The lanes hold a newer state than `x`, `v` (planets 1..): copy back before reading.
-    aos_stale: bool,
-    /// `x`, `v` (or the thresholds) changed outside the lanes: reload before the next step.
-    lanes_stale: bool,
 }
 
 fn check_vec(v: &Vec3, what: &str, i: usize) -> Result<()> {
@@ -477,6 +310,110 @@ fn check_vec(v: &Vec3, what: &str, i: usize) -> Result<()> {
     }
 }
 
+fn setup_error(message: String) -> Error {
+    Error::Physics {
+        context: "N-body setup".into(),
+        message,
+    }
+}
+
+/// The bodies of a simulation: a star and planets, finite states, no planet on the star.
+fn validate_bodies(masses_msun: &[f64], pos_au: &[Vec3], vel_au_yr: &[Vec3]) -> Result<()> {
+    let n = masses_msun.len();
+    if n < 2 {
+        return Err(setup_error(format!(
+            "need a star and at least one planet, got {n} bodies"
+        )));
+    }
+    if pos_au.len() != n || vel_au_yr.len() != n {
+        return Err(setup_error(format!(
+            "{n} masses but {} positions and {} velocities",
+            pos_au.len(),
+            vel_au_yr.len()
+        )));
+    }
+    if !(masses_msun[0] > 0.0 && masses_msun[0].is_finite()) {
+        return Err(setup_error(format!(
+            "star mass_msun = {} must be finite and > 0",
+            masses_msun[0]
+        )));
+    }
+    for (i, &m) in masses_msun.iter().enumerate().skip(1) {
+        if !(m >= 0.0 && m.is_finite()) {
+            return Err(setup_error(format!(
+                "body {i}: mass_msun = {m} must be finite and >= 0"
+            )));
+        }
+    }
+    for i in 0..n {
+        check_vec(&pos_au[i], "position (au)", i)?;
+        check_vec(&vel_au_yr[i], "velocity (au/yr)", i)?;
+    }
+    for i in 1..n {
+        if pos_au[i] == pos_au[0] {
+            return Err(setup_error(format!("body {i} sits on the star")));
+        }
+    }
+    Ok(())
+}
+
+/// The options of a run of `n` bodies (star included).
+fn validate_options(opts: &WhOptions, n: usize) -> Result<()> {
+    validate_dt(opts.dt_yr)?;
+    if let Some(max) = opts.map.max_planets() {
+        if n - 1 > max {
+            return Err(setup_error(format!(
+                "the \"{}\" map holds at most {max} planets, got {}",
+                opts.map.as_str(),
+                n - 1
+            )));
+        }
+    }
+    if !opts.gr.is_empty() && opts.gr.len() != n - 1 {
+        return Err(setup_error(format!(
+            "gr has {} flags; need none or one per planet ({})",
+            opts.gr.len(),
+            n - 1
+        )));
+    }
+    if !(opts.encounter_hill_factor >= 0.0 && opts.encounter_hill_factor.is_finite()) {
+        return Err(setup_error(format!(
+            "encounter_hill_factor = {} must be finite and >= 0",
+            opts.encounter_hill_factor
+        )));
+    }
+    if opts.check_interval_steps == 0 {
+        return Err(setup_error("check_interval_steps must be >= 1".into()));
+    }
+    Ok(())
+}
+
+/// The map type of `map` for the bodies `b` (already in the map's coordinates).
+fn build_map(map: NbodyMap, b: &Bodies) -> Map {
+    match map {
+        NbodyMap::Jacobi { corrector } => Map::Jacobi(Jacobi::new(b, corrector)),
+        NbodyMap::JacobiLanes { corrector } => Map::JacobiLanes(JacobiLanes::new(b, corrector)),
+        NbodyMap::Democratic => Map::Democratic(Democratic::new(b)),
+        NbodyMap::DemocraticLanes => Map::DemocraticLanes(DemocraticLanes::new(b)),
+    }
+}
+
+/// `((m_i + m_j) / (3 m_0))^(1/3)` for the planet pairs `i < j`, row-major n x n (0 elsewhere).
+fn hill_masses(masses_msun: &[f64]) -> Vec<f64> {
+    let n = masses_msun.len();
+    (0..n * n)
+        .map(|ij| {
+            let (i, j) = (ij / n, ij % n);
+            if i >= 1 && j > i {
+                // R_H = this factor x (a_i + a_j) / 2 (diagnostics::mutual_hill_radius).
+                mutual_hill_radius(masses_msun[0], masses_msun[i], masses_msun[j], 1.0, 1.0)
+            } else {
+                0.0
+            }
+        })
+        .collect()
+}
+
 impl Simulation {
     /// A simulation from barycentric (or any inertial) positions (au) and velocities (au/yr);
     /// index 0 is the star. Masses: star > 0, planets >= 0 (test particles allowed).
@@ -486,129 +423,24 @@ impl Simulation {
         vel_au_yr: &[Vec3],
         opts: WhOptions,
     ) -> Result<Self> {
+        validate_bodies(masses_msun, pos_au, vel_au_yr)?;
         let n = masses_msun.len();
-        let ctx = |m: String| Error::Physics {
-            context: "N-body setup".into(),
-            message: m,
-        };
-        if n < 2 {
-            return Err(ctx(format!(
-                "need a star and at least one planet, got {n} bodies"
-            )));
-        }
-        if pos_au.len() != n || vel_au_yr.len() != n {
-            return Err(ctx(format!(
-                "{n} masses but {} positions and {} velocities",
-                pos_au.len(),
-                vel_au_yr.len()
-            )));
-        }
-        if !(masses_msun[0] > 0.0 && masses_msun[0].is_finite()) {
-            return Err(ctx(format!(
-                "star mass_msun = {} must be finite and > 0",
-                masses_msun[0]
-            )));
-        }
-        for (i, &m) in masses_msun.iter().enumerate().skip(1) {
-            if !(m >= 0.0 && m.is_finite()) {
-                return Err(ctx(format!(
-                    "body {i}: mass_msun = {m} must be finite and >= 0"
-                )));
-            }
-        }
-        for i in 0..n {
-            check_vec(&pos_au[i], "position (au)", i)?;
-            check_vec(&vel_au_yr[i], "velocity (au/yr)", i)?;
-        }
-        for i in 1..n {
-            if pos_au[i] == pos_au[0] {
-                return Err(ctx(format!("body {i} sits on the star")));
-            }
-        }
-        validate_dt(opts.dt_yr)?;
-        if let Some(max) = opts.map.max_planets() {
-            if n - 1 > max {
-                return Err(ctx(format!(
-                    "the \"{}\" map holds at most {max} planets, got {}",
-                    opts.map.as_str(),
-                    n - 1
-                )));
-            }
-        }
-        if !opts.gr.is_empty() && opts.gr.len() != n - 1 {
-            return Err(ctx(format!(
-                "gr has {} flags; need none or one per planet ({})",
-                opts.gr.len(),
-                n - 1
-            )));
-        }
-        if !(opts.encounter_hill_factor >= 0.0 && opts.encounter_hill_factor.is_finite()) {
-            return Err(ctx(format!(
-                "encounter_hill_factor = {} must be finite and >= 0",
-                opts.encounter_hill_factor
-            )));
-        }
-        if opts.check_interval_steps == 0 {
-            return Err(ctx("check_interval_steps must be >= 1".into()));
-        }
-
-        let masses = masses_msun.to_vec();
-        let eta = interior_masses(&masses);
-        let gm: Vec<f64> = masses.iter().map(|m| G_AU3_MSUN_YR2 * m).collect();
-        let mu_kep: Vec<f64> = match opts.map.coordinates() {
-            Coordinates::Jacobi => eta.iter().map(|e| G_AU3_MSUN_YR2 * e).collect(),
-            Coordinates::DemocraticHeliocentric => vec![gm[0]; n],
-        };
+        validate_options(&opts, n)?;
         let gr_flags = if opts.gr.is_empty() {
             vec![false; n - 1]
         } else {
             opts.gr.clone()
         };
-        let mut gr_k = vec![0.0; n];
-        for i in 1..n {
-            if gr_flags[i - 1] {
-                gr_k[i] = gr_acc_prefactor(gm[0]);
-            }
-        }
-        let mut x = vec![[0.0; 3]; n];
-        let mut v = vec![[0.0; 3]; n];
-        match opts.map.coordinates() {
-            Coordinates::Jacobi => {
-                inertial_to_jacobi(&masses, pos_au, &mut x);
-                inertial_to_jacobi(&masses, vel_au_yr, &mut v);
-            }
-            Coordinates::DemocraticHeliocentric => {
-                inertial_to_democratic(&masses, pos_au, vel_au_yr, &mut x, &mut v);
-            }
-        }
+        let coordinates = opts.map.coordinates();
+        let bodies = Bodies::new(masses_msun, pos_au, vel_au_yr, coordinates, &gr_flags);
         let mut sim = Simulation {
-            gm,
-            jacobi_w: jacobi_weights(&masses),
-            eta,
-            mu_kep,
+            map: build_map(opts.map, &bodies),
+            bodies,
             gr_flags,
-            gr_k,
-            coordinates: opts.map.coordinates(),
             corrector_order: opts.map.corrector_order(),
-            corrector: corrector_stages(opts.map.corrector_order()),
-            x,
-            v,
             pos: vec![[0.0; 3]; n],
             vel: vec![[0.0; 3]; n],
-            acc: vec![[0.0; 3]; n],
-            accj: vec![[0.0; 3]; n],
-            thr2: vec![0.0; n * n],
-            hill_mass: (0..n * n)
-                .map(|ij| {
-                    let (i, j) = (ij / n, ij % n);
-                    if i >= 1 && j > i {
-                        // R_H = this factor x (a_i + a_j) / 2 (diagnostics::mutual_hill_radius).
-                        mutual_hill_radius(masses_msun[0], masses_msun[i], masses_msun[j], 1.0, 1.0)
-                    } else {
-                        0.0
-                    }
-                })
-                .collect(),
+            hill_mass: hill_masses(masses_msun),
             a_scratch: vec![0.0; n],
             hill_factor: opts.encounter_hill_factor,
             check_interval: opts.check_interval_steps,
@@ -617,39 +449,12 @@ impl Simulation {
             t_base: 0.0,
             n_steps: 0,
             synchronized: true,
-            encounter: None,
-            kepler_failure: None,
             names: Vec::new(),
-            masses,
-            lanes: None,
-            jacobi_kick: None,
-            drift_groups: Vec::new(),
-            aos_stale: false,
-            lanes_stale: true,
         };
         sim.check().map_err(|e| match e {
-            Error::Stopped { reason, .. } => ctx(format!("initial state: {reason}")),
+            Error::Stopped { reason, .. } => setup_error(format!("initial state: {reason}")),
             other => other,
         })?;
-        if let NbodyMap::JacobiLanes { .. } = opts.map {
-            sim.drift_groups = sim.mu_kep[1..]
-                .chunks(LANES)
-                .zip(sim.gm[1..].chunks(LANES))
-                .map(|(mu, gm)| Lanes8::drift_group(sim.gm[0], mu, gm))
-                .collect();
-            sim.jacobi_kick = Some(JacobiKickLanes::new(
-                &sim.masses,
-                &sim.gm,
-                &sim.gr_k,
-                &sim.mu_kep,
-            ));
-        }
-        if opts.map == NbodyMap::DemocraticLanes {
-            sim.lanes = Some(Box::new(Lanes8::new(
-                &sim.x, &sim.v, &sim.gm, &sim.gr_k, &sim.thr2,
-            )));
-            sim.lanes_stale = false;
-        }
         Ok(sim)
     }
 
@@ -721,10 +526,14 @@ impl Simulation {
 
     /// Names used in messages (one per body, star first).
     pub fn set_names<S: AsRef<str>>(&mut self, names: &[S]) -> Result<()> {
-        if names.len() != self.masses.len() {
+        if names.len() != self.bodies.masses.len() {
             return Err(Error::Physics {
                 context: "N-body names".into(),
-                message: format!("{} names for {} bodies", names.len(), self.masses.len()),
+                message: format!(
+                    "{} names for {} bodies",
+                    names.len(),
+                    self.bodies.masses.len()
+                ),
             });
         }
         self.names = names.iter().map(|s| s.as_ref().to_string()).collect();
@@ -740,12 +549,12 @@ impl Simulation {
 
     /// Number of bodies including the star.
     pub fn n_bodies(&self) -> usize {
-        self.masses.len()
+        self.bodies.masses.len()
     }
 
     /// Masses, Msun (index 0 = star).
     pub fn masses_msun(&self) -> &[f64] {
-        &self.masses
+        &self.bodies.masses
     }
 
     /// GR flags per planet.
@@ -783,244 +592,15 @@ impl Simulation {
         Ok(())
     }
 
-    // ------------------------------------------------------------------ kernels
+    // ------------------------------------------------------------------ the lazy steps
 
-    /// Kepler drift of all bodies by `h` (and the barycentre's uniform motion).
+    /// One step of the map, leaving the state lazy (a lane map may keep it on its lanes).
     #[inline]
-    fn drift(&mut self, h: f64) {
-        if !self.drift_groups.is_empty() {
-            self.drift_on_lanes(h);
-            return;
-        }
-        for i in 1..self.masses.len() {
-            let st = kepler_drift(self.mu_kep[i], &mut self.x[i], &mut self.v[i], h);
-            if !st.is_ok() && self.kepler_failure.is_none() {
-                self.kepler_failure = Some(i);
-            }
-        }
-        for k in 0..3 {
-            self.x[0][k] += h * self.v[0][k];
-        }
-    }
-
-    /// [`Simulation::drift`] on the lane groups (same equations, the lane Kepler solver).
-    fn drift_on_lanes(&mut self, h: f64) {
-        for (g, l8) in self.drift_groups.iter_mut().enumerate() {
-            let off = g * LANES;
-            l8.load_state(&self.x[off..], &self.v[off..]);
-            let rep = l8.drift(h);
-            l8.store_state(&mut self.x[off..], &mut self.v[off..]);
-            if let Some(i) = rep.failed_body {
-                self.kepler_failure.get_or_insert(off + i);
-            }
-        }
-        for k in 0..3 {
-            self.x[0][k] += h * self.v[0][k];
-        }
-    }
-
-    /// Records a pair below its encounter threshold.
-    #[inline]
-    fn note_pair(&mut self, i: usize, j: usize, r2: f64) {
-        let worse = match self.encounter {
-            None => true,
-            // Compare separations in units of each pair's threshold.
-            Some((a, b, d2)) => {
-                let n = self.x.len();
-                r2 * self.thr2[a * n + b] < d2 * self.thr2[i * n + j]
-            }
-        };
-        if worse {
-            self.encounter = Some((i, j, r2));
-        }
-    }
-
-    /// Interaction kick by `h` in Jacobi coordinates.
-    fn kick_jacobi(&mut self, h: f64) {
-        let n = self.masses.len();
-        jacobi_to_inertial(&self.masses, &self.x, &mut self.pos);
-        for a in self.acc.iter_mut() {
-            *a = [0.0; 3];
-        }
-        if let Some(kl) = &self.jacobi_kick {
-            // Star terms, GR and the Jacobi term on lanes; the planet pairs too for one lane
-            // group (at most LANES planets), else scalar.
-            kl.add_star_terms(&self.pos, &mut self.acc);
-            if self.drift_groups.len() == 1 {
-                self.inertial_acc_lanes();
-            } else {
-                self.inertial_acc_scalar(false);
-            }
-            inertial_to_jacobi(&self.masses, &self.acc, &mut self.accj);
-            if let Some(kl) = &self.jacobi_kick {
-                kl.kick(h, &self.x, &self.accj, &mut self.v);
-            }
-            return;
-        }
-        self.inertial_acc_scalar(true);
-        self.add_gr_inertial();
-        inertial_to_jacobi(&self.masses, &self.acc, &mut self.accj);
-        for i in 1..n {
-            let a = self.accj[i];
-            if i >= 2 {
-                let xi = self.x[i];
-                let r2 = xi[0] * xi[0] + xi[1] * xi[1] + xi[2] * xi[2];
-                let f = G_AU3_MSUN_YR2 * self.eta[i] / (r2 * r2.sqrt());
-                for k in 0..3 {
-                    self.v[i][k] += h * (a[k] + f * xi[k]);
-                }
-            } else {
-                for k in 0..3 {
-                    self.v[i][k] += h * a[k];
-                }
-            }
-        }
-    }
-
-    /// The pair accelerations of the Jacobi kick (all pairs but star-planet 1) from
-    /// `self.pos` into `self.acc`, scalar; without the star's pairs when `with_star` is
-    /// false (they are then on lanes, [`JacobiKickLanes::add_star_terms`]).
-    fn inertial_acc_scalar(&mut self, with_star: bool) {
-        let n = self.masses.len();
-        for i in usize::from(!with_star)..n {
-            let pi = self.pos[i];
-            let gmi = self.gm[i];
-            let j0 = if i == 0 { 2 } else { i + 1 };
-            for j in j0..n {
-                let d = sub3(self.pos[j], pi);
-                let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-                if i > 0 && r2 < self.thr2[i * n + j] {
-                    self.note_pair(i, j, r2);
-                }
-                pair_acceleration(&mut self.acc, i, j, d, r2, self.gm[j], gmi);
-            }
-        }
-    }
-
-    /// The planet-pair part of [`Simulation::inertial_acc_scalar`] on the one lane group (at
-    /// most [`LANES`] planets): the same sums in another order (the star's pairs are in
-    /// [`JacobiKickLanes::add_star_terms`]).
-    fn inertial_acc_lanes(&mut self) {
-        let n = self.masses.len();
-        if self.lanes_stale {
-            self.drift_groups[0].load_thresholds(&self.thr2, n);
-            self.lanes_stale = false;
-        }
-        let worst = self.drift_groups[0].pair_accelerations(&self.pos, &mut self.acc);
-        if worst >= 1.0 {
-            // Some pair is inside its threshold: find it (rare; the run stops).
-            for i in 1..n {
-                for j in (i + 1)..n {
-                    let d = sub3(self.pos[j], self.pos[i]);
-                    let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-                    if r2 < self.thr2[i * n + j] {
-                        self.note_pair(i, j, r2);
-                    }
-                }
-            }
-        }
-    }
-
-    /// GR forces (inertial accelerations, star reaction included) from `self.pos`.
-    #[inline]
-    fn add_gr_inertial(&mut self) {
-        let m0 = self.masses[0];
-        for i in 1..self.masses.len() {
-            let kgr = self.gr_k[i];
-            if kgr == 0.0 {
-                continue;
-            }
-            let d = [
-                self.pos[i][0] - self.pos[0][0],
-                self.pos[i][1] - self.pos[0][1],
-                self.pos[i][2] - self.pos[0][2],
-            ];
-            let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-            let f = kgr / (r2 * r2);
-            let fs = f * self.masses[i] / m0;
-            for k in 0..3 {
-                self.acc[i][k] -= f * d[k];
-                self.acc[0][k] += fs * d[k];
-            }
-        }
-    }
-
-    /// Interaction kick by `h` in democratic heliocentric coordinates (planet pairs + GR).
-    fn kick_democratic(&mut self, h: f64) {
-        let n = self.masses.len();
-        for a in self.acc.iter_mut() {
-            *a = [0.0; 3];
-        }
-        for i in 1..n {
-            let pi = self.x[i];
-            let gmi = self.gm[i];
-            for j in (i + 1)..n {
-                let pj = self.x[j];
-                let d = [pj[0] - pi[0], pj[1] - pi[1], pj[2] - pi[2]];
-                let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-                if r2 < self.thr2[i * n + j] {
-                    self.note_pair(i, j, r2);
-                }
-                pair_acceleration(&mut self.acc, i, j, d, r2, self.gm[j], gmi);
-            }
-            let kgr = self.gr_k[i];
-            if kgr != 0.0 {
-                let r2 = pi[0] * pi[0] + pi[1] * pi[1] + pi[2] * pi[2];
-                let f = kgr / (r2 * r2);
-                for k in 0..3 {
-                    self.acc[i][k] -= f * pi[k];
-                }
-            }
-        }
-        for i in 1..n {
-            for k in 0..3 {
-                self.v[i][k] += h * self.acc[i][k];
-            }
-        }
-    }
-
-    /// `sum_{i >= 1} m_i v_i` over the planets' stored velocities (Msun au/yr): with
-    /// democratic heliocentric coordinates `-1/m_0` of it is the star's barycentric velocity
-    /// less the barycentre's (the jump, heliocentric velocities, the unbound check).
-    #[inline]
-    fn planet_momentum(&self) -> Vec3 {
-        let mut p = [0.0; 3];
-        for i in 1..self.masses.len() {
-            for k in 0..3 {
-                p[k] += self.masses[i] * self.v[i][k];
-            }
-        }
-        p
-    }
-
-    /// The "jump" of democratic heliocentric coordinates: `x_i += h sum_j m_j u_j / m_0`.
-    fn jump(&mut self, h: f64) {
-        let n = self.masses.len();
-        let p = self.planet_momentum();
-        let f = h / self.masses[0];
-        for i in 1..n {
-            for k in 0..3 {
-                self.x[i][k] += f * p[k];
-            }
-        }
-    }
-
-    /// Corrector stage `Z(a, b) = D(a) K(-b) D(-2a) K(b) D(a)`.
-    fn corrector_z(&mut self, a: f64, b: f64) {
-        self.drift(a);
-        self.kick_jacobi(-b);
-        self.drift(-2.0 * a);
-        self.kick_jacobi(b);
-        self.drift(a);
-    }
-
-    /// Applies `C` (`sign = 1`) or `C^-1` (`sign = -1`).
-    fn apply_corrector(&mut self, sign: f64) {
-        let dt = self.dt;
-        for s in 0..self.corrector.len() {
-            let (a, b) = self.corrector[s];
-            self.corrector_z(a * dt, sign * b * dt);
-        }
+    fn advance(&mut self) {
+        let first = self.synchronized;
+        self.map.step(&mut self.bodies, self.dt, first);
+        self.synchronized = false;
+        self.n_steps += 1;
     }
 
     /// One (lazy) step of length [`Simulation::dt_yr`]: a half drift (after the corrector)
@@ -1028,69 +608,8 @@ impl Simulation {
     /// Problems found (encounters, solver failures) are reported by [`Simulation::check`]
     /// and [`Simulation::integrate_to`].
     pub fn step(&mut self) {
-        if self.lanes.is_some() {
-            self.step_lanes();
-            self.pull_lanes();
-            return;
-        }
-        let dt = self.dt;
-        let first = self.synchronized;
-        if first && !self.corrector.is_empty() {
-            self.apply_corrector(1.0);
-        }
-        self.drift(if first { 0.5 * dt } else { dt });
-        self.synchronized = false;
-        match self.coordinates {
-            Coordinates::Jacobi => self.kick_jacobi(dt),
-            Coordinates::DemocraticHeliocentric => {
-                self.jump(0.5 * dt);
-                self.kick_democratic(dt);
-                self.jump(0.5 * dt);
-            }
-        }
-        self.n_steps += 1;
-    }
-
-    /// One step on the SIMD lanes (same map as the democratic branch of
-    /// [`Simulation::step`]); leaves `x`, `v` stale (see [`Simulation::pull_lanes`]).
-    fn step_lanes(&mut self) {
-        let dt = self.dt;
-        let first = self.synchronized;
-        let h = if first { 0.5 * dt } else { dt };
-        let Some(l8) = self.lanes.as_deref_mut() else {
-            return;
-        };
-        if self.lanes_stale {
-            l8.load_state(&self.x, &self.v);
-            l8.load_thresholds(&self.thr2, self.masses.len());
-            self.lanes_stale = false;
-        }
-        let rep = l8.drift(h);
-        let worst = l8.interaction(0.5 * dt, dt);
-        let pair = if worst > 1.0 { l8.closest_pair() } else { None };
-        for k in 0..3 {
-            self.x[0][k] += h * self.v[0][k];
-        }
-        if let Some(i) = rep.failed_body {
-            self.kepler_failure.get_or_insert(i);
-        }
-        if let Some((i, j, r2)) = pair {
-            self.note_pair(i, j, r2);
-        }
-        self.aos_stale = true;
-        self.synchronized = false;
-        self.n_steps += 1;
-    }
-
-    /// Copies the lanes' state back into `x`, `v` if it is newer.
-    #[inline]
-    fn pull_lanes(&mut self) {
-        if self.aos_stale {
-            if let Some(l8) = self.lanes.as_deref() {
-                l8.store_state(&mut self.x, &mut self.v);
-            }
-            self.aos_stale = false;
-        }
+        self.advance();
+        self.map.pull(&mut self.bodies);
     }
 
     /// Completes the pending half drift and undoes the corrector in place (no-op when
@@ -1099,12 +618,9 @@ impl Simulation {
         if self.synchronized {
             return;
         }
-        self.pull_lanes();
-        self.lanes_stale = true;
-        self.drift(0.5 * self.dt);
-        if !self.corrector.is_empty() {
-            self.apply_corrector(-1.0);
-        }
+        self.map.pull(&mut self.bodies);
+        self.map.invalidate();
+        self.map.synchronize(&mut self.bodies, self.dt);
         self.synchronized = true;
     }
 
@@ -1132,14 +648,9 @@ impl Simulation {
             });
         }
         let n = (k + 1e-9).floor().max(0.0) as u64;
-        let lanes = self.lanes.is_some();
         for _ in 0..n {
-            if lanes {
-                self.step_lanes();
-            } else {
-                self.step();
-            }
-            if self.encounter.is_some() || self.kepler_failure.is_some() {
+            self.advance();
+            if self.bodies.encounter.is_some() || self.bodies.kepler_failure.is_some() {
                 return self.check();
             }
             self.steps_since_check += 1;
@@ -1147,76 +658,95 @@ impl Simulation {
                 self.check()?;
             }
         }
-        self.pull_lanes();
+        self.map.pull(&mut self.bodies);
         Ok(())
     }
+
+    // ------------------------------------------------------------------ checks
 
     /// Reports pending problems (close encounter found by a kick, Kepler solver failure,
     /// non-finite state, unbound orbit) and refreshes the encounter thresholds. Called by
     /// [`Simulation::integrate_to`]; call it yourself when driving [`Simulation::step`].
     pub fn check(&mut self) -> Result<()> {
-        self.pull_lanes();
+        self.map.pull(&mut self.bodies);
         // The thresholds are refreshed below: the lanes reload them before the next step.
-        self.lanes_stale = true;
+        self.map.invalidate();
         self.steps_since_check = 0;
+        self.check_failures()?;
+        self.check_encounter()?;
+        self.check_bound_orbits()?;
+        self.refresh_thresholds();
+        Ok(())
+    }
+
+    /// A Kepler solver failure or a non-finite state.
+    fn check_failures(&self) -> Result<()> {
         let t = self.t_yr();
-        let n = self.masses.len();
-        if let Some(i) = self.kepler_failure {
+        let b = &self.bodies;
+        if let Some(i) = b.kepler_failure {
             return Err(Error::Integration {
                 t_yr: t,
                 message: format!("Kepler drift of {} failed (non-finite state)", self.body(i)),
             });
         }
-        for i in 0..n {
-            if !(self.x[i]
-                .iter()
-                .chain(self.v[i].iter())
-                .all(|c| c.is_finite()))
-            {
+        for i in 0..b.n() {
+            if !(b.x[i].iter().chain(b.v[i].iter()).all(|c| c.is_finite())) {
                 return Err(Error::Integration {
                     t_yr: t,
                     message: format!("state of {} is not finite", self.body(i)),
                 });
             }
         }
-        if let Some((i, j, r2)) = self.encounter {
-            let thr = self.thr2[i * n + j].sqrt();
-            return Err(Error::Stopped {
-                t_yr: t,
-                reason: StopReason::CloseEncounter {
-                    a: self.body(i),
-                    b: self.body(j),
-                    separation_au: r2.sqrt(),
-                    hill_factor: self.hill_factor,
-                    threshold_au: thr,
-                },
-            });
-        }
-        // Unbound orbits and semi-major axes for the Hill radii (no allocation).
-        let (frame, vstar) = match self.coordinates {
+        Ok(())
+    }
+
+    /// The close encounter found by a kick, if any.
+    fn check_encounter(&self) -> Result<()> {
+        let Some((i, j, r2)) = self.bodies.encounter else {
+            return Ok(());
+        };
+        let thr = self.bodies.thr2[i * self.bodies.n() + j].sqrt();
+        Err(Error::Stopped {
+            t_yr: self.t_yr(),
+            reason: StopReason::CloseEncounter {
+                a: self.body(i),
+                b: self.body(j),
+                separation_au: r2.sqrt(),
+                hill_factor: self.hill_factor,
+                threshold_au: thr,
+            },
+        })
+    }
+
+    /// Unbound orbits (Jacobi orbits about `G eta_i`, or heliocentric orbits about
+    /// `G (m_0 + m_i)`), and the semi-major axes of the bound ones for the Hill radii (no
+    /// allocation).
+    fn check_bound_orbits(&mut self) -> Result<()> {
+        let b = &self.bodies;
+        let (frame, vstar) = match b.coordinates {
             Coordinates::Jacobi => ("Jacobi", [0.0; 3]),
             Coordinates::DemocraticHeliocentric => {
                 // Heliocentric velocity u_i - u_0 with u_0 = V - sum m_i u_i / m_0.
-                let p = self.planet_momentum();
+                let p = b.planet_momentum();
                 (
                     "heliocentric",
                     [
-                        -p[0] / self.masses[0],
-                        -p[1] / self.masses[0],
-                        -p[2] / self.masses[0],
+                        -p[0] / b.masses[0],
+                        -p[1] / b.masses[0],
+                        -p[2] / b.masses[0],
                     ],
                 )
             }
         };
-        for i in 1..n {
-            let (xi, mu) = match self.coordinates {
-                Coordinates::Jacobi => (self.x[i], self.mu_kep[i]),
-                Coordinates::DemocraticHeliocentric => (self.x[i], self.gm[0] + self.gm[i]),
+        for i in 1..b.n() {
+            let (xi, mu) = match b.coordinates {
+                Coordinates::Jacobi => (b.x[i], b.mu_kep[i]),
+                Coordinates::DemocraticHeliocentric => (b.x[i], b.gm[0] + b.gm[i]),
             };
             let vi = [
-                self.v[i][0] - vstar[0],
-                self.v[i][1] - vstar[1],
-                self.v[i][2] - vstar[2],
+                b.v[i][0] - vstar[0],
+                b.v[i][1] - vstar[1],
+                b.v[i][2] - vstar[2],
             ];
             let r = crate::elements::norm(xi);
             let v2 = crate::elements::dot(vi, vi);
@@ -1226,7 +756,7 @@ impl Simulation {
                 let h2 = crate::elements::dot(h, h);
                 let e = (1.0 + 2.0 * energy * h2 / (mu * mu)).max(0.0).sqrt();
                 return Err(Error::Stopped {
-                    t_yr: t,
+                    t_yr: self.t_yr(),
                     reason: StopReason::Unbound {
                         body: self.body(i),
                         frame,
@@ -1237,17 +767,25 @@ impl Simulation {
             }
             self.a_scratch[i] = -0.5 * mu / energy;
         }
+        Ok(())
+    }
+
+    /// The encounter thresholds `(factor R_H,ij)^2` from the semi-major axes of the last
+    /// check.
+    fn refresh_thresholds(&mut self) {
+        let n = self.bodies.n();
         for i in 1..n {
             for j in (i + 1)..n {
                 let rh = self.hill_factor
                     * self.hill_mass[i * n + j]
                     * 0.5
                     * (self.a_scratch[i] + self.a_scratch[j]);
-                self.thr2[i * n + j] = rh * rh;
+                self.bodies.thr2[i * n + j] = rh * rh;
             }
         }
-        Ok(())
     }
+
+    // ------------------------------------------------------------------ outputs
 
     /// The synchronised state at [`Simulation::t_yr`] (correctors applied), computed on a
     /// copy: the lazy state and the sequence of steps are not disturbed.
@@ -1259,21 +797,13 @@ impl Simulation {
 
     /// Inertial state of the stored coordinates (synchronised or not).
     fn inertial_state(&self) -> State {
-        let n = self.masses.len();
+        let n = self.bodies.n();
         let mut pos = vec![[0.0; 3]; n];
         let mut vel = vec![[0.0; 3]; n];
-        match self.coordinates {
-            Coordinates::Jacobi => {
-                jacobi_to_inertial(&self.masses, &self.x, &mut pos);
-                jacobi_to_inertial(&self.masses, &self.v, &mut vel);
-            }
-            Coordinates::DemocraticHeliocentric => {
-                democratic_to_inertial(&self.masses, &self.x, &self.v, &mut pos, &mut vel);
-            }
-        }
+        self.bodies.to_inertial(&mut pos, &mut vel);
         State {
             t_yr: self.t_yr(),
-            masses_msun: self.masses.clone(),
+            masses_msun: self.bodies.masses.clone(),
             pos_au: pos,
             vel_au_yr: vel,
         }
@@ -1304,80 +834,28 @@ impl Simulation {
     /// over short periods; off by half a drift and the corrector, which are periodic terms
     /// of the step size that such averages remove).
     pub fn raw_state(&mut self) -> (&[Vec3], &[Vec3]) {
-        self.pull_lanes();
-        match self.coordinates {
-            Coordinates::Jacobi => {
-                jacobi_to_inertial(&self.masses, &self.x, &mut self.pos);
-                jacobi_to_inertial(&self.masses, &self.v, &mut self.vel);
-            }
-            Coordinates::DemocraticHeliocentric => {
-                democratic_to_inertial(&self.masses, &self.x, &self.v, &mut self.pos, &mut self.vel)
-            }
-        }
+        self.map.pull(&mut self.bodies);
+        self.bodies.to_inertial(&mut self.pos, &mut self.vel);
         (&self.pos, &self.vel)
     }
 
     /// Heliocentric positions (au) and velocities (au/yr) of the planets of the stored,
     /// possibly unsynchronised state (`r[i - 1]`, `v[i - 1]` for body `i`), without
     /// allocating: what [`Simulation::raw_state`] gives less the star's, computed directly
-    /// (Jacobi: [`jacobi_to_heliocentric`]; no barycentre, no division). For the orbit
-    /// filter, every step.
+    /// (Jacobi: [`super::coords::jacobi_to_heliocentric`]; no barycentre, no division). For
+    /// the orbit filter, every step.
     pub fn raw_heliocentric(&mut self, r: &mut [Vec3], v: &mut [Vec3]) {
-        self.pull_lanes();
-        match self.coordinates {
-            Coordinates::Jacobi => {
-                jacobi_to_heliocentric(&self.jacobi_w, &self.x, r);
-                jacobi_to_heliocentric(&self.jacobi_w, &self.v, v);
-            }
-            Coordinates::DemocraticHeliocentric => {
-                // x_i is heliocentric; the star moves at V - sum_j m_j u_j / m_0, so the
-                // heliocentric velocity is u_i + sum_j m_j u_j / m_0.
-                let n = self.masses.len();
-                let p = self.planet_momentum();
-                let m0 = self.masses[0];
-                let vs = [p[0] / m0, p[1] / m0, p[2] / m0];
-                for i in 1..n {
-                    r[i - 1] = self.x[i];
-                    v[i - 1] = [
-                        self.v[i][0] + vs[0],
-                        self.v[i][1] + vs[1],
-                        self.v[i][2] + vs[2],
-                    ];
-                }
-            }
-        }
+        self.map.pull(&mut self.bodies);
+        self.bodies.to_heliocentric(r, v);
     }
 
     /// Inertial positions (au) of the stored, possibly unsynchronised state: cheap, for
     /// monitoring only (off by half a drift and the corrector).
     pub fn raw_positions(&mut self) -> &[Vec3] {
-        self.pull_lanes();
-        match self.coordinates {
-            Coordinates::Jacobi => jacobi_to_inertial(&self.masses, &self.x, &mut self.pos),
-            Coordinates::DemocraticHeliocentric => {
-                democratic_to_inertial_pos(&self.masses, &self.x, &mut self.pos)
-            }
-        }
+        self.map.pull(&mut self.bodies);
+        self.bodies.positions_to_inertial(&mut self.pos);
         &self.pos
     }
-}
-
-/// Adds the Newtonian pull between bodies `i` and `j` (separation `d = x_j - x_i`,
-/// `r2 = |d|^2`, `G m_j`, `G m_i`) to their accelerations: the one pair kernel of both kicks.
-#[inline(always)]
-fn pair_acceleration(acc: &mut [Vec3], i: usize, j: usize, d: Vec3, r2: f64, gmj: f64, gmi: f64) {
-    let ir3 = 1.0 / (r2 * r2.sqrt());
-    let fi = gmj * ir3;
-    let fj = gmi * ir3;
-    for k in 0..3 {
-        acc[i][k] += fi * d[k];
-        acc[j][k] -= fj * d[k];
-    }
-}
-
-#[inline(always)]
-fn sub3(a: Vec3, b: Vec3) -> Vec3 {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
 
 fn validate_dt(dt_yr: f64) -> Result<()> {

@@ -95,7 +95,7 @@ pub const DEFAULT_STEPS_PER_INNER_PERIOD: f64 = 20.0;
 impl NbodySettings {
     /// The step of an N-body run of `sys`, yr: `dt_days` when given, else the innermost
     /// body's two-body period / [`DEFAULT_STEPS_PER_INNER_PERIOD`] (Rein & Tamayo 2015 use
-    /// P/20 or less; the choice of dt is discussed in [`crate::nbody::whfast`]).
+    /// P/20 or less; the choice of dt is discussed in [`crate::nbody::maps::jacobi`]).
     pub fn dt_yr(&self, sys: &System) -> f64 {
         match self.dt_days {
             Some(d) => d / crate::constants::DAYS_PER_YEAR,

@@ -1,0 +1,163 @@
+//! The Jacobi map with its corrector on SIMD lanes, one planet per lane
+//! ([`crate::nbody::NbodyMap::JacobiLanes`], `"jacobi_lanes"` in a case): the default map.
+//!
+//! # When to use it
+//! Whenever the Jacobi map is the right one ([`super::jacobi`]: long integrations of
+//! hierarchical, well-separated systems, with the symplectic corrector), which is the
+//! default: it is the same map at close to the cost of the democratic lanes (Sun + 8 at 8 d,
+//! AVX2: 552 ns/step against 1704 for the scalar kernels and 424 for the democratic lanes,
+//! |dE/E| 5.8e-11 over 1e4 yr; `examples/nbody_maps.rs`). Any number of planets: they are
+//! drifted in groups of [`crate::nbody::lanes::LANES`]; for at most that many the kick's
+//! planet pairs are on lanes too, beyond it they are scalar. Its orbits equal those of the
+//! scalar kernels ([`super::jacobi`], the oracle) to rounding, Lyapunov-amplified
+//! (tests/nbody_lanes.rs).
+//!
+//! # Choosing dt
+//! As for [`super::jacobi`] (<= P/20 of the innermost orbit, smaller for eccentric orbits,
+//! no commensurability). The lane Kepler solver's series cover steps up to about a sixth of
+//! an orbit; a longer step, or a lane that does not converge, is redone by the scalar solver
+//! ([`crate::nbody::lanes`]), so any dt is still exact, only slower.
+//!
+//! # Method
+//! Wisdom & Holman 1991 (AJ 102, 1528) in Jacobi coordinates as in WHFast (Rein & Tamayo
+//! 2015, MNRAS 452, 376), the equations of [`super::jacobi`], with the symplectic corrector
+//! of Wisdom, Holman & Touma 1996, Wisdom 2006 and Rein, Tamayo & Brown 2019
+//! ([`super::corrector`]). On lanes: the Kepler drifts ([`crate::nbody::lanes::Lanes8`]
+//! drift groups, each lane about its own `G eta_i`), the kick's star-planet, GR and Jacobi
+//! terms ([`crate::nbody::jacobi_lanes`]) and, for one group, the planet-pair forces
+//! ([`crate::nbody::lanes::Lanes8::pair_accelerations`], the four lane shifts of WHFast512,
+//! Javaheri, Rein & Tamayo 2023). The Jacobi transforms and the corrector's bookkeeping are
+//! scalar and shared with [`super::jacobi`]; only the order of the sums differs.
+
+use crate::elements::Vec3;
+use crate::nbody::coords::{inertial_to_jacobi, jacobi_to_inertial};
+use crate::nbody::jacobi_lanes::JacobiKickLanes;
+use crate::nbody::lanes::{Lanes8, LANES};
+
+use super::corrector::{apply_corrector, corrector_stages, Corrector, DriftKick};
+use super::jacobi::inertial_pair_accelerations;
+use super::{sub3, Bodies, WhMap};
+
+/// The Jacobi map on lanes: the corrector, the lane groups, the kick's lane kernels and
+/// scratch.
+#[derive(Debug, Clone)]
+pub(crate) struct JacobiLanes {
+    /// The corrector's stages ([`corrector_stages`]).
+    corrector: Vec<(f64, f64)>,
+    /// Drift-only lane groups of [`LANES`] planets: group `g` holds planets
+    /// `g LANES + 1 ..`; `b.x`, `b.v` stay the state (loaded and stored per drift). For one
+    /// group, it also computes the kick's planet pairs.
+    groups: Vec<Lanes8>,
+    /// The kick's star, GR and Jacobi terms on lanes.
+    kick: JacobiKickLanes,
+    /// The encounter thresholds changed: reload them into the group before the next kick.
+    thresholds_stale: bool,
+    /// Scratch: inertial positions and accelerations, Jacobi accelerations.
+    pos: Vec<Vec3>,
+    acc: Vec<Vec3>,
+    accj: Vec<Vec3>,
+}
+
+impl JacobiLanes {
+    /// The map for the bodies `b` (in Jacobi coordinates) with corrector `c`.
+    pub(crate) fn new(b: &Bodies, c: Corrector) -> Self {
+        let n = b.n();
+        let groups = b.mu_kep[1..]
+            .chunks(LANES)
+            .zip(b.gm[1..].chunks(LANES))
+            .map(|(mu, gm)| Lanes8::drift_group(b.gm[0], mu, gm))
+            .collect();
+        JacobiLanes {
+            corrector: corrector_stages(c.order()),
+            groups,
+            kick: JacobiKickLanes::new(&b.masses, &b.gm, &b.gr_k, &b.mu_kep),
+            thresholds_stale: true,
+            pos: vec![[0.0; 3]; n],
+            acc: vec![[0.0; 3]; n],
+            accj: vec![[0.0; 3]; n],
+        }
+    }
+
+    /// The planet-pair accelerations of the kick on the one lane group (at most [`LANES`]
+    /// planets): the sums of [`inertial_pair_accelerations`] in another order (the star's
+    /// pairs are in [`JacobiKickLanes::add_star_terms`]).
+    fn pair_accelerations_on_lanes(&mut self, b: &mut Bodies) {
+        let n = b.n();
+        if self.thresholds_stale {
+            self.groups[0].load_thresholds(&b.thr2, n);
+            self.thresholds_stale = false;
+        }
+        let worst = self.groups[0].pair_accelerations(&self.pos, &mut self.acc);
+        if worst >= 1.0 {
+            // Some pair is inside its threshold: find it (rare; the run stops).
+            for i in 1..n {
+                for j in (i + 1)..n {
+                    let d = sub3(self.pos[j], self.pos[i]);
+                    let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+                    if r2 < b.thr2[i * n + j] {
+                        b.note_pair(i, j, r2);
+                    }
+                }
+            }
+        }
+    }
+}
+
+impl WhMap for JacobiLanes {
+    #[inline]
+    fn step(&mut self, b: &mut Bodies, dt: f64, first: bool) {
+        if first {
+            apply_corrector(self, b, dt, 1.0);
+        }
+        self.drift(b, if first { 0.5 * dt } else { dt });
+        self.kick(b, dt);
+    }
+
+    fn synchronize(&mut self, b: &mut Bodies, dt: f64) {
+        self.drift(b, 0.5 * dt);
+        apply_corrector(self, b, dt, -1.0);
+    }
+
+    #[inline]
+    fn invalidate(&mut self) {
+        self.thresholds_stale = true;
+    }
+}
+
+impl DriftKick for JacobiLanes {
+    fn corrector_stages(&self) -> &[(f64, f64)] {
+        &self.corrector
+    }
+
+    /// Kepler drift of every planet about `G eta_i` on the lane groups (the lane Kepler
+    /// solver), and the barycentre's motion.
+    fn drift(&mut self, b: &mut Bodies, h: f64) {
+        for (g, l8) in self.groups.iter_mut().enumerate() {
+            let off = g * LANES;
+            l8.load_state(&b.x[off..], &b.v[off..]);
+            let rep = l8.drift(h);
+            l8.store_state(&mut b.x[off..], &mut b.v[off..]);
+            if let Some(i) = rep.failed_body {
+                b.kepler_failure.get_or_insert(off + i);
+            }
+        }
+        b.drift_barycentre(h);
+    }
+
+    /// The interaction kick by `h`: star terms, GR and the Jacobi term on lanes; the planet
+    /// pairs on lanes too for one lane group (at most [`LANES`] planets), else scalar.
+    fn kick(&mut self, b: &mut Bodies, h: f64) {
+        jacobi_to_inertial(&b.masses, &b.x, &mut self.pos);
+        for a in self.acc.iter_mut() {
+            *a = [0.0; 3];
+        }
+        self.kick.add_star_terms(&self.pos, &mut self.acc);
+        if self.groups.len() == 1 {
+            self.pair_accelerations_on_lanes(b);
+        } else {
+            inertial_pair_accelerations(b, &self.pos, &mut self.acc, false);
+        }
+        inertial_to_jacobi(&b.masses, &self.acc, &mut self.accj);
+        self.kick.kick(h, &b.x, &self.accj, &mut b.v);
+    }
+}
