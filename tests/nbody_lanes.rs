@@ -425,3 +425,144 @@ fn jacobi_lanes_hold_more_than_eight_planets() {
         assert!(eb < 1e-10, "GR {gr}: {eb:.3e}");
     }
 }
+
+/// Fewer than 8 planets (dummy lanes), GR on some, Kepler-62-like compact system: the Jacobi
+/// lane map follows its scalar oracle to rounding, with every corrector order (the corrector
+/// is shared by the two map types, src/nbody/maps/corrector.rs), and conserves energy alike.
+/// Measured over 20 yr: state differences 0.9e-10 .. 2.9e-10.
+#[test]
+fn jacobi_lanes_match_with_dummy_lanes_and_gr() {
+    let (ms, planets) = nbody_common::kepler62();
+    let pb = std::f64::consts::TAU
+        * (planets[0].1.a_au.powi(3) / (G_AU3_MSUN_YR2 * (ms + planets[0].0))).sqrt();
+    for order in [0, 3, 5, 7, 11, 17] {
+        let corrector = milank::nbody::Corrector::of_order(order).unwrap();
+        let mk = |map| {
+            let mut o = WhOptions::new(pb / 20.0).with_map(map);
+            o.gr = vec![true, false, true, false, true];
+            Simulation::from_elements(ms, &planets, ElementFrame::Jacobi, o).unwrap()
+        };
+        let mut a = mk(NbodyMap::Jacobi { corrector });
+        let mut b = mk(NbodyMap::JacobiLanes { corrector });
+        let e0 = a.energy();
+        a.integrate_to(20.0).unwrap();
+        b.integrate_to(20.0).unwrap();
+        let (sa, sb) = (a.synchronized(), b.synchronized());
+        let d =
+            max_rel_diff(&sb.pos_au, &sa.pos_au).max(max_rel_diff(&sb.vel_au_yr, &sa.vel_au_yr));
+        let ea = ((a.energy() - e0) / e0).abs();
+        let eb = ((b.energy() - e0) / e0).abs();
+        println!("Kepler-62 (5 planets, 3 dummies), corrector {order}, 20 yr: jacobi lanes vs scalar {d:.3e}; |dE/E| scalar {ea:.3e}, lanes {eb:.3e}");
+        assert!(d < 1e-9, "corrector {order}: {d:.3e}");
+        // Measured: the errors agree to 0.1% up to order 11 (2.8e-8 .. 3.3e-12); at order 17
+        // (1.6e-12) the rounding-level state difference moves them by 2%.
+        assert!(
+            (ea - eb).abs() <= 0.05 * ea + 1e-13,
+            "corrector {order}: {ea:.3e} vs {eb:.3e}"
+        );
+    }
+}
+
+/// A close encounter is found by the Jacobi lanes as by the scalar Jacobi kick: same time,
+/// same pair (the lanes' pair pass flags it, the scalar scan names it).
+#[test]
+fn jacobi_lanes_detect_close_encounters() {
+    let el = |a: f64, e: f64, varpi: f64| Elements {
+        a_au: a,
+        e,
+        inc: 0.0,
+        longa: 0.0,
+        varpi,
+        mean_anomaly: 0.0,
+    };
+    let planets = [
+        (3e-6, el(0.5, 0.0, 0.0)),
+        (1e-4, el(1.0, 0.0, 0.0)),
+        (1e-4, el(0.93, 0.4, 2.0)),
+    ];
+    let c = milank::nbody::Corrector::Order11;
+    let run = |map| {
+        let o = WhOptions::new(0.002).with_map(map);
+        let mut s =
+            Simulation::from_elements(1.0, &planets, ElementFrame::Heliocentric, o).unwrap();
+        let r = s.integrate_to(200.0);
+        (r, s.t_yr())
+    };
+    let (ra, ta) = run(NbodyMap::Jacobi { corrector: c });
+    let (rb, tb) = run(NbodyMap::JacobiLanes { corrector: c });
+    match (&ra, &rb) {
+        (Err(Error::Stopped { reason: ma, .. }), Err(Error::Stopped { reason: mb, .. })) => {
+            let (ma, mb) = (ma.to_string(), mb.to_string());
+            println!("scalar: t = {ta} yr: {ma}\nlanes:  t = {tb} yr: {mb}");
+            assert_eq!(ta, tb);
+            for m in [&ma, &mb] {
+                assert!(
+                    m.contains("close encounter between body 2 and body 3"),
+                    "{m}"
+                );
+            }
+        }
+        other => panic!("expected two encounter stops, got {other:?}"),
+    }
+}
+
+/// The lane maps against their scalar oracles when driven step by step with every output in
+/// between (what the orbit filter and the run loop do): raw heliocentric and inertial
+/// states every step, an in-place synchronisation, a reversal of dt. The lazy bookkeeping
+/// (the lanes holding a newer state, reloading after a synchronisation or a check) is the
+/// interface's, the same for every map, so the pairs stay together to rounding (measured:
+/// 6.7e-12 for the Jacobi pair, 1.3e-11 for the democratic pair).
+#[test]
+fn lane_maps_match_their_oracles_through_outputs_and_reversal() {
+    let (_, m, x, v) = nbody_common::solar_system();
+    let dt = 8.0 / DAYS_PER_YEAR;
+    let c = milank::nbody::Corrector::Order11;
+    let pairs = [
+        (
+            NbodyMap::Jacobi { corrector: c },
+            NbodyMap::JacobiLanes { corrector: c },
+        ),
+        (NbodyMap::Democratic, NbodyMap::DemocraticLanes),
+    ];
+    let n = m.len();
+    for (scalar, lanes) in pairs {
+        let mk = |map| Simulation::from_barycentric(&m, &x, &v, WhOptions::new(dt).with_map(map));
+        let (mut a, mut b) = (mk(scalar).unwrap(), mk(lanes).unwrap());
+        let (mut ra, mut va) = (vec![[0.0; 3]; n - 1], vec![[0.0; 3]; n - 1]);
+        let (mut rb, mut vb) = (vec![[0.0; 3]; n - 1], vec![[0.0; 3]; n - 1]);
+        let mut worst = 0.0f64;
+        for k in 0..2000 {
+            if k == 1000 {
+                a.synchronize();
+                b.synchronize();
+                a.set_dt_yr(-dt).unwrap();
+                b.set_dt_yr(-dt).unwrap();
+            }
+            a.step();
+            b.step();
+            if k % 10 == 9 {
+                a.check().unwrap();
+                b.check().unwrap();
+            }
+            a.raw_heliocentric(&mut ra, &mut va);
+            b.raw_heliocentric(&mut rb, &mut vb);
+            worst = worst
+                .max(max_rel_diff(&rb, &ra))
+                .max(max_rel_diff(&vb, &va));
+            let pa = a.raw_positions().to_vec();
+            let pb = b.raw_positions().to_vec();
+            worst = worst.max(max_rel_diff(&pb[1..], &pa[1..]));
+        }
+        let (sa, sb) = (a.synchronized(), b.synchronized());
+        worst = worst
+            .max(max_rel_diff(&sb.pos_au[1..], &sa.pos_au[1..]))
+            .max(max_rel_diff(&sb.vel_au_yr[1..], &sa.vel_au_yr[1..]));
+        println!(
+            "{} vs {}: 1000 steps forward, 1000 back, outputs every step: {worst:.3e}",
+            lanes.as_str(),
+            scalar.as_str()
+        );
+        assert_eq!(a.t_yr(), b.t_yr());
+        assert!(worst < 1e-9, "{}: {worst:.3e}", lanes.as_str());
+    }
+}
