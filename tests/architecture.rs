@@ -434,7 +434,7 @@ fn one_file_dispatches_on_the_orbit_model() {
     // (tolerances.rs). Any other file that matches on the model fails this test.
     let mut matching = Vec::new();
     for file in CRATES.iter().flat_map(|k| Tree::load(k).files.into_values()) {
-        let text = code(&std::fs::read_to_string(file).unwrap());
+        let text = code(&std::fs::read_to_string(&file).unwrap());
         let arms = ["Model::Ll2 =>", "Model::Rd4 =>", "Model::Nbody =>"]
             .iter()
             .filter(|a| text.contains(*a))

@@ -2,8 +2,9 @@
 //!
 //! Every variant's `Display` is written for the person running the program: it names the
 //! file, the key (with the body) and the allowed range where that applies. No variant names
-//! a command-line flag: the command layer ([`crate::app`]) adds those words. The process exit
-//! status of each kind is [`Error::exit_code`] (documented in README.md).
+//! a command-line flag: the command layer (the `app` module of `milank-cli`) adds those
+//! words. The process exit status of each kind is [`Error::exit_code`] (documented in
+//! README.md).
 
 use std::fmt;
 use std::path::PathBuf;
