@@ -15,7 +15,7 @@
 use super::font::{line_height_px, text_width_px, ASCENT};
 use super::plot::{
     choose_ticks, draw_axes, draw_legend, draw_title, left_margin, legend_height, padded,
-    pixel_runs, range_of, widest_label, AxisMap, Frame, LegendEntry, Rendered, BOTTOM_MARGIN,
+    pixel_runs, range_of, widest_label, Frame, LegendEntry, Rendered, BOTTOM_MARGIN,
 };
 use super::svg::{Anchor, Rgb, Stroke, Svg, WHITE};
 use milank::error::Result;
@@ -267,28 +267,12 @@ fn layout(panels: &[Panel], w: f64, header: f64, ph: f64) -> Vec<Frame> {
         .enumerate()
         .map(|(k, (xr, yr, yticks))| {
             let top = header + k as f64 * ph + 10.0;
-            Frame {
-                left,
-                top,
-                width,
-                height,
-                x: AxisMap {
-                    log: false,
-                    lo: xr.0,
-                    hi: xr.1,
-                    p0: left,
-                    p1: left + width,
-                },
-                y: AxisMap {
-                    log: false,
-                    lo: yr.0,
-                    hi: yr.1,
-                    p0: top + height,
-                    p1: top,
-                },
-                xticks: choose_ticks(false, xr.0, xr.1, width, true),
+            Frame::new(
+                (left, top, width, height),
+                (false, xr.0, xr.1),
+                (false, yr.0, yr.1),
                 yticks,
-            }
+            )
         })
         .collect()
 }

@@ -202,17 +202,7 @@ impl Lanes8 {
             mu > 0.0 && mu.is_finite(),
             "Lanes8 needs G m_0 > 0 (the dummy lanes orbit it), got {mu}"
         );
-        let mut l8 = Lanes8 {
-            n,
-            mu,
-            mu_k: Lane([mu; LANES]),
-            x: [Lane::default(); 3],
-            u: [Lane::default(); 3],
-            gm2: [0.0; 2 * LANES],
-            kgr: Lane::default(),
-            thr2: [Lane::default(); 4],
-            isa: kernels_for_cpu(),
-        };
+        let mut l8 = Lanes8::empty(n, mu);
         for l in 0..LANES {
             if l < n {
                 l8.gm2[l] = gm[l + 1];
@@ -231,6 +221,22 @@ impl Lanes8 {
         l8
     }
 
+    /// `n` planets about `G m_0 = mu`, every lane at rest at the origin, no masses, no GR,
+    /// no thresholds (the constructors fill them in).
+    fn empty(n: usize, mu: f64) -> Self {
+        Lanes8 {
+            n,
+            mu,
+            mu_k: Lane([mu; LANES]),
+            x: [Lane::default(); 3],
+            u: [Lane::default(); 3],
+            gm2: [0.0; 2 * LANES],
+            kgr: Lane::default(),
+            thr2: [Lane::default(); 4],
+            isa: kernels_for_cpu(),
+        }
+    }
+
     /// A lane group for the Jacobi map: planets `1..=mu_kep.len()` of the arrays later given
     /// to [`Lanes8::load_state`], each drifting about its own Kepler parameter `mu_kep[l]`
     /// (`G eta_i`), with masses `gm[l] = G m_i` for [`Lanes8::pair_accelerations`]. Dummy
@@ -246,17 +252,7 @@ impl Lanes8 {
             mu0 > 0.0 && mu0.is_finite(),
             "Lanes8 needs G m_0 > 0 (the dummy lanes orbit it), got {mu0}"
         );
-        let mut l8 = Lanes8 {
-            n,
-            mu: mu0,
-            mu_k: Lane([mu0; LANES]),
-            x: [Lane::default(); 3],
-            u: [Lane::default(); 3],
-            gm2: [0.0; 2 * LANES],
-            kgr: Lane::default(),
-            thr2: [Lane::default(); 4],
-            isa: kernels_for_cpu(),
-        };
+        let mut l8 = Lanes8::empty(n, mu0);
         for l in 0..LANES {
             if l < n {
                 l8.mu_k.0[l] = mu_kep[l];

@@ -170,3 +170,21 @@ fn corrector_z<M: DriftKick>(map: &mut M, bodies: &mut Bodies, a: f64, b: f64) {
     map.kick(bodies, b);
     map.drift(bodies, a);
 }
+
+/// One step of a corrected Jacobi map (`WhMap::step` of both Jacobi maps): the corrector
+/// `C` before the first step, then the lazily synchronised drift and the kick.
+#[inline]
+pub(crate) fn corrected_step<M: DriftKick>(map: &mut M, b: &mut Bodies, dt: f64, first: bool) {
+    if first {
+        apply_corrector(map, b, dt, 1.0);
+    }
+    map.drift(b, if first { 0.5 * dt } else { dt });
+    map.kick(b, dt);
+}
+
+/// The synchronisation of a corrected Jacobi map: the half drift the stored state is short
+/// of, then the inverse corrector `C^-1`.
+pub(crate) fn corrected_synchronize<M: DriftKick>(map: &mut M, b: &mut Bodies, dt: f64) {
+    map.drift(b, 0.5 * dt);
+    apply_corrector(map, b, dt, -1.0);
+}

@@ -48,7 +48,9 @@ use crate::constants::G_AU3_MSUN_YR2;
 use crate::elements::Vec3;
 use crate::nbody::coords::{inertial_to_jacobi, interior_masses, jacobi_to_inertial};
 
-use super::corrector::{apply_corrector, corrector_stages, Corrector, DriftKick};
+use super::corrector::{
+    corrected_step, corrected_synchronize, corrector_stages, Corrector, DriftKick,
+};
 use super::{pair_acceleration, sub3, Bodies, WhMap};
 
 /// The Jacobi map on scalar kernels: the corrector and the kick's scratch.
@@ -81,16 +83,11 @@ impl Jacobi {
 impl WhMap for Jacobi {
     #[inline]
     fn step(&mut self, b: &mut Bodies, dt: f64, first: bool) {
-        if first {
-            apply_corrector(self, b, dt, 1.0);
-        }
-        self.drift(b, if first { 0.5 * dt } else { dt });
-        self.kick(b, dt);
+        corrected_step(self, b, dt, first);
     }
 
     fn synchronize(&mut self, b: &mut Bodies, dt: f64) {
-        self.drift(b, 0.5 * dt);
-        apply_corrector(self, b, dt, -1.0);
+        corrected_synchronize(self, b, dt);
     }
 }
 

@@ -34,7 +34,9 @@ use crate::nbody::coords::{inertial_to_jacobi, jacobi_to_inertial};
 use crate::nbody::jacobi_lanes::JacobiKickLanes;
 use crate::nbody::lanes::{Lanes8, LANES};
 
-use super::corrector::{apply_corrector, corrector_stages, Corrector, DriftKick};
+use super::corrector::{
+    corrected_step, corrected_synchronize, corrector_stages, Corrector, DriftKick,
+};
 use super::jacobi::inertial_pair_accelerations;
 use super::{sub3, Bodies, WhMap};
 
@@ -106,16 +108,11 @@ impl JacobiLanes {
 impl WhMap for JacobiLanes {
     #[inline]
     fn step(&mut self, b: &mut Bodies, dt: f64, first: bool) {
-        if first {
-            apply_corrector(self, b, dt, 1.0);
-        }
-        self.drift(b, if first { 0.5 * dt } else { dt });
-        self.kick(b, dt);
+        corrected_step(self, b, dt, first);
     }
 
     fn synchronize(&mut self, b: &mut Bodies, dt: f64) {
-        self.drift(b, 0.5 * dt);
-        apply_corrector(self, b, dt, -1.0);
+        corrected_synchronize(self, b, dt);
     }
 
     #[inline]
