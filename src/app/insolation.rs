@@ -172,9 +172,9 @@ pub fn execute(a: Args) -> Result<()> {
     let dir = super::write_output(out, &files)?;
     if !a.quiet {
         eprintln!(
-            "milank: insolation of {} ({:?}, {} times x {} latitudes) written to {} in {:.2} s",
+            "milank: insolation of {} ({}, {} times x {} latitudes) written to {} in {:.2} s",
             a.body,
-            a.quantity.0,
+            a.quantity.0.as_str(),
             b.time.len(),
             lats_deg.len(),
             dir.display(),
@@ -228,7 +228,7 @@ fn output_files(
     let summary = serde_json::json!({
         "body": a.body,
         "run_dir": a.dir.display().to_string(),
-        "quantity": format!("{:?}", a.quantity.0),
+        "quantity": a.quantity.0.as_str(),
         "solar_longitude_deg": a.solar_longitude,
         "day": a.day,
         "threshold_w_m2": (energy).then_some(a.threshold),
