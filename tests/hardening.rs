@@ -114,6 +114,110 @@ fn a_directory_milank_did_not_write_is_never_replaced() {
     assert!(case.is_file());
 }
 
+/// A sweep directory as `milank sweep` leaves it: the output marker, the sweep's identity
+/// (which it locks while it writes) and its journal of finished points.
+fn fake_sweep_dir(dir: &Path) {
+    std::fs::create_dir_all(dir).unwrap();
+    std::fs::write(dir.join(".milank-output"), "written by milank\n").unwrap();
+    std::fs::write(dir.join(".milank-sweep"), "milank-sweep 1\n").unwrap();
+    std::fs::write(dir.join("points.journal"), "0,1,2\n").unwrap();
+}
+
+/// Issue 23, item 1: `run`, `map`, `insolation` and `merge` replaced a sweep's directory
+/// without --force, even while the sweep held its lock (the old code replaced it and exited
+/// 0). A sweep directory is replaced only with --force, and never while its lock is held.
+#[test]
+fn a_sweep_directory_is_replaced_only_with_force_and_never_while_locked() {
+    let tmp = tempfile::tempdir().unwrap();
+    let case = repo("validation/cases/kepler62_A.toml");
+    let sweep = tmp.path().join("sweep");
+    fake_sweep_dir(&sweep);
+    let journal = || std::fs::read_to_string(sweep.join("points.journal")).ok();
+    let o = short_run(&case, &sweep, &[]);
+    assert_eq!(code(&o), 2, "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("is a sweep directory"),
+        "{}",
+        stderr(&o)
+    );
+    let o = milank(&[
+        "map",
+        s(&case),
+        "--body",
+        "f",
+        "--out",
+        s(&sweep),
+        "--periods",
+        "1:2:2",
+        "--obliquities",
+        "0:10:2",
+        "--years",
+        "1000",
+        "--quiet",
+    ]);
+    assert_eq!(code(&o), 2, "map: {}", stderr(&o));
+    assert_eq!(
+        journal().as_deref(),
+        Some("0,1,2\n"),
+        "the journal survives"
+    );
+    // Locked by a running sweep: refused even with --force.
+    let lock = std::fs::File::open(sweep.join(".milank-sweep")).unwrap();
+    lock.try_lock().unwrap();
+    let o = short_run(&case, &sweep, &["--force"]);
+    assert_eq!(code(&o), 2, "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("holds the sweep's lock"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(journal().as_deref(), Some("0,1,2\n"));
+    drop(lock);
+    // Finished (unlocked): --force replaces it.
+    let o = short_run(&case, &sweep, &["--force"]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    assert!(journal().is_none() && sweep.join("summary.json").is_file());
+}
+
+/// Issue 23, item 3: `import vpl.in --out vpl.in --force` overwrote the VPLanet input it
+/// read (the old code wrote the case over it, exit 0). An output that is one of the inputs
+/// (the primary file or a body file) is refused, even with --force.
+#[test]
+fn import_never_writes_over_one_of_its_inputs() {
+    let tmp = tempfile::tempdir().unwrap();
+    let src = repo("data/vplanet/examples/CassiniStates");
+    for f in ["vpl.in", "star.in", "b.in", "c.in"] {
+        std::fs::copy(src.join(f), tmp.path().join(f)).unwrap();
+    }
+    for target in ["vpl.in", "b.in"] {
+        let out = tmp.path().join(target);
+        let before = std::fs::read(&out).unwrap();
+        let o = milank(&[
+            "import",
+            s(&tmp.path().join("vpl.in")),
+            "--out",
+            s(&out),
+            "--force",
+            "--drop-unsupported",
+        ]);
+        assert_eq!(code(&o), 2, "{target}: {}", stderr(&o));
+        assert!(
+            stderr(&o).contains("an input of the import"),
+            "{}",
+            stderr(&o)
+        );
+        assert_eq!(std::fs::read(&out).unwrap(), before, "{target} unchanged");
+    }
+    let o = milank(&[
+        "import",
+        s(&tmp.path().join("vpl.in")),
+        "--out",
+        s(&tmp.path().join("case.toml")),
+        "--drop-unsupported",
+    ]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+}
+
 #[test]
 fn row_names_that_are_not_file_names_are_refused() {
     let tmp = tempfile::tempdir().unwrap();

@@ -426,3 +426,40 @@ fn set_on_the_command_line_equals_editing_the_case_file() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("did you mean `body.f.e`"));
 }
+
+/// Issue 23, item 2: a `points.journal` that is a symbolic link made the sweep truncate the
+/// target's unterminated last line (outside DIR) before refusing it (the old code cut the
+/// target to "kept\n"). A sweep never writes or truncates through a link: it refuses first,
+/// and the target is unchanged.
+#[test]
+fn a_sweep_never_writes_through_a_symbolic_link() {
+    let d = tempfile::tempdir().unwrap();
+    let sw = sweep_file(
+        d.path(),
+        "sw.toml",
+        "models = [\"rd4\"]\nrecord = [\"obliquity\"]\n[set]\n\"run.years\" = 2000.0\n\
+         \"run.output_years\" = 100.0\n[[axis]]\nkey = \"body.f.spin.obliquity_deg\"\n\
+         linear = { from = 0.0, to = 10.0, n = 2 }\n",
+    );
+    let out = d.path().join("out");
+    let run = || milank(&["sweep", s(&sw), "--out", s(&out), "--quiet", "--no-plots"]);
+    ok(&run());
+    let outside = d.path().join("precious.txt");
+    std::fs::write(&outside, "kept\nunterminated").unwrap();
+    std::fs::remove_file(out.join("points.journal")).unwrap();
+    std::os::unix::fs::symlink(&outside, out.join("points.journal")).unwrap();
+    let o = run();
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("points.journal is a symbolic link"), "{err}");
+    assert_eq!(
+        std::fs::read_to_string(&outside).unwrap(),
+        "kept\nunterminated",
+        "the link's target is untouched"
+    );
+}

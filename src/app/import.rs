@@ -36,6 +36,7 @@ pub fn execute(a: Args) -> Result<()> {
         },
         other => other,
     })?;
+    refuse_an_input(&a.out, &res.inputs)?;
     check_target(&a.out, a.force)?;
     write_atomic(&a.out, res.toml.as_bytes())?;
     for d in &res.dropped {
@@ -61,6 +62,24 @@ pub fn execute(a: Args) -> Result<()> {
 
 /// An existing `out` is replaced only when milank wrote it (its first line is the import
 /// header) or with `--force`.
+/// `--out` must be none of the files read (the VPLanet input and its body files), even
+/// with `--force`: writing it would destroy the run being imported.
+fn refuse_an_input(out: &Path, inputs: &[PathBuf]) -> Result<()> {
+    let same = |p: &Path| match (out.canonicalize(), p.canonicalize()) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    };
+    match inputs.iter().find(|p| same(p)) {
+        Some(p) => Err(Error::Usage(format!(
+            "--out {}: that is {}, an input of the import; it is never overwritten, even with \
+             --force (choose another file)",
+            out.display(),
+            p.display()
+        ))),
+        None => Ok(()),
+    }
+}
+
 fn check_target(out: &Path, force: bool) -> Result<()> {
     if !out.exists() || force {
         return Ok(());

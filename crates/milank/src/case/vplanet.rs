@@ -118,6 +118,9 @@ pub struct Import {
     pub dropped: Vec<Unsupported>,
     /// The system name (`sSystemName`), which names VPLanet's output files.
     pub system_name: String,
+    /// Every file read: the primary input and the body files of `saBodyFiles` (an output
+    /// must be none of them).
+    pub inputs: Vec<std::path::PathBuf>,
 }
 
 /// What each module that milank does not have would have done.
@@ -888,10 +891,13 @@ pub fn import(vpl_in: &Path, drop_unsupported: bool) -> Result<Import> {
     let toml = t.join("\n") + "\n";
     // The text must be a valid case: read it back before anyone writes it.
     crate::case::Case::from_str(&toml, Path::new("imported case"), &Default::default())?;
+    let mut inputs = vec![vpl_in.to_path_buf()];
+    inputs.extend(files.iter().map(|f| dir.join(f)));
     Ok(Import {
         toml,
         dropped: unsupported,
         system_name: name,
+        inputs,
     })
 }
 

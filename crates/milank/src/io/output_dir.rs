@@ -26,6 +26,10 @@ use crate::error::{Error, Result};
 /// The marker file of a milank output directory.
 pub const MARKER: &str = ".milank-output";
 
+/// The identity file of a sweep directory (`io::sweep_output::IDENTITY`): a directory that
+/// holds it carries a sweep's journal of finished points, and its lock while a sweep writes.
+pub(crate) const SWEEP_IDENTITY: &str = ".milank-sweep";
+
 /// Attempts at the rename dance of [`OutputDir::commit`] when other runs move `DIR`
 /// concurrently.
 const COMMIT_ATTEMPTS: usize = 50;
@@ -63,6 +67,31 @@ pub fn remove_live_temporaries() -> usize {
         }
     }
     removed
+}
+
+/// Whether the existing `dir` may be replaced as far as sweeps are concerned: a sweep
+/// directory (finished or not) only with [`Replace::Force`], and never while a sweep holds
+/// its lock. The reason otherwise.
+fn sweep_dir_refusal(dir: &Path, replace: Replace) -> Option<String> {
+    let id = dir.join(SWEEP_IDENTITY);
+    if fs::symlink_metadata(&id).is_err() {
+        return None;
+    }
+    if replace != Replace::Force {
+        return Some(format!(
+            "is a sweep directory (it has {SWEEP_IDENTITY} and the journal of its finished \
+             points); choose another directory, or give --force to replace it"
+        ));
+    }
+    let held = match fs::File::open(&id) {
+        Ok(f) => matches!(f.try_lock(), Err(fs::TryLockError::WouldBlock)),
+        Err(_) => false,
+    };
+    held.then(|| {
+        "a milank sweep is writing it now (it holds the sweep's lock): it is not replaced, \
+         even with --force"
+            .to_string()
+    })
 }
 
 /// Whether `dir` (existing) was written by milank.
@@ -185,6 +214,13 @@ impl OutputDir {
                 p.display()
             )));
         }
+        if let Some(why) = dir
+            .is_dir()
+            .then(|| sweep_dir_refusal(dir, replace))
+            .flatten()
+        {
+            return Err(refuse(why));
+        }
         if dir.is_dir() && !is_empty_dir(dir) && !is_milank_dir(dir) && replace != Replace::Force {
             return Err(refuse(format!(
                 "exists and was not written by milank (it has no {MARKER}); choose another \
@@ -285,6 +321,14 @@ impl OutputDir {
                         }
                     }
                     return Ok((final_path, warning));
+                }
+                Err(_) if sweep_dir_refusal(&final_path, self.replace).is_some() => {
+                    // A sweep came to DIR after create's check.
+                    let why = sweep_dir_refusal(&final_path, self.replace).unwrap_or_default();
+                    return Err(Error::Argument(format!(
+                        "output directory {}: {why}",
+                        final_path.display()
+                    )));
                 }
                 Err(e) if final_path.exists() => {
                     // Someone's DIR is there: move it aside if milank wrote it (or if forced

@@ -32,7 +32,7 @@ use crate::error::{Error, Result};
 use super::MARKER;
 
 /// The identity file of a sweep directory.
-pub const IDENTITY: &str = ".milank-sweep";
+pub const IDENTITY: &str = super::output_dir::SWEEP_IDENTITY;
 /// The journal of finished points.
 pub const JOURNAL: &str = "points.journal";
 /// The points table.
@@ -129,6 +129,19 @@ impl SweepDir {
     pub fn open(dir: &Path, identity: &SweepIdentity, restart: bool) -> Result<SweepDir> {
         if dir.exists() && !dir.is_dir() {
             return Err(usage(dir, "exists and is not a directory"));
+        }
+        // Never write or truncate through a link (it may point outside DIR).
+        for name in [MARKER, IDENTITY, JOURNAL, POINTS] {
+            let is_link = fs::symlink_metadata(dir.join(name)).is_ok_and(|m| m.is_symlink());
+            if is_link {
+                return Err(usage(
+                    dir,
+                    format!(
+                        "{name} is a symbolic link; a sweep never writes through a link \
+                         (remove it, or choose another --out)"
+                    ),
+                ));
+            }
         }
         let id_path = dir.join(IDENTITY);
         if dir.exists() && !id_path.exists() {
