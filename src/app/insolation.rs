@@ -34,8 +34,8 @@ pub struct Args {
     #[arg(long, default_value = "-90:90:181", allow_hyphen_values = true)]
     pub latitudes: String,
     /// The quantity.
-    #[arg(long, value_enum, default_value_t = spelled::Arg(QuantityName::Peak))]
-    pub quantity: spelled::Arg<QuantityName>,
+    #[arg(long, value_parser = spelled::parser::<QuantityName>(), default_value = "peak")]
+    pub quantity: QuantityName,
     /// For `daily`: true solar longitude from the vernal equinox, deg.
     #[arg(long, allow_hyphen_values = true)]
     pub solar_longitude: Option<f64>,
@@ -154,7 +154,6 @@ pub fn execute(a: Args) -> Result<()> {
     let (fluxes, year_s) = flux_and_year(&a, &b.a_au)?;
     let quantity = a
         .quantity
-        .0
         .quantity(a.solar_longitude, a.day, a.threshold, year_s)
         .map_err(|_| {
             Error::Usage(
@@ -174,7 +173,7 @@ pub fn execute(a: Args) -> Result<()> {
         eprintln!(
             "milank: insolation of {} ({}, {} times x {} latitudes) written to {} in {:.2} s",
             a.body,
-            a.quantity.0.as_str(),
+            a.quantity.as_str(),
             b.time.len(),
             lats_deg.len(),
             dir.display(),
@@ -215,7 +214,7 @@ fn output_files(
         .iter()
         .map(|r| r.iter().map(|x| x.0).collect())
         .collect();
-    let name = a.quantity.0.description();
+    let name = a.quantity.description();
     let title = format!("{}: {name}", a.body);
     let unit = if energy { "GJ/m²" } else { "W/m²" };
     let field = Field {
@@ -228,7 +227,7 @@ fn output_files(
     let summary = serde_json::json!({
         "body": a.body,
         "run_dir": a.dir.display().to_string(),
-        "quantity": a.quantity.0.as_str(),
+        "quantity": a.quantity.as_str(),
         "solar_longitude_deg": a.solar_longitude,
         "day": a.day,
         "threshold_w_m2": (energy).then_some(a.threshold),

@@ -33,8 +33,8 @@ pub struct Args {
     pub psi_plus_longa: f64,
     /// Orbit model (overrides the case's run.model; nbody is refused: a map needs one
     /// orbit for every grid point).
-    #[arg(long, value_enum)]
-    pub model: Option<spelled::Arg<Model>>,
+    #[arg(long, value_parser = spelled::parser::<Model>())]
+    pub model: Option<Model>,
     #[command(flatten)]
     /// Span overrides.
     pub span: SpanArgs,
@@ -45,7 +45,7 @@ pub struct Args {
 
 /// Runs `map`.
 pub fn execute(a: Args) -> Result<()> {
-    let model = a.model.map(|m| m.0);
+    let model = a.model;
     let c = super::load_case(&a.case, model, &a.span)?;
     let sys = c.prepare()?;
     let out = super::open_output(&a.out, &c.path)?;

@@ -21,8 +21,8 @@ pub struct Args {
     /// Output directory.
     pub out: super::OutArgs,
     /// Orbit model (overrides the case's run.model).
-    #[arg(long, value_enum)]
-    pub model: Option<spelled::Arg<Model>>,
+    #[arg(long, value_parser = spelled::parser::<Model>())]
+    pub model: Option<Model>,
     #[command(flatten)]
     /// Span overrides.
     pub span: SpanArgs,
@@ -44,7 +44,7 @@ pub struct Args {
 
 /// Runs `run`.
 pub fn execute(a: Args) -> Result<()> {
-    let model = a.model.map(|m| m.0);
+    let model = a.model;
     let vplanet_format = match a.format.as_str() {
         "csv" => false,
         "vplanet" => true,

@@ -37,50 +37,42 @@ impl Spelled for QuantityName {
     }
 }
 
-/// A flag value of a [`Spelled`] enum, for `#[arg(value_enum)]`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Arg<T>(pub T);
-
-/// `Arg(x)` for every value of `T`, made once.
-fn variants<T: Spelled>() -> &'static [Arg<T>] {
-    use std::any::{Any, TypeId};
-    use std::collections::HashMap;
-    use std::sync::{Mutex, OnceLock};
-    static MADE: OnceLock<Mutex<HashMap<TypeId, &'static (dyn Any + Send + Sync)>>> =
-        OnceLock::new();
-    let mut made = MADE
-        .get_or_init(Default::default)
-        .lock()
-        .unwrap_or_else(|p| p.into_inner());
-    let v = made.entry(TypeId::of::<T>()).or_insert_with(|| {
-        let list: Vec<Arg<T>> = T::ALL.iter().copied().map(Arg).collect();
-        Box::leak(Box::new(list))
-    });
-    v.downcast_ref::<Vec<Arg<T>>>().expect("one list per type")
-}
-
-impl<T: Spelled + std::fmt::Debug> clap::ValueEnum for Arg<T> {
-    fn value_variants<'a>() -> &'a [Self] {
-        variants::<T>()
-    }
-    fn to_possible_value(&self) -> Option<PossibleValue> {
-        Some(PossibleValue::new(self.0.spelling()).help(self.0.help()))
-    }
+/// The value parser of a flag taking `T`'s spellings (`#[arg(value_parser =
+/// spelled::parser::<T>())]`): the possible values and their help from `T::ALL`.
+pub fn parser<T: Spelled>() -> impl clap::builder::TypedValueParser<Value = T> {
+    use clap::builder::{PossibleValuesParser, TypedValueParser};
+    let values = T::ALL
+        .iter()
+        .map(|v| PossibleValue::new(v.spelling()).help(v.help()));
+    PossibleValuesParser::new(values).map(|s: String| {
+        *T::ALL
+            .iter()
+            .find(|v| v.spelling() == s)
+            .expect("PossibleValuesParser passes only listed spellings")
+    })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use clap::ValueEnum;
+
+    /// The value `parser::<T>()` gives for `--x <arg>`, or the error.
+    fn parse<T: Spelled>(arg: &str) -> Result<T, clap::Error> {
+        let cmd =
+            clap::Command::new("t").arg(clap::Arg::new("x").long("x").value_parser(parser::<T>()));
+        cmd.try_get_matches_from(["t", "--x", arg])
+            .map(|m| *m.get_one::<T>("x").expect("given"))
+    }
 
     #[test]
     fn every_spelling_parses_back_to_its_value() {
         for m in Model::ALL {
-            assert_eq!(Arg::<Model>::from_str(m.as_str(), false), Ok(Arg(m)));
+            assert_eq!(parse::<Model>(m.as_str()).unwrap(), m);
         }
         for q in QuantityName::ALL {
-            assert_eq!(Arg::<QuantityName>::from_str(q.as_str(), false), Ok(Arg(q)));
+            assert_eq!(parse::<QuantityName>(q.as_str()).unwrap(), q);
         }
-        assert!(Arg::<QuantityName>::from_str("caloric-summer", false).is_err());
+        assert!(parse::<QuantityName>("caloric-summer").is_err());
+        assert!(parse::<Model>("rk4").is_err());
     }
 }
