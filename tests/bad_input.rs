@@ -117,7 +117,7 @@ fn two_masses() {
 #[test]
 fn semi_major_axis_not_positive() {
     let t = base_case().replace("a_au = 0.0553", "a_au = 0.0");
-    assert_refused(&t, &["body \"b\".a_au", "> 0"]);
+    assert_refused(&t, &["body \"b\".a_au", "(0, 1e6] au"]);
 }
 
 #[test]

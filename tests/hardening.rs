@@ -9,11 +9,17 @@ fn repo(rel: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)
 }
 
+/// The binary under test: this build's, or `MILANK_TEST_BIN` (docs/testing.md: how each
+/// test below was shown to fail on the code before its fix).
+fn bin() -> String {
+    std::env::var("MILANK_TEST_BIN")
+        .ok()
+        .filter(|b| !b.is_empty())
+        .unwrap_or_else(|| env!("CARGO_BIN_EXE_milank").into())
+}
+
 fn milank(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_milank"))
-        .args(args)
-        .output()
-        .unwrap()
+    Command::new(bin()).args(args).output().unwrap()
 }
 
 fn code(o: &Output) -> i32 {
@@ -90,13 +96,13 @@ fn a_directory_milank_did_not_write_is_never_replaced() {
     // milank's own directory is replaced without --force; the working directory never.
     let o = short_run(&case, &data, &[]);
     assert_eq!(code(&o), 0, "{}", stderr(&o));
-    let o = Command::new(env!("CARGO_BIN_EXE_milank"))
+    let o = Command::new(bin())
         .current_dir(&data)
         .args(["run", s(&case), "--out", ".", "--quiet", "--years", "1000"])
         .output()
         .unwrap();
     assert_eq!(code(&o), 2, "{}", stderr(&o));
-    let o = Command::new(env!("CARGO_BIN_EXE_milank"))
+    let o = Command::new(bin())
         .current_dir(&data)
         .args([
             "run",
@@ -303,7 +309,7 @@ fn concurrent_runs_to_one_directory_both_succeed() {
     let out = tmp.path().join("out");
     let case = repo("validation/cases/kepler62_A.toml");
     let spawn = || {
-        Command::new(env!("CARGO_BIN_EXE_milank"))
+        Command::new(bin())
             .args([
                 "run",
                 s(&case),
@@ -631,7 +637,7 @@ fn spectrum_survives_truncated_tables_and_caps_its_lines() {
 fn closed_or_full_standard_output_does_not_panic() {
     let case = repo("validation/cases/kepler62_A.toml");
     // A closed pipe: quiet exit.
-    let mut child = Command::new(env!("CARGO_BIN_EXE_milank"))
+    let mut child = Command::new(bin())
         .args([
             "cassini",
             s(&case),
@@ -654,7 +660,7 @@ fn closed_or_full_standard_output_does_not_panic() {
             .write(true)
             .open("/dev/full")
             .unwrap();
-        let o = Command::new(env!("CARGO_BIN_EXE_milank"))
+        let o = Command::new(bin())
             .args(["eigen", s(&case)])
             .stdout(full)
             .output()
@@ -749,7 +755,7 @@ fn sigint_and_sigterm_remove_the_temporary_output() {
     for sig in ["-INT", "-TERM"] {
         let tmp = tempfile::tempdir().unwrap();
         let out = tmp.path().join("out");
-        let mut child = Command::new(env!("CARGO_BIN_EXE_milank"))
+        let mut child = Command::new(bin())
             .args([
                 "run",
                 s(&repo("validation/cases/kepler62_A.toml")),
@@ -784,4 +790,306 @@ fn sigint_and_sigterm_remove_the_temporary_output() {
         assert_eq!(status.code(), Some(130), "{sig}");
         assert!(!has_tmp() && !out.exists(), "{sig}: temporaries left");
     }
+}
+
+// ---------------------------------------------------------------------------------------
+// Wrong silent results (issue 23, items 4-8)
+
+/// The value of column `col` in row `row` (0-based, after the header) of a CSV file.
+fn csv_value(path: &Path, col: &str, row: usize) -> f64 {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let i = header.iter().position(|h| *h == col).unwrap();
+    lines
+        .nth(row)
+        .unwrap()
+        .split(',')
+        .nth(i)
+        .unwrap()
+        .parse()
+        .unwrap()
+}
+
+/// Issue 23, item 4: `insolation RUN_DIR` took the flux from the case file at its original
+/// path (resolved against the working directory), so an edit of the case after the run, or a
+/// `run --set`, silently changed it. The run directory is self-contained: the flux is the one
+/// the run used (here set to 1000 W/m^2 by `--set`), whatever the case file says since.
+#[test]
+fn insolation_reads_the_flux_the_run_used_not_the_case_file() {
+    let tmp = tempfile::tempdir().unwrap();
+    let case = tmp.path().join("k62.toml");
+    std::fs::write(&case, kepler62_text()).unwrap();
+    let run = tmp.path().join("run");
+    let o = short_run(&case, &run, &["--set", "body.f.flux_w_m2=1000"]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    // The case is edited after the run (the flux halved) and the command runs elsewhere.
+    let edited = kepler62_text().replace("flux_w_m2 = 573.18", "flux_w_m2 = 286.59");
+    assert_ne!(edited, kepler62_text());
+    std::fs::write(&case, edited).unwrap();
+    let elsewhere = tmp.path().join("elsewhere");
+    std::fs::create_dir(&elsewhere).unwrap();
+    let out = tmp.path().join("ins");
+    let o = Command::new(bin())
+        .current_dir(&elsewhere)
+        .args([
+            "insolation",
+            s(&run),
+            "--body",
+            "f",
+            "--out",
+            s(&out),
+            "--quiet",
+        ])
+        .args(["--quantity", "annual", "--latitudes", "-90:90:7"])
+        .output()
+        .unwrap();
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let flux = csv_value(&out.join("climate.csv"), "flux_w_m2", 0);
+    // Row 0 is the initial orbit, where the flux is the one set: 1000 W/m^2 to rounding.
+    assert!(
+        (flux - 1000.0).abs() < 1e-9,
+        "flux {flux}, not the run's 1000"
+    );
+    // The run records what was set on top of its case.
+    let summary = std::fs::read_to_string(run.join("summary.json")).unwrap();
+    assert!(summary.contains("body.f.flux_w_m2=1000"), "{summary}");
+}
+
+/// Issue 23, item 6: `insolation` accepted NaN and infinity for its numbers (an all-NaN
+/// output, exit 0) and trusted the run table's values (e = 1.5, a < 0). Each is an input
+/// error (exit 2) naming the flag, or the file, row and column.
+#[test]
+fn insolation_refuses_non_finite_arguments_and_impossible_rows() {
+    let tmp = tempfile::tempdir().unwrap();
+    let case = tmp.path().join("k62.toml");
+    std::fs::write(&case, kepler62_text()).unwrap();
+    let run = tmp.path().join("run");
+    let o = short_run(&case, &run, &[]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let out = tmp.path().join("ins");
+    let ins = |dir: &Path, extra: &[&str]| {
+        let mut args = vec![
+            "insolation",
+            s(dir),
+            "--body",
+            "f",
+            "--out",
+            s(&out),
+            "--quiet",
+        ];
+        args.extend_from_slice(extra);
+        milank(&args)
+    };
+    for (extra, flag) in [
+        (
+            &["--quantity", "daily", "--solar-longitude", "NaN"][..],
+            "--solar-longitude",
+        ),
+        (
+            &["--quantity", "daily", "--solar-longitude", "inf"][..],
+            "--solar-longitude",
+        ),
+        (&["--quantity", "daily", "--day", "nan"][..], "--day"),
+        (
+            &["--quantity", "summer_energy", "--threshold", "NaN"][..],
+            "--threshold",
+        ),
+        (
+            &["--quantity", "summer_energy", "--threshold", "-5"][..],
+            "--threshold",
+        ),
+    ] {
+        let o = ins(&run, extra);
+        assert_eq!(code(&o), 2, "{extra:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(flag), "{extra:?}: {}", stderr(&o));
+        assert!(!out.exists(), "{extra:?} wrote an output");
+    }
+    // A damaged table: row 3's e and then its a made impossible.
+    let table = std::fs::read_to_string(run.join("f.csv")).unwrap();
+    let header: Vec<&str> = table.lines().next().unwrap().split(',').collect();
+    for (col, value) in [("e", "1.5"), ("a_au", "-1"), ("obliquity_deg", "inf")] {
+        let i = header.iter().position(|h| *h == col).unwrap();
+        let mut lines: Vec<String> = table.lines().map(String::from).collect();
+        let mut fields: Vec<String> = lines[3].split(',').map(String::from).collect();
+        fields[i] = value.into();
+        lines[3] = fields.join(",");
+        let bad = tmp.path().join(format!("bad_{col}"));
+        std::fs::create_dir(&bad).unwrap();
+        for f in ["summary.json", ".milank-output"] {
+            std::fs::copy(run.join(f), bad.join(f)).unwrap();
+        }
+        std::fs::write(bad.join("f.csv"), lines.join("\n") + "\n").unwrap();
+        let o = ins(&bad, &[]);
+        assert_eq!(code(&o), 2, "{col}={value}: {}", stderr(&o));
+        let e = stderr(&o);
+        assert!(
+            e.contains("f.csv") && e.contains("row 3") && e.contains(col),
+            "{e}"
+        );
+        assert!(!out.exists());
+    }
+}
+
+/// Issue 23, item 10: the header-only table that an N-body run stopped during its backward
+/// padding writes made `insolation` divide by zero (panic, exit 101). It is an input error
+/// that says why the table is empty.
+#[test]
+fn insolation_on_a_table_without_rows_is_an_input_error() {
+    let tmp = tempfile::tempdir().unwrap();
+    let case = tmp.path().join("k62.toml");
+    std::fs::write(&case, kepler62_text()).unwrap();
+    let run = tmp.path().join("run");
+    let o = short_run(&case, &run, &[]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let table = std::fs::read_to_string(run.join("f.csv")).unwrap();
+    std::fs::write(
+        run.join("f.csv"),
+        table.lines().next().unwrap().to_string() + "\n",
+    )
+    .unwrap();
+    let out = tmp.path().join("ins");
+    let o = milank(&[
+        "insolation",
+        s(&run),
+        "--body",
+        "f",
+        "--out",
+        s(&out),
+        "--quiet",
+    ]);
+    assert_eq!(code(&o), 2, "{}", stderr(&o));
+    assert!(stderr(&o).contains("no rows"), "{}", stderr(&o));
+    assert!(!out.exists());
+}
+
+/// Runs `args` with a deadline: a command that has not finished in `limit_s` is killed and
+/// the test fails (the old code spun for ever on some of these inputs).
+fn within(limit_s: u64, args: &[&str]) -> Output {
+    use std::process::Stdio;
+    let mut child = Command::new(bin())
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let t0 = std::time::Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if t0.elapsed().as_secs() > limit_s {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("{args:?} still running after {limit_s} s");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    child.wait_with_output().unwrap()
+}
+
+/// Issue 23, items 8 and 9: `map` and `cassini` skipped the break-up check that `run`
+/// applies, and `rot_period_days = 1e12` never finished (1e9 d gave a precession constant of
+/// 1.4e8 "/yr silently). One check of a rotation period (break-up, and the gyroscopic limit
+/// alpha / nu <= 1e-2 of DISTROT's averaging) refuses each, in every command, at once.
+#[test]
+fn every_command_checks_a_rotation_period_the_same_way() {
+    let tmp = tempfile::tempdir().unwrap();
+    let case = repo("validation/cases/kepler62_A.toml");
+    let slow_case = tmp.path().join("slow.toml");
+    let slow = kepler62_text().replace("rot_period_days = 1.091", "rot_period_days = 1e12");
+    std::fs::write(&slow_case, slow).unwrap();
+    let out = tmp.path().join("o");
+    let o = within(
+        60,
+        &[
+            "run",
+            s(&slow_case),
+            "--out",
+            s(&out),
+            "--quiet",
+            "--years",
+            "1e4",
+        ],
+    );
+    assert_eq!(code(&o), 2, "{}", stderr(&o));
+    assert!(stderr(&o).contains("rot_period_days") && stderr(&o).contains("too slow"));
+    for (periods, why) in [("1e-4:1:3", "break-up"), ("1:1e12:3", "too slow")] {
+        let c = within(
+            60,
+            &["cassini", s(&case), "--body", "f", "--periods", periods],
+        );
+        assert_eq!(code(&c), 2, "cassini {periods}: {}", stderr(&c));
+        assert!(stderr(&c).contains("--periods") && stderr(&c).contains(why));
+        let m = within(
+            60,
+            &[
+                "map",
+                s(&case),
+                "--body",
+                "f",
+                "--out",
+                s(&out),
+                "--quiet",
+                "--periods",
+                periods,
+            ]
+            .iter()
+            .chain(&["--obliquities", "0:40:3", "--years", "1e4"])
+            .copied()
+            .collect::<Vec<_>>(),
+        );
+        assert_eq!(code(&m), 2, "map {periods}: {}", stderr(&m));
+        assert!(stderr(&m).contains("--periods") && stderr(&m).contains(why));
+        assert!(!out.exists());
+    }
+}
+
+/// Issue 23, item 7: bodies whose names differ only in case (`b`, `B`) were accepted, though
+/// their files `b.csv` and `B.csv` are one file on case-insensitive file systems.
+#[test]
+fn body_names_differing_only_in_case_are_refused() {
+    let k = kepler62_text();
+    let i = k.find("name = \"c\"").unwrap();
+    let twin = format!("{}name = \"B\"{}", &k[..i], &k[i + "name = \"c\"".len()..]);
+    refused(&twin, &["\"b\" and \"B\" differ only in case"]);
+}
+
+// ---------------------------------------------------------------------------------------
+// Messages (issue 23, item 13)
+
+/// Issue 23, item 13: a bad `--set` value was blamed on the case file, and numbers were
+/// printed as 300-digit decimals. The error names the `--set` as typed, and numbers as
+/// milank writes them (shortest round trip, with an exponent).
+#[test]
+fn set_errors_name_the_set_and_numbers_are_short() {
+    let tmp = tempfile::tempdir().unwrap();
+    let case = repo("validation/cases/kepler62_A.toml");
+    let out = tmp.path().join("o");
+    let o = milank(&[
+        "run",
+        s(&case),
+        "--out",
+        s(&out),
+        "--quiet",
+        "--set",
+        "body.f.spin.obliquity_deg=500",
+    ]);
+    assert_eq!(code(&o), 2, "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(e.contains("--set body.f.spin.obliquity_deg=500"), "{e}");
+    assert!(
+        !e.contains("kepler62_A.toml"),
+        "blamed on the case file: {e}"
+    );
+    let o = milank(&[
+        "run",
+        s(&case),
+        "--out",
+        s(&out),
+        "--quiet",
+        "--set",
+        "body.f.a_au=1e300",
+    ]);
+    assert_eq!(code(&o), 2, "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(e.contains("1e300"), "{e}");
+    assert!(!e.contains("0000000000"), "a long decimal: {e}");
 }

@@ -14,11 +14,16 @@ fn repo(rel: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)
 }
 
+/// The binary under test: this build's, or `MILANK_TEST_BIN` (docs/testing.md).
+fn bin() -> String {
+    std::env::var("MILANK_TEST_BIN")
+        .ok()
+        .filter(|b| !b.is_empty())
+        .unwrap_or_else(|| env!("CARGO_BIN_EXE_milank").into())
+}
+
 fn milank(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_milank"))
-        .args(args)
-        .output()
-        .unwrap()
+    Command::new(bin()).args(args).output().unwrap()
 }
 
 fn s(p: &Path) -> &str {
@@ -106,7 +111,7 @@ fn killed_sweeps_resume_to_the_same_bytes_and_threads_and_shards_agree() {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(20261217);
     let mut partial = Vec::new();
     for round in 0..3 {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_milank"))
+        let mut child = Command::new(bin())
             .args([
                 "sweep",
                 s(&sw),
@@ -462,4 +467,76 @@ fn a_sweep_never_writes_through_a_symbolic_link() {
         "kept\nunterminated",
         "the link's target is untouched"
     );
+}
+
+/// Issue 23, item 5: `merge` checked a shard's row count, not its rows: a row duplicated
+/// over another gave "12 points" with 11 written, a truncated last row merged, both exit 0.
+/// Every point of every shard must be there once, each row whole; else exit 2 and no output.
+#[test]
+fn merge_refuses_duplicated_missing_and_truncated_rows() {
+    let d = tempfile::tempdir().unwrap();
+    let sw = sweep_file(
+        d.path(),
+        "sw.toml",
+        "models = [\"rd4\"]\nrecord = [\"obliquity\"]\n[set]\n\"run.years\" = 2.0e4\n\
+         \"run.output_years\" = 100.0\n[[axis]]\nkey = \"body.f.spin.obliquity_deg\"\n\
+         linear = { from = 0.0, to = 40.0, n = 60 }\n",
+    );
+    let shards: Vec<PathBuf> = (1..=2)
+        .map(|i| d.path().join(format!("shard{i}")))
+        .collect();
+    for (i, dir) in shards.iter().enumerate() {
+        let shard = format!("{}/2", i + 1);
+        ok(&milank(&[
+            "sweep",
+            s(&sw),
+            "--out",
+            s(dir),
+            "--quiet",
+            "--shard",
+            &shard,
+        ]));
+    }
+    let merge = |out: &Path| {
+        milank(&[
+            "merge",
+            s(&shards[0]),
+            s(&shards[1]),
+            "--out",
+            s(out),
+            "--quiet",
+        ])
+    };
+    ok(&merge(&d.path().join("good")));
+    let good = std::fs::read_to_string(shards[0].join("points.csv")).unwrap();
+    let lines: Vec<&str> = good.lines().collect();
+    // Blocks of 25 points round robin: shard 1/2 holds points 0-24 and 50-59.
+    assert_eq!(lines.len(), 36, "header and 35 points");
+    let last = lines[35];
+    let damaged = [
+        // Row 2 written over row 3: still 6 rows.
+        ("duplicated", {
+            let mut l = lines.clone();
+            l[3] = l[2];
+            l.join("\n") + "\n"
+        }),
+        // The last row cut in its last field, without its newline.
+        ("truncated", good[..good.len() - 4].to_string()),
+        // The last row cut at a comma.
+        ("short row", {
+            let mut l = lines.clone();
+            let cut = &last[..last.rfind(',').unwrap()];
+            l[35] = cut;
+            l.join("\n") + "\n"
+        }),
+    ];
+    for (what, text) in damaged {
+        std::fs::write(shards[0].join("points.csv"), &text).unwrap();
+        let out = d.path().join(what.replace(' ', "_"));
+        let o = merge(&out);
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{what}: {e}");
+        assert!(e.contains("points.csv"), "{what}: {e}");
+        assert!(!out.exists(), "{what}: merged anyway");
+    }
 }

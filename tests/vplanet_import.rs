@@ -435,3 +435,33 @@ fn import_command_exit_codes_and_messages() {
     assert_eq!(std::fs::read_to_string(&out).unwrap(), "mine\n");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// Issue 23, item 13: two body files naming one body (or one file listed twice) were
+/// reported as an internal TOML error ("duplicate key") after the whole import. The import
+/// refuses them first (exit 2), naming the files.
+#[test]
+fn duplicate_bodies_are_refused_by_name() {
+    let tmp = tempfile::tempdir().unwrap();
+    let src = common::repo("data/vplanet/examples/CassiniMulti/RD4");
+    for f in std::fs::read_dir(&src).unwrap() {
+        let f = f.unwrap().path();
+        std::fs::copy(&f, tmp.path().join(f.file_name().unwrap())).unwrap();
+    }
+    let vpl = tmp.path().join("vpl.in");
+    let text = std::fs::read_to_string(&vpl).unwrap();
+    let twice = text.replace("TGb.in TGc.in", "TGb.in TGc.in TGc.in");
+    assert_ne!(twice, text);
+    std::fs::write(&vpl, &twice).unwrap();
+    let e = import(&vpl, true).unwrap_err();
+    assert_eq!(e.exit_code(), 2, "{e}");
+    assert!(e.to_string().contains("TGc.in is listed twice"), "{e}");
+    // A copy of c's file under another name: the same body name, in another case.
+    let c = std::fs::read_to_string(tmp.path().join("TGc.in")).unwrap();
+    std::fs::write(tmp.path().join("TGd.in"), c.replace("TGc", "tgc")).unwrap();
+    std::fs::write(&vpl, text.replace("TGb.in TGc.in", "TGb.in TGc.in TGd.in")).unwrap();
+    let e = import(&vpl, true).unwrap_err();
+    assert_eq!(e.exit_code(), 2, "{e}");
+    let m = e.to_string();
+    assert!(m.contains("\"tgc\"") && m.contains("TGc.in"), "{m}");
+    assert!(!m.contains("duplicate key"), "{m}");
+}

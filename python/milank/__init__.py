@@ -12,6 +12,8 @@ key, allowed range); a run that stops early raises :class:`RunStopped` holding t
 :class:`Result`; Ctrl-C raises ``KeyboardInterrupt`` within a fraction of a second.
 """
 
+import json
+import math
 import os
 import sys
 
@@ -247,27 +249,26 @@ def insolation(run, body, quantity="peak", latitudes_deg=None, solar_longitude_d
     """The insolation of spin body ``body`` over a run (Berger 1978), as ``milank
     insolation`` computes it: ``(times_yr, latitudes_deg, values[time, latitude])`` in W/m^2
     (GJ/m^2 for ``"summer_energy"``). ``run`` is a :class:`Result` or a directory written by
-    ``milank run`` (its ``case.toml`` gives the flux and the year). ``quantity``: one of
+    ``milank run`` (the flux and the year are those the run recorded in its summary, so
+    nothing outside the directory is read). ``quantity``: one of
     ``INSOLATION_QUANTITIES`` ("daily" needs ``solar_longitude_deg``; "summer_energy" counts
     the days at or above ``threshold_w_m2``). The flux at the initial semi-major axis is
     ``flux_w_m2`` when given (scaled as 1/a^2), else the body's ``flux_w_m2`` or the star's
     ``luminosity_lsun`` from the case."""
     cols = _columns(run, body)
     if isinstance(run, Result):
-        if run._case is None:
-            raise ValueError("this Result does not know its case; pass a run directory")
-        c, path, is_file = run._case
+        flux0, a0, year_s = _milank.illumination(body, summary_json=json.dumps(run.summary))
     else:
-        path = os.path.join(os.fspath(run), "case.toml")
-        c, is_file = path, True
+        flux0, a0, year_s = _milank.illumination(body, run_dir=os.fspath(run))
     a = [float(x) for x in cols["a_au"]]
-    flux, year_s = _milank.stellar_flux(c, path, body, a[:1] if flux_w_m2 is not None else a,
-                                        is_file)
     if flux_w_m2 is not None:
-        flux = np.array([float(flux_w_m2) * (a[0] / x) ** 2 for x in a])
-    elif np.isnan(flux).any():
-        raise ValueError("the stellar flux is unknown: give flux_w_m2=W/m^2, or the body's "
-                         "flux_w_m2 or [star] luminosity_lsun in the case")
+        flux0, a0 = float(flux_w_m2), (a[0] if a else a0)
+        if not (math.isfinite(flux0) and flux0 > 0.0):
+            raise ValueError(f"flux_w_m2: must be finite and > 0 W/m^2 (got {flux_w_m2})")
+    elif flux0 is None:
+        raise ValueError("the stellar flux is unknown (the run's case gave neither the body's "
+                         "flux_w_m2 nor [star] luminosity_lsun): give flux_w_m2=W/m^2")
+    flux = [flux0 * (a0 / x) ** 2 if x > 0.0 else float("nan") for x in a]
     lats = np.linspace(-90.0, 90.0, 181) if latitudes_deg is None else np.atleast_1d(latitudes_deg)
     lats = [float(x) for x in lats]
     flat = _milank.insolation(cols, quantity, lats, [float(x) for x in flux], year_s,

@@ -17,7 +17,7 @@
 //! it within one N-body block or spin step, and raises) and hands the run's fraction done to
 //! a Python progress callback.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
@@ -352,8 +352,11 @@ fn cassini<'py>(
     let case = load(case, path, is_file, None, None, None)?;
     let sys = case.prepare().map_err(py_err)?;
     milank::system::validate_name("body", body).map_err(py_err)?;
-    let rows = milank::analysis::cassini::cassini_table(&sys, body, &periods_days, approx)
-        .map_err(py_err)?;
+    // On a worker thread, so that Ctrl-C stops a long table.
+    let name = body.to_string();
+    let rows = guarded(py, None, move |_| {
+        milank::analysis::cassini::cassini_table(&sys, &name, &periods_days, approx)
+    })?;
     let deg = |x: Option<f64>| x.map_or(f64::NAN, f64::to_degrees);
     let d = PyDict::new_bound(py);
     let col = |f: &dyn Fn(&milank::analysis::cassini::CassiniRow) -> f64| {
@@ -514,7 +517,7 @@ fn insolation<'py>(
     solar_longitude_deg: Option<f64>,
     threshold_w_m2: f64,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    use milank::analysis::insolation::{field, Geometry, QuantityName};
+    use milank::analysis::insolation::{check_field, field, Geometry, QuantityName};
     let name = QuantityName::parse(quantity).ok_or_else(|| {
         PyValueError::new_err(format!(
             "quantity {quantity:?}: not one of {}",
@@ -524,9 +527,6 @@ fn insolation<'py>(
     let q = name
         .quantity(solar_longitude_deg, None, threshold_w_m2, year_s)
         .map_err(py_err)?;
-    if latitudes_deg.iter().any(|l| !(-90.0..=90.0).contains(l)) {
-        return Err(PyValueError::new_err("latitudes must lie in [-90, 90] deg"));
-    }
     let need = |n: &str| -> PyResult<Vec<f64>> {
         columns
             .get_item(n)?
@@ -543,12 +543,14 @@ fn insolation<'py>(
         need("obliquity_deg")?,
         need("precession_angle_deg")?,
     );
-    if flux_w_m2.len() != e.len() {
+    let a_au = need("a_au")?;
+    check_field(&a_au, &flux_w_m2, &latitudes_deg).map_err(py_err)?;
+    if e.len() != a_au.len() {
         return Err(PyValueError::new_err(
-            "insolation: one flux per output time",
+            "insolation: columns of different lengths",
         ));
     }
-    let geoms = Geometry::of_columns(&e, &varpi, &obl, &psi);
+    let geoms = Geometry::of_columns(&e, &varpi, &obl, &psi).map_err(py_err)?;
     let lats: Vec<f64> = latitudes_deg.iter().map(|l| l.to_radians()).collect();
     let v = field(q, &geoms, &flux_w_m2, &lats);
     Ok(PyArray1::from_vec_bound(
@@ -557,29 +559,31 @@ fn insolation<'py>(
     ))
 }
 
-/// The stellar flux (W/m^2) at each semi-major axis of spin body `body` of the case (NaN
-/// when the case gives neither the body's flux_w_m2 nor the star's luminosity), and the
-/// body's year (s) ([`milank::system::System::flux_at_w_m2`],
-/// [`milank::system::System::period_yr`]).
+/// Body `body`'s flux at its initial semi-major axis (W/m^2, None when the run's case gave
+/// neither its flux_w_m2 nor the star's luminosity), that axis (au) and its year (s), as the
+/// run recorded them: from `summary_json` (a Result's summary as JSON text) or else from
+/// `RUN_DIR/summary.json` ([`milank::io::run_output::illumination_of`],
+/// [`milank::io::run_output::read_illumination`]).
 #[pyfunction]
-#[pyo3(signature = (case, path, body, a_au, is_file=false))]
-fn stellar_flux<'py>(
-    py: Python<'py>,
-    case: &Bound<'py, PyAny>,
-    path: &str,
+#[pyo3(signature = (body, summary_json=None, run_dir=None))]
+fn illumination(
     body: &str,
-    a_au: Vec<f64>,
-    is_file: bool,
-) -> PyResult<(Bound<'py, PyArray1<f64>>, f64)> {
-    let case = load(case, path, is_file, None, None, None)?;
-    let sys = case.prepare().map_err(py_err)?;
-    let j = sys.spin_body(body).map_err(py_err)?;
-    let flux: Vec<f64> = a_au
-        .iter()
-        .map(|&a| sys.flux_at_w_m2(j, a).unwrap_or(f64::NAN))
-        .collect();
-    let year_s = sys.period_yr(j) * milank::constants::DAYS_PER_YEAR * 86400.0;
-    Ok((PyArray1::from_vec_bound(py, flux), year_s))
+    summary_json: Option<&str>,
+    run_dir: Option<&str>,
+) -> PyResult<(Option<f64>, f64, f64)> {
+    let il = match (summary_json, run_dir) {
+        (Some(text), _) => {
+            let v: serde_json::Value = serde_json::from_str(text)
+                .map_err(|e| PyValueError::new_err(format!("summary: not JSON: {e}")))?;
+            milank::io::run_output::illumination_of(&v, body)
+                .map_err(|m| PyValueError::new_err(format!("summary: {m}")))?
+        }
+        (None, Some(dir)) => {
+            milank::io::run_output::read_illumination(Path::new(dir), body).map_err(py_err)?
+        }
+        (None, None) => return Err(PyValueError::new_err("give summary_json or run_dir")),
+    };
+    Ok((il.flux_w_m2_at_a0, il.a0_au, il.year_s))
 }
 
 /// The spellings the library accepts: {"models": [...], "insolation_quantities": [...]}.
@@ -602,7 +606,7 @@ fn _milank(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(obliquity_map, m)?)?;
     m.add_function(wrap_pyfunction!(compare, m)?)?;
     m.add_function(wrap_pyfunction!(insolation, m)?)?;
-    m.add_function(wrap_pyfunction!(stellar_flux, m)?)?;
+    m.add_function(wrap_pyfunction!(illumination, m)?)?;
     m.add_function(wrap_pyfunction!(cassini, m)?)?;
     m.add_function(wrap_pyfunction!(spectrum, m)?)?;
     m.add_function(wrap_pyfunction!(read_run_table, m)?)?;

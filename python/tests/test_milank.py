@@ -129,8 +129,14 @@ sys.exit(3)
 """
 
 
-def test_ctrl_c_interrupts_a_long_nbody_run_within_a_second():
-    p = subprocess.Popen([sys.executable, "-c", SCRIPT, K62], stdout=subprocess.PIPE, text=True)
+CASSINI_SCRIPT = SCRIPT.replace('milank.run(sys.argv[1], model="nbody", years=1e7)',
+                                'milank.cassini(sys.argv[1], "f", [0.3 + 1e-6 * i for i in range(3000000)])')
+
+
+@pytest.mark.parametrize("script", [SCRIPT, CASSINI_SCRIPT], ids=["nbody run", "cassini"])
+def test_ctrl_c_interrupts_a_long_computation_within_a_second(script):
+    """Issue 23, item 9: a long cassini table ignored Ctrl-C for its whole run."""
+    p = subprocess.Popen([sys.executable, "-c", script, K62], stdout=subprocess.PIPE, text=True)
     assert p.stdout.readline().strip() == "started"
     time.sleep(1.5)
     t_sig = time.time()
@@ -159,6 +165,37 @@ def test_insolation_equals_the_cli():
     with pytest.raises(ValueError) as e:
         milank.insolation(milank.run(K62, years=5000), "f", "caloric-summer")
     assert all(q in str(e.value) for q in milank.INSOLATION_QUANTITIES)
+
+
+def test_insolation_is_self_contained_and_refuses_bad_numbers():
+    """Issue 23, items 4, 6 and 13: the flux is the one the run used (its --set applied),
+    whatever the case file says since; NaN arguments raise ValueError."""
+    with tempfile.TemporaryDirectory() as d:
+        case = os.path.join(d, "k62.toml")
+        with open(K62) as f:
+            text = f.read()
+        with open(case, "w") as f:
+            f.write(text)
+        out = os.path.join(d, "o")
+        cli_run(case, out, "--years", "2000", "--set", "body.f.flux_w_m2=1000")
+        with open(case, "w") as f:
+            f.write(text.replace("flux_w_m2 = 573.18", "flux_w_m2 = 286.59"))
+        t, lats, v = milank.insolation(out, "f", "annual", [0.0])
+        # The CLI on the same directory: equal bit for bit.
+        cli("insolation", out, "--body", "f", "--out", os.path.join(d, "i"), "--quiet",
+            "--quantity", "annual", "--latitudes", "0:0:1")
+        want = read_csv(os.path.join(d, "i", "insolation.csv"))["insolation_w_m2"]
+        assert np.array_equal(v[:, 0], want)
+        flux = read_csv(os.path.join(d, "i", "climate.csv"))["flux_w_m2"]
+        assert flux[0] == 1000.0
+        for kw in ({"solar_longitude_deg": float("nan")}, {"threshold_w_m2": float("nan")}):
+            q = "daily" if "solar_longitude_deg" in kw else "summer_energy"
+            with pytest.raises(ValueError):
+                milank.insolation(out, "f", q, [0.0], **kw)
+        with pytest.raises(ValueError):
+            milank.insolation(out, "f", "annual", [0.0], flux_w_m2=float("nan"))
+        with pytest.raises(ValueError):
+            milank.insolation(out, "f", "annual", [float("nan")])
 
 
 def test_eigen_amplitudes_cassini_and_spectrum_equal_the_cli():

@@ -3,15 +3,14 @@
 //!
 //! The orbit (a, e, varpi) and spin (obliquity, psi) come from `RUN_DIR/<body>.csv`; the
 //! longitude of perihelion from the moving equinox is `varpi + psi`. The stellar flux at the
-//! semi-major axis is `--flux`, else the body's `flux_w_m2`, else the solar constant times
-//! the star's `luminosity_lsun` over a^2, from the run's case (the file named in
-//! `summary.json`, else the copy `RUN_DIR/case.toml`).
+//! initial semi-major axis is `--flux`, else what the run recorded in `RUN_DIR/summary.json`
+//! (the body's `flux_w_m2`, else the solar constant times the star's `luminosity_lsun` over
+//! a^2, with the run's `--set` values applied); the year is the run's too. Nothing outside
+//! `RUN_DIR` is read.
 
 use std::path::{Path, PathBuf};
 
-use milank::analysis::insolation::{field, Geometry, Quantity, QuantityName};
-use milank::case::{Case, RunOverrides};
-use milank::constants::{DAYS_PER_YEAR, G_AU3_MSUN_YR2};
+use milank::analysis::insolation::{check_field, field, Geometry, Quantity, QuantityName};
 use milank::error::{Error, Result};
 use milank::io::fmt_f64;
 use milank::io::run_table::RunTable;
@@ -40,30 +39,17 @@ pub struct Args {
     #[arg(long, allow_hyphen_values = true)]
     pub solar_longitude: Option<f64>,
     /// For `daily`: days after the vernal equinox (of the body's year of 86400-s days).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub day: Option<f64>,
     /// For `summer_energy`: the threshold, W/m^2 (Huybers 2006 uses 275 at 65 N).
-    #[arg(long, default_value_t = 275.0)]
+    #[arg(long, default_value_t = 275.0, allow_hyphen_values = true)]
     pub threshold: f64,
     /// Stellar flux at the semi-major axis, W/m^2 (overrides the case).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub flux: Option<f64>,
     /// No summary line.
     #[arg(long)]
     pub quiet: bool,
-}
-
-/// The run's case: the file `summary.json` names if it still exists, else the copy.
-fn run_case(dir: &Path) -> Option<Case> {
-    let summary: Option<serde_json::Value> = std::fs::read_to_string(dir.join("summary.json"))
-        .ok()
-        .and_then(|t| serde_json::from_str(&t).ok());
-    let named = summary
-        .as_ref()
-        .and_then(|s| s["provenance"]["case_file"].as_str().map(PathBuf::from))
-        .filter(|p| p.is_file());
-    let path = named.unwrap_or_else(|| dir.join(milank::io::provenance::CASE_COPY));
-    Case::from_file(&path, &RunOverrides::default()).ok()
 }
 
 /// The body's columns a field is made of: times, semi-major axes and the geometry at each
@@ -72,6 +58,24 @@ struct BodyColumns {
     time: Vec<f64>,
     a_au: Vec<f64>,
     geoms: Vec<Geometry>,
+}
+
+/// An error of the library's checks of the inputs, named in the command's terms: a row of
+/// the table by its file, an argument by its flag.
+fn in_table(path: &Path, e: Error) -> Error {
+    match e {
+        Error::Invalid { key, message } => match key.as_str() {
+            "solar_longitude_deg" => Error::Usage(format!("--solar-longitude: {message}")),
+            "day" => Error::Usage(format!("--day: {message}")),
+            "threshold_w_m2" => Error::Usage(format!("--threshold: {message}")),
+            "latitudes" => Error::Usage(format!("--latitudes: {message}")),
+            _ => Error::Parse {
+                file: path.to_path_buf(),
+                message: format!("{key}: {message}"),
+            },
+        },
+        other => other,
+    }
 }
 
 /// Reads the body's table of the run directory.
@@ -95,72 +99,58 @@ fn body_columns(a: &Args) -> Result<BodyColumns> {
     Ok(BodyColumns {
         time: col("time_yr")?,
         a_au: col("a_au")?,
-        geoms: Geometry::of_columns(&col("e")?, &varpi, &obl, &psi),
+        geoms: Geometry::of_columns(&col("e")?, &varpi, &obl, &psi)
+            .map_err(|e| in_table(&path, e))?,
     })
 }
 
-/// The stellar flux at each row's semi-major axis (`--flux` scaled as 1/a^2, else from the
-/// run's case) and the length of the body's year (s; Kepler's third law around a
-/// solar-mass star when the case is unknown).
+/// The stellar flux at each row's semi-major axis (`--flux` at the initial axis, else the
+/// run's own record, both scaled as 1/a^2) and the length of the body's year (s), both from
+/// `RUN_DIR/summary.json` ([`milank::io::run_output::read_illumination`]): nothing outside
+/// the run directory is read.
 fn flux_and_year(a: &Args, a_au: &[f64]) -> Result<(Vec<f64>, f64)> {
-    let case = run_case(&a.dir);
-    let sys = case.as_ref().and_then(|c| c.prepare().ok());
-    let j = sys.as_ref().and_then(|s| s.index_of(&a.body));
+    let mut il = milank::io::run_output::read_illumination(&a.dir, &a.body)?;
     if let Some(f) = a.flux {
         milank::system::limits::FLUX_W_M2.check("", "--flux", f)?;
+        il.flux_w_m2_at_a0 = Some(f);
+        il.a0_au = a_au[0];
     }
-    let flux_at = |k: usize| -> Result<f64> {
-        if let Some(f) = a.flux {
-            return Ok(f * (a_au[0] / a_au[k]).powi(2));
-        }
-        match (&sys, j) {
-            (Some(s), Some(j)) => s.flux_at_w_m2(j, a_au[k]).ok_or_else(|| {
-                Error::Usage(
-                    "the stellar flux is unknown: give --flux W/m^2, or [star] \
-                     luminosity_lsun or the body's flux_w_m2 in the case"
-                        .into(),
-                )
-            }),
-            _ => Err(Error::Usage(format!(
-                "{}: the run's case could not be read; give --flux W/m^2",
-                a.dir.display()
-            ))),
-        }
-    };
-    let fluxes: Vec<f64> = (0..a_au.len()).map(flux_at).collect::<Result<_>>()?;
-    let year_s = match (&sys, j) {
-        (Some(s), Some(j)) => s.period_yr(j) * DAYS_PER_YEAR * 86400.0,
-        _ => {
-            std::f64::consts::TAU
-                * (a_au[0].powi(3) / G_AU3_MSUN_YR2).sqrt()
-                * DAYS_PER_YEAR
-                * 86400.0
-        }
-    };
-    Ok((fluxes, year_s))
+    let fluxes = a_au
+        .iter()
+        .map(|&x| {
+            il.flux_at_w_m2(x).ok_or_else(|| {
+                Error::Usage(format!(
+                    "{}: the stellar flux is unknown (the case gave neither [star] \
+                     luminosity_lsun nor the body's flux_w_m2): give --flux W/m^2",
+                    a.dir.display()
+                ))
+            })
+        })
+        .collect::<Result<Vec<f64>>>()?;
+    Ok((fluxes, il.year_s))
 }
 
 /// Runs `insolation`.
 pub fn execute(a: Args) -> Result<()> {
     milank::system::validate_name("--body", &a.body)?;
     let lats_deg = super::parse_linear("--latitudes", &a.latitudes)?;
-    if lats_deg.iter().any(|l| !(-90.0..=90.0).contains(l)) {
-        return Err(Error::Usage(format!(
-            "--latitudes {}: latitudes must lie in [-90, 90] deg",
-            a.latitudes
-        )));
-    }
+    let table = a.dir.join(format!("{}.csv", a.body));
     let b = body_columns(&a)?;
+    if b.a_au.is_empty() {
+        return Err(in_table(&table, check_field(&[], &[], &[0.0]).unwrap_err()));
+    }
     let (fluxes, year_s) = flux_and_year(&a, &b.a_au)?;
     let quantity = a
         .quantity
         .quantity(a.solar_longitude, a.day, a.threshold, year_s)
-        .map_err(|_| {
-            Error::Usage(
+        .map_err(|e| match e {
+            Error::Usage(_) => Error::Usage(
                 "--quantity daily needs exactly one of --solar-longitude DEG and --day D".into(),
-            )
+            ),
+            other => in_table(&table, other),
         })?;
-    let out = super::open_output(&a.out, &a.dir.join(format!("{}.csv", a.body)))?;
+    check_field(&b.a_au, &fluxes, &lats_deg).map_err(|e| in_table(&table, e))?;
+    let out = super::open_output(&a.out, &table)?;
     let start = std::time::Instant::now();
     let lats: Vec<f64> = lats_deg.iter().map(|l| l.to_radians()).collect();
     let values = field(quantity, &b.geoms, &fluxes, &lats);
@@ -234,7 +224,7 @@ fn output_files(
         "latitudes_deg": lats_deg,
         "times": time.len(),
         "flux_w_m2_first": fluxes.first(),
-        "flux_source": if a.flux.is_some() { "--flux" } else { "the run's case" },
+        "flux_source": if a.flux.is_some() { "--flux" } else { "summary.json derived.illumination" },
         "method": "Berger (1978) daily mean; time averages by Kepler's second law; src/analysis/insolation.rs",
         "compute_s": compute_s,
         "milank_version": milank::io::provenance::VERSION,

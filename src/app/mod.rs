@@ -128,7 +128,8 @@ pub fn print_warnings(warnings: &[Warning]) {
     }
 }
 
-/// A `--body` lookup error in the command's words.
+/// A `--body` lookup error, or a `--periods` value refused by the spin check, in the
+/// command's words.
 pub fn body_error(e: Error) -> Error {
     match e {
         Error::NoSuchBody { name, known, .. } => {
@@ -138,6 +139,10 @@ pub fn body_error(e: Error) -> Error {
             "--body {name}: this body has no [body.spin] (its radius, mass and C/MR^2 set \
              the precession constant)"
         )),
+        // A rotation period of the grid refused by the spin model's check.
+        Error::Invalid { key, message } if key == "periods_days" => {
+            Error::Usage(format!("--periods: {message}"))
+        }
         other => other,
     }
 }

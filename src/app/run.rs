@@ -186,7 +186,7 @@ fn insolation_tables(
         let q = match req.quantity {
             Quantity::SummerEnergy { threshold_w_m2, .. } => Quantity::SummerEnergy {
                 threshold_w_m2,
-                year_s: sys.period_yr(j) * milank::constants::DAYS_PER_YEAR * 86400.0,
+                year_s: sys.period_s(j),
             },
             other => other,
         };

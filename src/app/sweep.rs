@@ -62,6 +62,10 @@ pub fn parse_shard(s: Option<&str>) -> Result<Shard> {
     }
 }
 
+/// Most `--threads` per core the process may use (`std::thread::available_parallelism`,
+/// which follows a Slurm allocation's CPU set).
+const MAX_THREADS_PER_CORE: usize = 4;
+
 /// The sweep prepared: the file, what is measured, and the shared orbits.
 struct Plan {
     sweep: SweepFile,
@@ -88,6 +92,15 @@ fn setup(a: &Args) -> Result<Setup> {
     let shard_arg = parse_shard(a.shard.as_deref())?;
     if a.threads == Some(0) {
         return Err(Error::Usage("--threads 0: give at least 1".into()));
+    }
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    if let Some(n) = a.threads.filter(|&n| n > MAX_THREADS_PER_CORE * cores) {
+        return Err(Error::Usage(format!(
+            "--threads {n}: at most {} here ({MAX_THREADS_PER_CORE} per core of the {cores} \
+             this process may use): the points are CPU-bound, so more threads than cores \
+             only add memory and switching",
+            MAX_THREADS_PER_CORE * cores
+        )));
     }
     let sweep = SweepFile::from_file(&a.sweep)?;
     let base = sweep.base_case()?;
@@ -178,7 +191,7 @@ fn run_pending(a: &Args, st: &Setup, dir: &SweepDir, pending: &[Vec<usize>]) -> 
 /// Runs `sweep`.
 pub fn execute(a: Args) -> Result<()> {
     let st = setup(&a)?;
-    let warnings = check_points(&st.sweep, &st.measure, &st.points)?;
+    let warnings = check_points(&st.sweep, &st.measure, &st.points, a.quiet)?;
     let dir = SweepDir::open(&a.out, &st.identity, a.restart)?;
     let ws: Vec<String> = warnings
         .iter()
@@ -207,8 +220,11 @@ pub fn execute(a: Args) -> Result<()> {
         milank::io::provenance::CASE_COPY,
         st.sweep.base_text.as_bytes(),
     )?;
+    // A figure never fails a finished sweep: its points are written and complete.
     if !a.no_plots && st.shard.count == 1 {
-        write_figures(&dir, &st.sweep, &st.measure, &st.base_sys)?;
+        if let Err(e) = write_figures(&dir, &st.sweep, &st.measure, &st.base_sys) {
+            eprintln!("warning: the sweep is complete, but its figures were not drawn: {e}");
+        }
     }
     if !a.quiet {
         let per = if times.is_empty() {
@@ -242,10 +258,7 @@ fn write_figures(
 ) -> Result<()> {
     use milank_report::sweep::{sweep_figures, Plotted};
     let path = dir.path().join(milank::io::sweep_output::POINTS);
-    let text = std::fs::read_to_string(&path).map_err(|e| Error::Io {
-        path: path.clone(),
-        source: e,
-    })?;
+    let text = milank::io::read_text(&path, "points.csv", milank::io::MAX_TABLE_BYTES)?;
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
     let rows: Vec<Vec<&str>> = lines.map(|l| split_csv(l)).collect();
@@ -360,16 +373,35 @@ fn at_points(n: usize, of: usize) -> String {
     }
 }
 
-/// Reads and checks every point's case before anything runs; returns the distinct warnings
+/// Points above which the check of every point shows its own progress bar (about 0.1 ms a
+/// point and core: 1e6 points take about a minute on 2 cores).
+const CHECK_BAR_POINTS: usize = 20_000;
+
+/// Reads and checks every point's case before anything runs (with a progress bar on a
+/// terminal for more than [`CHECK_BAR_POINTS`] points); returns the distinct warnings
 /// (first instance of each kind, with the number of points that have one).
 fn check_points(
     sweep: &SweepFile,
     measure: &Measure,
     points: &[usize],
+    quiet: bool,
 ) -> Result<Vec<(Warning, usize)>> {
+    let bar = if quiet || points.len() <= CHECK_BAR_POINTS {
+        indicatif::ProgressBar::hidden()
+    } else {
+        let b = indicatif::ProgressBar::new(points.len() as u64);
+        b.set_style(
+            indicatif::ProgressStyle::with_template(
+                "checking every point's case before the first runs: {bar:40} {pos}/{len}, ETA {eta}",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        b
+    };
     let per_point: Vec<Result<Vec<Warning>>> = points
         .par_iter()
         .map(|&i| {
+            bar.inc(1);
             let case = sweep.point_case(i)?;
             let sys = case.prepare()?;
             sys.spin_body(&sweep.body)?;
@@ -382,6 +414,7 @@ fn check_points(
             Ok(w)
         })
         .collect();
+    bar.finish_and_clear();
     let mut kinds: Vec<(Warning, usize)> = Vec::new();
     for w in per_point {
         let mut seen: Vec<std::mem::Discriminant<Warning>> = Vec::new();

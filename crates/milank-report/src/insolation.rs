@@ -111,5 +111,14 @@ pub fn field_heatmap(f: &Field) -> Heatmap {
 
 /// The figure: SVG and its PNG.
 pub fn render(f: &Field) -> Result<Rendered> {
+    let (nt, nl) = (f.times_yr.len(), f.latitudes_deg.len());
+    let shaped = f.values.len() == nt && f.values.iter().all(|r| r.len() == nl);
+    if nt == 0 || nl == 0 || !shaped {
+        return Err(milank::Error::Argument(format!(
+            "insolation figure: {nt} times x {nl} latitudes with {} rows of values: nothing \
+             to draw, or values of another shape",
+            f.values.len()
+        )));
+    }
     field_heatmap(f).render()
 }

@@ -311,3 +311,18 @@ impl Error {
 
 /// Result alias of the library.
 pub type Result<T> = std::result::Result<T, Error>;
+
+/// A number as milank writes it, in CSV files and in messages: the shortest decimal that
+/// reads back to the same `f64`, with an exponent outside [1e-4, 1e15) (so `1e300` is not
+/// printed as 301 digits), and `0` for negative zero.
+pub fn fmt_number(x: f64) -> String {
+    if x == 0.0 {
+        return "0".into();
+    }
+    // Rust's Display for f64 is the shortest representation that round-trips.
+    if (1e-4..1e15).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}

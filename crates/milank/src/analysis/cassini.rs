@@ -392,6 +392,32 @@ pub struct CassiniRow {
     pub approx_theta_rad: Option<[Option<f64>; 4]>,
 }
 
+/// Every rotation period of a grid through the spin model's one check
+/// ([`crate::spin::SpinParams::check_rotation`]: break-up, gyroscopic limit) with body `j`'s
+/// spin settings at its initial orbit, before any orbit is integrated; an error's key is
+/// `periods_days`.
+pub(crate) fn check_grid_periods(
+    sys: &crate::system::System,
+    j: usize,
+    periods_days: &[f64],
+) -> Result<()> {
+    let (base, _) = crate::simulate::spin_params(sys, j)?;
+    let b = &sys.bodies[j];
+    for &p in periods_days {
+        let mut par = base;
+        par.physics = par.physics.with_rot_period(p);
+        par.check_rotation(&b.name, b.elements.a_au, b.elements.e)
+            .map_err(|e| match e {
+                Error::Invalid { message, .. } => Error::Invalid {
+                    key: "periods_days".into(),
+                    message,
+                },
+                other => other,
+            })?;
+    }
+    Ok(())
+}
+
 /// The Cassini states of spin body `name` of `sys` for each inclination mode of its
 /// Laplace-Lagrange solution with s != 0 (seed paper Sect. 2.3), at each rotation period
 /// (days; the body's forced precession, if any, dropped: the natural rate of each period).
@@ -404,6 +430,7 @@ pub fn cassini_table(
     approx: bool,
 ) -> Result<Vec<CassiniRow>> {
     let j = sys.spin_body(name)?;
+    check_grid_periods(sys, j, periods_days)?;
     let (base, _) = crate::simulate::spin_params(sys, j)?;
     let ll = crate::orbit::ll2::LaplaceLagrange::from_system(sys)?;
     let el = &sys.bodies[j].elements;
@@ -417,6 +444,8 @@ pub fn cassini_table(
     };
     let mut rows = Vec::with_capacity(periods_days.len() * modes.len());
     for &p in periods_days {
+        // A long table stops when asked (Ctrl-C in the CLI or in Python).
+        crate::interrupt::check(0.0)?;
         let mut par = base;
         par.physics = par.physics.with_rot_period(p).natural();
         let alpha = par.precession_constant_rad_yr(el.a_au, el.e);

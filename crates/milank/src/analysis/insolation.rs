@@ -33,6 +33,8 @@
 
 use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
+use crate::error::{fmt_number, Error, Result};
+
 pub use crate::constants::SOLAR_CONSTANT_W_M2;
 
 /// The orbit and spin that set a planet's insolation at one time.
@@ -72,17 +74,43 @@ impl Geometry {
 
     /// The geometry at each row of a body's table columns: e, varpi (deg), obliquity (deg)
     /// and psi (deg); the perihelion from the moving equinox is varpi + psi.
+    ///
+    /// A row outside the domain of the formulas (e outside [0, 1), an obliquity outside
+    /// [0, 180] deg, an angle that is not finite) is an [`Error::Invalid`] naming the row
+    /// (1-based, after the header) and the column: a table edited or damaged by hand never
+    /// gives silent garbage.
     pub fn of_columns(
         e: &[f64],
         varpi_deg: &[f64],
         obliquity_deg: &[f64],
         psi_deg: &[f64],
-    ) -> Vec<Geometry> {
+    ) -> Result<Vec<Geometry>> {
+        let bad = |k: usize, col: &str, why: &str, x: f64| Error::Invalid {
+            key: format!("row {} column {col}", k + 1),
+            message: format!("{why} (got {})", crate::error::fmt_number(x)),
+        };
         (0..e.len())
-            .map(|k| Geometry {
-                e: e[k],
-                obliquity_rad: obliquity_deg[k].to_radians(),
-                varpi_rad: (varpi_deg[k] + psi_deg[k]).to_radians(),
+            .map(|k| {
+                if !(0.0..1.0).contains(&e[k]) {
+                    return Err(bad(k, "e", "the eccentricity must lie in [0, 1)", e[k]));
+                }
+                if !(0.0..=180.0).contains(&obliquity_deg[k]) {
+                    let why = "the obliquity must lie in [0, 180] deg";
+                    return Err(bad(k, "obliquity_deg", why, obliquity_deg[k]));
+                }
+                for (col, x) in [
+                    ("varpi_deg", varpi_deg[k]),
+                    ("precession_angle_deg", psi_deg[k]),
+                ] {
+                    if !x.is_finite() {
+                        return Err(bad(k, col, "an angle must be finite", x));
+                    }
+                }
+                Ok(Geometry {
+                    e: e[k],
+                    obliquity_rad: obliquity_deg[k].to_radians(),
+                    varpi_rad: (varpi_deg[k] + psi_deg[k]).to_radians(),
+                })
             })
             .collect()
     }
@@ -496,6 +524,37 @@ impl QuantityName {
         threshold_w_m2: f64,
         year_s: f64,
     ) -> crate::error::Result<Quantity> {
+        let finite = |key: &str, x: f64| {
+            if x.is_finite() {
+                Ok(())
+            } else {
+                Err(Error::Invalid {
+                    key: key.into(),
+                    message: format!("must be a finite number (got {x})"),
+                })
+            }
+        };
+        if let Some(l) = solar_longitude_deg {
+            finite("solar_longitude_deg", l)?;
+        }
+        if let Some(d) = day {
+            finite("day", d)?;
+        }
+        if matches!(self, QuantityName::SummerEnergy) {
+            finite("threshold_w_m2", threshold_w_m2)?;
+            if threshold_w_m2 < 0.0 {
+                return Err(Error::Invalid {
+                    key: "threshold_w_m2".into(),
+                    message: format!("must be >= 0 W/m^2 (got {threshold_w_m2})"),
+                });
+            }
+        }
+        if !(year_s.is_finite() && year_s > 0.0) {
+            return Err(Error::Invalid {
+                key: "year_s".into(),
+                message: format!("the year must be finite and > 0 s (got {year_s})"),
+            });
+        }
         Ok(match self {
             QuantityName::Daily => match (solar_longitude_deg, day) {
                 (Some(l), None) => Quantity::DailyAtLongitude(l.to_radians()),
@@ -553,6 +612,75 @@ pub fn evaluate(q: Quantity, s_w_m2: f64, g: &Geometry, lat_rad: f64) -> (f64, O
             None,
         ),
     }
+}
+
+/// Most values one insolation field may hold (times x latitudes): 2e7, about 0.5 GB in
+/// memory and 0.8 GB of CSV (a 1e5-row run at 181 latitudes is 1.8e7).
+pub const MAX_FIELD_VALUES: usize = 20_000_000;
+
+/// Checks the inputs of [`field`] and its figure before any work: at least one time; one or
+/// more latitudes in [-90, 90] deg, strictly increasing or decreasing (the figure's axis); a
+/// flux per time; every semi-major axis and flux finite and > 0; and at most
+/// [`MAX_FIELD_VALUES`] values.
+pub fn check_field(a_au: &[f64], fluxes_w_m2: &[f64], latitudes_deg: &[f64]) -> Result<()> {
+    let invalid = |key: String, message: String| Err(Error::Invalid { key, message });
+    let n_latitudes = latitudes_deg.len();
+    if a_au.is_empty() {
+        return invalid(
+            "rows".into(),
+            "the table has no rows (an N-body run that stopped during its backward \
+             padding writes none): there is no history to compute the insolation of"
+                .into(),
+        );
+    }
+    if n_latitudes == 0 {
+        return invalid("latitudes".into(), "no latitudes: give at least one".into());
+    }
+    if let Some(l) = latitudes_deg.iter().find(|l| !(-90.0..=90.0).contains(*l)) {
+        let m = format!(
+            "{} deg: latitudes must lie in [-90, 90] deg",
+            fmt_number(*l)
+        );
+        return invalid("latitudes".into(), m);
+    }
+    let rising = latitudes_deg.windows(2).all(|w| w[1] > w[0]);
+    let falling = latitudes_deg.windows(2).all(|w| w[1] < w[0]);
+    if !(rising || falling) {
+        let m = "latitudes must be strictly increasing or decreasing (no repeats)".to_string();
+        return invalid("latitudes".into(), m);
+    }
+    if fluxes_w_m2.len() != a_au.len() {
+        let m = format!("{} fluxes for {} times", fluxes_w_m2.len(), a_au.len());
+        return invalid("flux_w_m2".into(), m);
+    }
+    for (k, (&a, &f)) in a_au.iter().zip(fluxes_w_m2).enumerate() {
+        if !(a.is_finite() && a > 0.0) {
+            let m = format!(
+                "a semi-major axis must be finite and > 0 (got {})",
+                fmt_number(a)
+            );
+            return invalid(format!("row {} column a_au", k + 1), m);
+        }
+        if !(f.is_finite() && f > 0.0) {
+            let m = format!(
+                "the stellar flux must be finite and > 0 (got {})",
+                fmt_number(f)
+            );
+            return invalid(format!("row {} flux_w_m2", k + 1), m);
+        }
+    }
+    let n = a_au.len().saturating_mul(n_latitudes);
+    if n > MAX_FIELD_VALUES {
+        return invalid(
+            "latitudes".into(),
+            format!(
+                "{} times x {n_latitudes} latitudes is {n} values, more than {MAX_FIELD_VALUES}: \
+                 use fewer latitudes or a run with a longer output cadence",
+                a_au.len()
+            ),
+        );
+    }
+    Ok(())
 }
 
 /// The quantity over a history: `geometries[t]` with stellar flux `fluxes_w_m2[t]` at the

@@ -126,6 +126,7 @@ pub fn obliquity_map(
     let start = std::time::Instant::now();
     let j = sys.spin_body(name)?;
     check_grid(grid)?;
+    crate::analysis::cassini::check_grid_periods(sys, j, &grid.rot_periods_days)?;
     if settings.model == Model::Nbody {
         return Err(argument(
             "map: the orbit model must be ll2 or rd4 (an N-body map is one N-body `run` per \

@@ -33,8 +33,9 @@ pub(crate) fn parse_insolation(ctx: &Ctx, it: &toml::Table) -> Result<Request> {
             "missing: quantity = \"daily\" needs the true solar longitude (deg)",
         ));
     }
-    // The body's own year (summer energy) is set by the run.
-    let quantity = name.quantity(lon, None, threshold, f64::NAN)?;
+    // The year is each body's, set when the run computes the field (app/run.rs): 1 s stands
+    // in for it here.
+    let quantity = name.quantity(lon, None, threshold, 1.0)?;
     let latitudes_deg = match t.get("latitudes_deg") {
         None => (0..181).map(|i| -90.0 + i as f64).collect(),
         Some(v) => {

@@ -56,6 +56,9 @@ pub struct Case {
     pub insolation: Option<crate::analysis::insolation::Request>,
     /// `[vplanet]`: VPLanet's output layout (`run --format vplanet`).
     pub vplanet: Option<crate::io::vplanet_forward::ForwardLayout>,
+    /// The `(key, value)` pairs set on top of the file ([`Case::from_file_with_sets`]), in
+    /// order; `summary.json` records them (`provenance.sets`).
+    pub sets: Vec<(String, String)>,
 }
 
 /// Parses TOML text; a syntax error names the file, line and column.
@@ -65,6 +68,21 @@ pub(crate) fn parse_toml(text: &str, path: &Path) -> Result<toml::Table> {
         // The parser's own message: line, column and a caret under the error.
         message: e.to_string().trim_end().to_string(),
     })
+}
+
+/// A reader's error about a key that a `--set` gave is the `--set`'s, not the file's: the
+/// reader names `body "f".spin.obliquity_deg` where the set says `body.f.spin.obliquity_deg`.
+fn blame_set(e: Error, sets: &[(String, String)]) -> Error {
+    match e {
+        Error::Config { file, key, message } => {
+            let dotted = key.replace(" \"", ".").replace('"', "");
+            match sets.iter().rev().find(|(k, _)| *k == dotted) {
+                Some((k, v)) => Error::Usage(format!("--set {k}={v}: {message}")),
+                None => Error::Config { file, key, message },
+            }
+        }
+        other => other,
+    }
 }
 
 /// The top-level keys of a case.
@@ -102,7 +120,9 @@ impl Case {
             keys::apply(&mut root, k, value, false)
                 .map_err(|m| Error::Usage(format!("--set {k}={v}: {m}")))?;
         }
-        Case::from_table(&root, path, overrides)
+        let mut case = Case::from_table(&root, path, overrides).map_err(|e| blame_set(e, sets))?;
+        case.sets = sets.to_vec();
+        Ok(case)
     }
 
     /// Parses case text; `path` is used for messages and to resolve a `[states] file`.
@@ -217,6 +237,7 @@ impl Case {
             compare,
             insolation,
             vplanet,
+            sets: Vec::new(),
         })
     }
 
@@ -301,8 +322,9 @@ impl Case {
             "case_sha256": file_sha256(&self.path),
             "command_line": std::env::args().collect::<Vec<_>>(),
             "copied_case": CASE_COPY,
-            "note": "the copied case is the file as given; --set values on the command line \
-                     were applied on top of it",
+            "sets": self.sets.iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>(),
+            "note": "the copied case is the file as given; the `sets` (--set KEY=VALUE) were \
+                     applied on top of it",
         })
     }
 

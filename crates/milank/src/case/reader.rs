@@ -205,46 +205,4 @@ pub(crate) fn near(a: &str, b: &str) -> bool {
     la == lb || edit_distance(&la, &lb) <= max
 }
 
-/// Largest case file read, bytes.
-pub const MAX_CASE_BYTES: u64 = 1 << 20;
-/// Largest state-vector CSV read, bytes.
-pub const MAX_CSV_BYTES: u64 = 64 << 20;
-
-/// Reads a text file of at most `max_bytes`: a missing file, a file too large (or endless,
-/// such as /dev/zero) and text that is not UTF-8 are input errors naming the file.
-pub(crate) fn read_text(path: &Path, what: &str, max_bytes: u64) -> Result<String> {
-    use std::io::Read;
-    let bad = |m: String| Error::Parse {
-        file: path.to_path_buf(),
-        message: m,
-    };
-    let f = std::fs::File::open(path).map_err(|e| match e.kind() {
-        std::io::ErrorKind::NotFound => bad(format!("no such {what}")),
-        _ => Error::Io {
-            path: path.to_path_buf(),
-            source: e,
-        },
-    })?;
-    if f.metadata().is_ok_and(|m| m.is_dir()) {
-        return Err(bad(format!("is a directory, not a {what}")));
-    }
-    let mut bytes = Vec::new();
-    f.take(max_bytes + 1)
-        .read_to_end(&mut bytes)
-        .map_err(|e| Error::Io {
-            path: path.to_path_buf(),
-            source: e,
-        })?;
-    if bytes.len() as u64 > max_bytes {
-        return Err(bad(format!(
-            "larger than {} MiB: not a {what}",
-            max_bytes >> 20
-        )));
-    }
-    String::from_utf8(bytes).map_err(|e| {
-        bad(format!(
-            "not UTF-8 text (invalid byte at offset {})",
-            e.utf8_error().valid_up_to()
-        ))
-    })
-}
+pub(crate) use crate::io::{read_text, MAX_CASE_BYTES, MAX_CSV_BYTES};

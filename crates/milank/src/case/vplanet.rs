@@ -184,10 +184,7 @@ const NOT_DISTROT_BODY_INERT: &[&str] = &[
 
 impl InFile {
     fn read(path: &Path) -> Result<InFile> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
-            path: path.to_path_buf(),
-            source: e,
-        })?;
+        let text = crate::io::read_text(path, "VPLanet input file", crate::io::MAX_CASE_BYTES)?;
         let mut opts: Vec<Opt> = Vec::new();
         let mut continuing = false;
         for (i, raw) in text.lines().enumerate() {
@@ -792,6 +789,27 @@ pub fn import(vpl_in: &Path, drop_unsupported: bool) -> Result<Import> {
         let f = InFile::read(&dir.join(fname))?;
         let u = Units::read(&f, units)?;
         let b = read_body(&f, &u, &mut run, &mut unsupported)?;
+        // Each body once, by file and by name (ignoring case, as the case reader does: the
+        // names become file names).
+        if let Some((other, other_file)) = names
+            .iter()
+            .find(|(n, file)| file == fname || n.eq_ignore_ascii_case(&b.name))
+        {
+            let message = if other_file == fname {
+                format!("{fname} is listed twice")
+            } else {
+                format!(
+                    "{fname} names its body \"{}\", as {other_file} does (\"{other}\"): every \
+                     body needs its own name (compared ignoring case)",
+                    b.name
+                )
+            };
+            return Err(Error::Config {
+                file: vpl_in.to_path_buf(),
+                key: "saBodyFiles".into(),
+                message,
+            });
+        }
         names.push((b.name.clone(), fname.clone()));
         bodies.push(b);
         body_files.push(f);

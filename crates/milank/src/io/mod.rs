@@ -19,26 +19,63 @@ pub mod run_table;
 pub mod sweep_output;
 pub mod vplanet_forward;
 
+use std::path::Path;
+
+use crate::error::Result;
+
 pub use output_dir::{is_milank_dir, remove_live_temporaries, OutputDir, Replace, MARKER};
+
+/// Largest case file read (case, sweep file, VPLanet input file), bytes.
+pub const MAX_CASE_BYTES: u64 = 1 << 20;
+/// Largest state-vector CSV read, bytes.
+pub const MAX_CSV_BYTES: u64 = 64 << 20;
+/// Largest run table (`DIR/<body>.csv`), sweep journal or shard `points.csv` read back,
+/// bytes: read whole into memory, so bounded well below the machine (24 GiB).
+pub const MAX_TABLE_BYTES: u64 = 1 << 30;
+/// Largest `summary.json` read back, bytes.
+pub const MAX_SUMMARY_BYTES: u64 = 64 << 20;
+
+/// Reads a text file of at most `max_bytes`: a missing file, a file too large (or endless,
+/// such as /dev/zero) and text that is not UTF-8 are input errors naming the file.
+pub fn read_text(path: &Path, what: &str, max_bytes: u64) -> Result<String> {
+    use crate::error::Error;
+    use std::io::Read;
+    let bad = |m: String| Error::Parse {
+        file: path.to_path_buf(),
+        message: m,
+    };
+    let f = std::fs::File::open(path).map_err(|e| match e.kind() {
+        std::io::ErrorKind::NotFound => bad(format!("no such {what}")),
+        _ => Error::Io {
+            path: path.to_path_buf(),
+            source: e,
+        },
+    })?;
+    if f.metadata().is_ok_and(|m| m.is_dir()) {
+        return Err(bad(format!("is a directory, not a {what}")));
+    }
+    let mut bytes = Vec::new();
+    f.take(max_bytes + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| Error::Io {
+            path: path.to_path_buf(),
+            source: e,
+        })?;
+    if bytes.len() as u64 > max_bytes {
+        return Err(bad(format!(
+            "larger than {} MiB: not a {what}",
+            max_bytes >> 20
+        )));
+    }
+    String::from_utf8(bytes).map_err(|e| {
+        bad(format!(
+            "not UTF-8 text (invalid byte at offset {})",
+            e.utf8_error().valid_up_to()
+        ))
+    })
+}
 
 /// Formats a float for CSV output: shortest round-trip representation.
 pub fn fmt_f64(x: f64) -> String {
-    let mut b = ryu_like(x);
-    if b == "-0" {
-        b = "0".into();
-    }
-    b
-}
-
-fn ryu_like(x: f64) -> String {
-    // Rust's Display for f64 is the shortest representation that round-trips.
-    if x == 0.0 {
-        return "0".into();
-    }
-    let a = x.abs();
-    if (1e-4..1e15).contains(&a) {
-        format!("{x}")
-    } else {
-        format!("{x:e}")
-    }
+    crate::error::fmt_number(x)
 }

@@ -8,9 +8,9 @@ use serde_json::{json, Map, Value};
 use super::fmt_f64;
 use crate::constants::{ARCSEC_PER_RAD, DEG_PER_RAD};
 use crate::elements::wrap_pi;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::simulate::{BodySeries, RunResult};
-use crate::system::System;
+use crate::system::{Illumination, System};
 
 fn minmax(it: impl Iterator<Item = f64>) -> (f64, f64) {
     it.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
@@ -44,14 +44,67 @@ pub fn derived_json(sys: &System, res: &RunResult) -> Result<serde_json::Value> 
             }),
         );
     }
+    let illumination: serde_json::Map<String, Value> = (0..sys.bodies.len())
+        .map(|j| (sys.bodies[j].name.clone(), json!(sys.illumination(j))))
+        .collect();
     let s = &res.settings;
     Ok(serde_json::json!({
         "spins": spins,
+        "illumination": illumination,
         "tolerance": s.tolerance,
         "plane": match s.plane { crate::system::Plane::Invariable => "invariable", crate::system::Plane::Input => "input" },
         "nbody_dt_days": res.nbody.as_ref().map(|d| d.dt_days),
         "nbody_filter_years": res.nbody.as_ref().map(|d| d.filter_years),
     }))
+}
+
+/// Body `body`'s [`Illumination`] as its run recorded it (`derived.illumination` of
+/// `DIR/summary.json`, at most [`super::MAX_SUMMARY_BYTES`]): the run directory alone gives
+/// the flux and year, whatever happened to the case file since, with the run's `--set`
+/// values applied.
+pub fn read_illumination(dir: &Path, body: &str) -> Result<Illumination> {
+    let path = dir.join("summary.json");
+    let text = super::read_text(&path, "run summary", super::MAX_SUMMARY_BYTES)?;
+    let bad = |message: String| Error::Parse {
+        file: path.clone(),
+        message,
+    };
+    let v: Value = serde_json::from_str(&text).map_err(|e| bad(format!("not JSON: {e}")))?;
+    illumination_of(&v, body).map_err(bad)
+}
+
+/// Body `body`'s [`Illumination`] from a run's summary (the value of its `summary.json`, or
+/// the Python package's `Result.summary`), checked: a0_au and year_s finite and > 0, the
+/// flux finite and > 0 or null.
+pub fn illumination_of(summary: &Value, body: &str) -> std::result::Result<Illumination, String> {
+    let all = summary["derived"]["illumination"]
+        .as_object()
+        .ok_or_else(|| {
+            "no `derived.illumination` (written by an older milank, or not by `milank run`): run \
+         the case again"
+                .to_string()
+        })?;
+    let one = all.get(body).ok_or_else(|| {
+        let names: Vec<&str> = all.keys().map(String::as_str).collect();
+        format!(
+            "no body `{body}` in `derived.illumination` (the run has {})",
+            names.join(", ")
+        )
+    })?;
+    let il: Illumination = serde_json::from_value(one.clone())
+        .map_err(|e| format!("`derived.illumination.{body}`: {e}"))?;
+    let plausible = il.a0_au.is_finite()
+        && il.a0_au > 0.0
+        && il.year_s.is_finite()
+        && il.year_s > 0.0
+        && il.flux_w_m2_at_a0.is_none_or(|f| f.is_finite() && f > 0.0);
+    if !plausible {
+        return Err(format!(
+            "`derived.illumination.{body}`: a0_au and year_s must be finite and > 0, \
+             flux_w_m2_at_a0 finite and > 0 or null (got {il:?})"
+        ));
+    }
+    Ok(il)
 }
 
 /// Builds `summary.json` without its `provenance` and `derived` (a case adds them:

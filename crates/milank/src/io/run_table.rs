@@ -13,13 +13,10 @@ pub struct RunTable {
 }
 
 impl RunTable {
-    /// Reads `DIR/<body>.csv`.
+    /// Reads `DIR/<body>.csv` (at most [`super::MAX_TABLE_BYTES`]).
     pub fn read(dir: &Path, body: &str) -> Result<RunTable> {
         let path = dir.join(format!("{body}.csv"));
-        let text = std::fs::read_to_string(&path).map_err(|e| Error::Io {
-            path: path.clone(),
-            source: e,
-        })?;
+        let text = super::read_text(&path, "run table", super::MAX_TABLE_BYTES)?;
         let mut lines = text.lines();
         let header: Vec<String> = lines
             .next()

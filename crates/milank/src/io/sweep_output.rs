@@ -294,37 +294,58 @@ fn read_journal(
 ) -> Result<BTreeMap<usize, String>> {
     let mut text = String::new();
     f.seek(SeekFrom::Start(0)).map_err(|e| io_err(path, e))?;
-    f.read_to_string(&mut text).map_err(|e| io_err(path, e))?;
+    let max = super::MAX_TABLE_BYTES;
+    (&mut *f)
+        .take(max + 1)
+        .read_to_string(&mut text)
+        .map_err(|e| io_err(path, e))?;
+    if text.len() as u64 > max {
+        return Err(Error::Usage(format!(
+            "{}: larger than {} MiB, more than a sweep journal can be; remove the directory \
+             to start over",
+            path.display(),
+            max >> 20
+        )));
+    }
     let complete = text.rfind('\n').map_or(0, |k| k + 1);
     if complete < text.len() {
         f.set_len(complete as u64).map_err(|e| io_err(path, e))?;
     }
-    let n_fields = identity.header.split(',').count();
     let mut rows = BTreeMap::new();
     for (lineno, line) in text[..complete].lines().enumerate() {
-        let bad = |m: &str| {
+        add_row(&mut rows, line, identity).map_err(|m| {
             Error::Usage(format!(
                 "{}: line {}: {m}; remove the directory to start over",
                 path.display(),
                 lineno + 1
             ))
-        };
-        let idx: usize = line
-            .split(',')
-            .next()
-            .and_then(|s| s.parse().ok())
-            .ok_or_else(|| bad("no point index"))?;
-        if idx >= identity.n_points || !identity.shard.contains(idx) {
-            return Err(bad("a point that is not in this sweep or shard"));
-        }
-        if csv_fields(line) != n_fields {
-            return Err(bad("a row with the wrong number of fields"));
-        }
-        if rows.insert(idx, line.to_string()).is_some() {
-            return Err(bad("a point listed twice"));
-        }
+        })?;
     }
     Ok(rows)
+}
+
+/// Adds one row of a journal or a shard's `points.csv` to `rows` by its point index,
+/// checked: an index of this sweep and shard, listed once, with as many fields as the header.
+fn add_row(
+    rows: &mut BTreeMap<usize, String>,
+    line: &str,
+    identity: &SweepIdentity,
+) -> std::result::Result<(), &'static str> {
+    let idx: usize = line
+        .split(',')
+        .next()
+        .and_then(|s| s.parse().ok())
+        .ok_or("no point index")?;
+    if idx >= identity.n_points || !identity.shard.contains(idx) {
+        return Err("a point that is not in this sweep or shard");
+    }
+    if csv_fields(line) != identity.header.split(',').count() {
+        return Err("a row with the wrong number of fields");
+    }
+    if rows.insert(idx, line.to_string()).is_some() {
+        return Err("a point listed twice");
+    }
+    Ok(())
 }
 
 /// Number of fields of a CSV line (quotes respected).
@@ -339,6 +360,64 @@ fn csv_fields(line: &str) -> usize {
         }
     }
     n
+}
+
+/// Adds the rows of shard directory `dir`'s `points.csv` (at most
+/// [`super::MAX_TABLE_BYTES`]) to `rows`, checked: the sweep's header, a file that ends
+/// with its last row's newline (not cut short), and every point of the shard exactly once,
+/// each row with the header's number of fields.
+fn shard_rows(dir: &Path, id: &SweepIdentity, rows: &mut BTreeMap<usize, String>) -> Result<()> {
+    let p = dir.join(POINTS);
+    if !p.exists() {
+        return Err(usage(
+            dir,
+            "has no points.csv: the shard has not finished (rerun it to resume)",
+        ));
+    }
+    let text = super::read_text(&p, "shard's points.csv", super::MAX_TABLE_BYTES)?;
+    let mut lines = text.lines();
+    if lines.next() != Some(id.header.as_str()) {
+        return Err(usage(
+            dir,
+            "points.csv has another header than .milank-sweep",
+        ));
+    }
+    if !text.ends_with('\n') {
+        return Err(usage(
+            dir,
+            "points.csv ends in the middle of a row (cut short): rerun the shard",
+        ));
+    }
+    let mut own = BTreeMap::new();
+    for (k, line) in lines.enumerate() {
+        add_row(&mut own, line, id)
+            .map_err(|m| usage(dir, format!("points.csv line {}: {m}", k + 2)))?;
+    }
+    let want = id.shard.points(id.n_points);
+    if own.len() != want.len() {
+        let missing: Vec<String> = want
+            .iter()
+            .filter(|i| !own.contains_key(i))
+            .take(5)
+            .map(|i| i.to_string())
+            .collect();
+        return Err(usage(
+            dir,
+            format!(
+                "points.csv has {} of the shard's {} points (missing: {}{})",
+                own.len(),
+                want.len(),
+                missing.join(", "),
+                if want.len() - own.len() > 5 {
+                    ", ..."
+                } else {
+                    ""
+                }
+            ),
+        ));
+    }
+    rows.append(&mut own);
+    Ok(())
 }
 
 /// The shards of one sweep, checked and joined: the identity of the whole sweep and its
@@ -402,39 +481,7 @@ pub fn merge(dirs: &[PathBuf]) -> Result<Merged> {
     }
     let mut rows: BTreeMap<usize, String> = BTreeMap::new();
     for (dir, id) in by_shard.values() {
-        let p = dir.join(POINTS);
-        let text = fs::read_to_string(&p).map_err(|e| match e.kind() {
-            std::io::ErrorKind::NotFound => usage(
-                dir,
-                "has no points.csv: the shard has not finished (rerun it to resume)",
-            ),
-            _ => io_err(&p, e),
-        })?;
-        let mut lines = text.lines();
-        if lines.next() != Some(first.header.as_str()) {
-            return Err(usage(
-                dir,
-                "points.csv has another header than .milank-sweep",
-            ));
-        }
-        let mut n = 0;
-        for line in lines {
-            let idx: usize = line
-                .split(',')
-                .next()
-                .and_then(|s| s.parse().ok())
-                .filter(|i| id.shard.contains(*i) && *i < id.n_points)
-                .ok_or_else(|| usage(dir, "points.csv has a row of another shard"))?;
-            rows.insert(idx, line.to_string());
-            n += 1;
-        }
-        let want = id.shard.points(id.n_points).len();
-        if n != want {
-            return Err(usage(
-                dir,
-                format!("points.csv has {n} of the shard's {want} points"),
-            ));
-        }
+        shard_rows(dir, id, &mut rows)?;
     }
     let mut points_csv = String::new();
     points_csv.push_str(&first.header);

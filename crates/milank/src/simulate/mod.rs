@@ -278,6 +278,7 @@ pub fn spin_params(sys: &System, j: usize) -> Result<(SpinParams, SpinState)> {
         obliquity0_rad: s.obliquity,
         gr: b.gr,
     };
+    p.check_rotation(&b.name, b.elements.a_au, b.elements.e)?;
     Ok((p, SpinState::from_angles(s.obliquity, s.psi)))
 }
 
@@ -298,6 +299,12 @@ pub fn run_with_progress(
 ) -> Result<RunResult> {
     // Settings built in code get the checks the case reader applies as it reads.
     settings.validate()?;
+    // Every spin's checks before the orbits run (an N-body orbit may take hours).
+    for j in 0..sys.bodies.len() {
+        if sys.bodies[j].spin.is_some() {
+            spin_params(sys, j)?;
+        }
+    }
     let start = Instant::now();
     let mut source = match OrbitSource::new(sys, settings, Reuse::Once, &mut *progress) {
         Ok(s) => s,

@@ -8,6 +8,12 @@ use crate::orbit::OrbitSample;
 use crate::system::SpinPhysics;
 use std::f64::consts::TAU;
 
+/// Largest precession constant over rotation rate (alpha / nu) the spin model accepts
+/// ([`SpinParams::check_rotation`]): 1e-2, five orders of magnitude above Earth's 1e-7, so
+/// that every planet the seed paper and La2004 consider passes and only rotation slow
+/// enough to break the gyroscopic averaging is refused.
+pub const MAX_ALPHA_OVER_SPIN: f64 = 1e-2;
+
 /// Physical parameters of a spinning planet and its star.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SpinParams {
@@ -64,6 +70,50 @@ impl SpinParams {
                     e0,
                 ));
             }
+        }
+        Ok(())
+    }
+
+    /// The one check of a rotation period, made by every command before it integrates or
+    /// tabulates a spin (`run`, `sweep`, `compare`, `map`, `cassini`, Python), with `body`
+    /// naming it in the error:
+    /// - not faster than break-up ([`crate::system::breakup_period_days`]): no rigid planet
+    ///   spins that fast, and the hydrostatic J2 grows without bound;
+    /// - a precession constant alpha at (`a_au`, `e`) at most [`MAX_ALPHA_OVER_SPIN`] of
+    ///   the rotation rate: DISTROT's equations (seed paper Eqs. 12-15) average the torque
+    ///   over the rotation, valid only while the axis precesses far more slowly than the
+    ///   planet turns (the gyroscopic approximation; Earth: alpha / nu ~ 1e-7). Slower
+    ///   rotation is outside the model, and the floored J2 makes alpha grow as the period
+    ///   (1e12 days would need ~1e11 integration steps).
+    pub fn check_rotation(&self, body: &str, a_au: f64, e: f64) -> Result<()> {
+        let p = self.physics.rot_period_days;
+        let shown = crate::error::fmt_number(p);
+        let key = format!("body \"{body}\".spin.rot_period_days");
+        let refuse = |message: String| {
+            Err(Error::Invalid {
+                key: key.clone(),
+                message,
+            })
+        };
+        if self.body_mass_msun > 0.0 {
+            let breakup = crate::system::breakup_period_days(self.body_mass_msun, self.radius_au);
+            if p < breakup {
+                return refuse(format!(
+                    "{shown} d is faster than break-up ({breakup:.4} d for this mass and radius): \
+                     no rigid planet spins that fast"
+                ));
+            }
+        }
+        let alpha_rad_day = self.precession_constant_rad_yr(a_au, e) / DAYS_PER_YEAR;
+        let ratio = alpha_rad_day / self.rotation_rate_rad_day();
+        if ratio.is_nan() || ratio > MAX_ALPHA_OVER_SPIN {
+            return refuse(format!(
+                "{shown} d is too slow for the spin model: its precession constant ({:.3e} \
+                 arcsec/yr) is {ratio:.1e} of the rotation rate, above {MAX_ALPHA_OVER_SPIN:e} \
+                 (DISTROT averages the torque over the rotation: the axis must precess far \
+                 more slowly than the planet turns)",
+                self.precession_constant_rad_yr(a_au, e) * crate::constants::ARCSEC_PER_RAD
+            ));
         }
         Ok(())
     }

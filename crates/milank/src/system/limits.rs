@@ -49,6 +49,7 @@ impl Limit {
     /// The message for a refused value.
     pub fn message(&self, x: f64) -> String {
         if x.is_finite() {
+            let x = crate::error::fmt_number(x);
             format!("{x} is out of range: allowed {}", self.allowed)
         } else {
             format!("{x} is not a finite number")
@@ -73,8 +74,9 @@ limit!(
     /// Body mass (in the unit of its key).
     MASS, "> 0", |x| x > 0.0);
 limit!(
-    /// Semi-major axis, au.
-    A_AU, "> 0 au", |x| x > 0.0);
+    /// Semi-major axis, au: at most 1e6 au (5 pc), beyond which the Galaxy's tide and
+    /// passing stars, not the star, rule the orbit (the Oort cloud reaches ~1e5 au).
+    A_AU, "(0, 1e6] au (farther, the Galactic tide rules the orbit)", |x| x > 0.0 && x <= 1e6);
 limit!(
     /// Eccentricity.
     E, "[0, 1)", |x| (0.0..1.0).contains(&x));
@@ -82,8 +84,9 @@ limit!(
     /// Inclination, deg.
     INC_DEG, "[0, 180] deg", |x| (0.0..=180.0).contains(&x));
 limit!(
-    /// Radius, Earth radii.
-    RADIUS_REARTH, "> 0 Earth radii", |x| x > 0.0);
+    /// Radius, Earth radii: at most 2200 (20 solar radii, a giant star's size; the largest
+    /// planets are about 25).
+    RADIUS_REARTH, "(0, 2200] Earth radii", |x| x > 0.0 && x <= 2200.0);
 limit!(
     /// Obliquity, deg.
     OBLIQUITY_DEG, "[0, 180] deg", |x| (0.0..=180.0).contains(&x));

@@ -242,6 +242,17 @@ pub struct SystemSpec {
     pub bodies: Vec<BodySpec>,
 }
 
+/// The break-up rotation period of a planet of `mass_msun` and radius `radius_au`, days:
+/// `2 pi sqrt(R^3 / (G m))`, where gravity at the equator no longer holds the surface
+/// (no rigid planet spins faster). The one definition used by the check of a case's spins at
+/// [`SystemSpec::check_plausible`] and by the spin model's check of every rotation period
+/// (`crate::spin::SpinParams::check_rotation`).
+pub fn breakup_period_days(mass_msun: f64, radius_au: f64) -> f64 {
+    std::f64::consts::TAU
+        * (radius_au.powi(3) / (G_AU3_MSUN_YR2 * mass_msun)).sqrt()
+        * crate::constants::DAYS_PER_YEAR
+}
+
 /// Checks a body name: 1-64 characters from A-Z a-z 0-9 - _ . +, not starting with '.'.
 /// `key` names it in the error.
 pub fn validate_name(key: &str, name: &str) -> Result<()> {
@@ -357,10 +368,25 @@ impl SystemSpec {
         }
         for i in 0..self.bodies.len() {
             for j in 0..i {
-                if self.bodies[i].name == self.bodies[j].name {
+                // Compared ignoring case: each name is a file name (`<name>.csv`), and
+                // `b.csv` and `B.csv` are one file on macOS's and Windows's file systems.
+                if self.bodies[i]
+                    .name
+                    .eq_ignore_ascii_case(&self.bodies[j].name)
+                {
+                    let message = if self.bodies[i].name == self.bodies[j].name {
+                        "two bodies have this name; names must be unique".to_string()
+                    } else {
+                        format!(
+                            "\"{}\" and \"{}\" differ only in case; names must be unique \
+                             ignoring case (each names an output file, and case-insensitive \
+                             file systems hold one file for both)",
+                            self.bodies[j].name, self.bodies[i].name
+                        )
+                    };
                     return Err(Error::Invalid {
                         key: format!("{}.name", self.bodies[i].key()),
-                        message: "two bodies have this name; names must be unique".into(),
+                        message,
                     });
                 }
             }
@@ -416,10 +442,7 @@ impl SystemSpec {
                 });
             }
             if let (Some(s), Some(r)) = (&b.spin, b.radius_rearth) {
-                let r_au = r * REARTH_AU;
-                let breakup_days = std::f64::consts::TAU
-                    * (r_au.powi(3) / (G_AU3_MSUN_YR2 * b.mass_msun)).sqrt()
-                    * crate::constants::DAYS_PER_YEAR;
+                let breakup_days = breakup_period_days(b.mass_msun, r * REARTH_AU);
                 if s.physics.rot_period_days < breakup_days {
                     return Err(Error::Invalid {
                         key: format!("{}.spin.rot_period_days", b.key()),
@@ -680,17 +703,58 @@ pub enum BodyLookup {
     NoSpin,
 }
 
+/// What the insolation of a body needs from its system: the stellar flux at its initial
+/// semi-major axis and the length of its year. A run records it in `summary.json`
+/// (`derived.illumination`), so that `milank insolation RUN_DIR` needs nothing outside the run
+/// directory ([`crate::io::run_output::read_illumination`]).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Illumination {
+    /// The initial semi-major axis, au.
+    pub a0_au: f64,
+    /// The stellar flux at `a0_au`, W/m^2 (None when neither the body's `flux_w_m2` nor the
+    /// star's luminosity is known).
+    pub flux_w_m2_at_a0: Option<f64>,
+    /// The body's orbital period at `a0_au` (two-body), in s.
+    pub year_s: f64,
+}
+
+impl Illumination {
+    /// The flux at semi-major axis `a_au`: the inverse-square law from `a0_au`.
+    pub fn flux_at_w_m2(&self, a_au: f64) -> Option<f64> {
+        self.flux_w_m2_at_a0
+            .map(|f| f * (self.a0_au / a_au).powi(2))
+    }
+}
+
 impl System {
     /// The stellar flux at body `i`'s semi-major axis `a_au`, W/m^2: its `flux_w_m2` (given
     /// at its initial a, scaled by (a0/a)^2), else the solar constant times the star's
     /// luminosity over a^2 (None when neither is known).
     pub fn flux_at_w_m2(&self, i: usize, a_au: f64) -> Option<f64> {
+        self.illumination(i).flux_at_w_m2(a_au)
+    }
+
+    /// Body `i`'s [`Illumination`]: flux at its initial semi-major axis (its `flux_w_m2`,
+    /// else the solar constant times the star's luminosity over a^2) and its year.
+    pub fn illumination(&self, i: usize) -> Illumination {
         let b = &self.bodies[i];
-        match (b.flux_w_m2, self.star_luminosity_lsun) {
-            (Some(f), _) => Some(f * (b.elements.a_au / a_au).powi(2)),
-            (None, Some(l)) => Some(crate::constants::SOLAR_CONSTANT_W_M2 * l / (a_au * a_au)),
+        let a0 = b.elements.a_au;
+        let flux = match (b.flux_w_m2, self.star_luminosity_lsun) {
+            (Some(f), _) => Some(f),
+            (None, Some(l)) => Some(crate::constants::SOLAR_CONSTANT_W_M2 * l / (a0 * a0)),
             _ => None,
+        };
+        Illumination {
+            a0_au: a0,
+            flux_w_m2_at_a0: flux,
+            year_s: self.period_s(i),
         }
+    }
+
+    /// Orbital period of body `i` about the star, s (two-body; [`System::period_yr`] in
+    /// seconds of the Julian year, [`crate::constants::DAYS_PER_YEAR`] days of 86400 s).
+    pub fn period_s(&self, i: usize) -> f64 {
+        self.period_yr(i) * crate::constants::DAYS_PER_YEAR * 86400.0
     }
 
     /// G (M* + m) of body `i`, au^3/yr^2.
