@@ -38,6 +38,7 @@ const CRATES: &[Krate] = &[
                 "warning",
                 "interrupt",
                 "grid",
+                "memory",
             ],
             &["system"],
             &["integrate"],

@@ -10,6 +10,7 @@
 //!   table, and every key the reader accepts is written there
 //!   ([`milank::case::case_tables`], the reader's own key lists); and the blocks read as
 //!   cases (the element case with the optional tables, and the state-vector case).
+//! - Resource bounds: every row of README.md's table names a constant and states its value.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -452,4 +453,95 @@ fn case_file_doc_blocks_read_as_cases() {
     let case = read_case(&text, &path);
     assert!(case.system.star_state.is_some());
     assert!(case.system.bodies.len() > 1);
+}
+
+/// A byte count as README.md writes it (`1 MiB`, `4 GiB`).
+fn bytes_text(b: f64) -> String {
+    let gib = b / 1024f64.powi(3);
+    if gib >= 1.0 {
+        format!("{gib} GiB")
+    } else {
+        format!("{} MiB", b / 1024f64.powi(2))
+    }
+}
+
+#[test]
+fn readme_states_every_resource_bound_with_its_value() {
+    // The table of README.md "Resource bounds": each row's bound is the constant it names.
+    use milank::system::limits;
+    let want: Vec<(&str, String)> = vec![
+        (
+            "io::MAX_CASE_BYTES",
+            bytes_text(milank::io::MAX_CASE_BYTES as f64),
+        ),
+        (
+            "io::MAX_CSV_BYTES",
+            bytes_text(milank::io::MAX_CSV_BYTES as f64),
+        ),
+        (
+            "io::MAX_TABLE_BYTES",
+            bytes_text(milank::io::MAX_TABLE_BYTES as f64),
+        ),
+        (
+            "io::MAX_SUMMARY_BYTES",
+            bytes_text(milank::io::MAX_SUMMARY_BYTES as f64),
+        ),
+        (
+            "simulate::MAX_OUTPUT_BYTES",
+            bytes_text(milank::simulate::MAX_OUTPUT_BYTES),
+        ),
+        (
+            "system::limits::MAX_OUTPUT_ROWS",
+            format!("{:e}", limits::MAX_OUTPUT_ROWS),
+        ),
+        ("system::MAX_BODIES", milank::system::MAX_BODIES.to_string()),
+        (
+            "system::limits::A_AU",
+            limits::A_AU.allowed.split(" (").next().unwrap().into(),
+        ),
+        (
+            "system::limits::RADIUS_REARTH",
+            limits::RADIUS_REARTH.allowed.into(),
+        ),
+        (
+            "spin::MAX_ALPHA_OVER_SPIN",
+            format!("{:e}", milank::spin::MAX_ALPHA_OVER_SPIN),
+        ),
+        ("grid::MAX_POINTS", milank::grid::MAX_POINTS.to_string()),
+        (
+            "analysis::sweep::MAX_POINTS",
+            milank::analysis::sweep::MAX_POINTS.to_string(),
+        ),
+        (
+            "analysis::insolation::MAX_FIELD_VALUES",
+            milank::analysis::insolation::MAX_FIELD_VALUES.to_string(),
+        ),
+        (
+            "milank_cli::app::sweep::MAX_THREADS_PER_CORE",
+            format!("{} per core", milank_cli::app::sweep::MAX_THREADS_PER_CORE),
+        ),
+    ];
+    let readme = read("README.md");
+    let section = readme
+        .split("## Resource bounds")
+        .nth(1)
+        .expect("README.md has a Resource bounds section");
+    let section = section.split("\n## ").next().unwrap();
+    let rows: Vec<Vec<&str>> = section
+        .lines()
+        .filter(|l| l.starts_with('|') && !l.starts_with("|---") && !l.starts_with("| What"))
+        .map(|l| l.trim_matches('|').split(" | ").map(str::trim).collect())
+        .collect();
+    for (name, value) in &want {
+        let row = rows
+            .iter()
+            .find(|r| r.get(2) == Some(&format!("`{name}`").as_str()))
+            .unwrap_or_else(|| panic!("README.md Resource bounds: no row for {name}"));
+        assert_eq!(row[1], value.as_str(), "README.md row of {name}");
+    }
+    assert_eq!(
+        rows.len(),
+        want.len(),
+        "a row of README.md names no constant the test checks"
+    );
 }

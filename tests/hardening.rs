@@ -304,6 +304,30 @@ fn stale_temporaries_of_dead_processes_are_removed() {
 }
 
 #[test]
+fn a_read_only_output_directory_is_left_alone() {
+    // Issue 23, item 14: replacing a write-protected DIR left a hidden `.DIR.old-PID` (its
+    // files could not be removed); as root it was replaced despite the protection. Now it is
+    // refused before the run, whoever runs it, and nothing beside DIR is created.
+    use std::os::unix::fs::PermissionsExt;
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    let case = repo("validation/cases/kepler62_A.toml");
+    assert_eq!(code(&short_run(&case, &out, &[])), 0);
+    let before = std::fs::read(out.join("summary.json")).unwrap();
+    std::fs::set_permissions(&out, std::fs::Permissions::from_mode(0o555)).unwrap();
+    let o = short_run(&case, &out, &["--force"]);
+    std::fs::set_permissions(&out, std::fs::Permissions::from_mode(0o755)).unwrap();
+    assert_eq!(code(&o), 2, "{}", stderr(&o));
+    assert!(stderr(&o).contains("read-only"), "{}", stderr(&o));
+    assert_eq!(std::fs::read(out.join("summary.json")).unwrap(), before);
+    let left: Vec<_> = std::fs::read_dir(tmp.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+        .collect();
+    assert_eq!(left, vec!["out".to_string()]);
+}
+
+#[test]
 fn concurrent_runs_to_one_directory_both_succeed() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("out");
@@ -634,6 +658,29 @@ fn spectrum_survives_truncated_tables_and_caps_its_lines() {
 }
 
 #[test]
+fn a_missing_run_directory_is_an_input_error() {
+    // Issue 23, item 14: `spectrum` on a directory that does not exist was exit 4 (an I/O
+    // failure) with the OS's words; it is the user's argument, exit 2, naming the file.
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("no-such-run");
+    for args in [
+        vec!["spectrum", "--body", "f", s(&dir)],
+        vec![
+            "insolation",
+            s(&dir),
+            "--body",
+            "f",
+            "--out",
+            s(&tmp.path().join("i")),
+        ],
+    ] {
+        let o = milank(&args);
+        assert_eq!(code(&o), 2, "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains("no such run table"), "{}", stderr(&o));
+    }
+}
+
+#[test]
 fn closed_or_full_standard_output_does_not_panic() {
     let case = repo("validation/cases/kepler62_A.toml");
     // A closed pipe: quiet exit.
@@ -692,6 +739,25 @@ fn runs_too_large_for_memory_are_refused_before_they_start() {
 }
 
 #[test]
+fn runs_that_do_not_fit_a_memory_limit_are_refused_not_aborted() {
+    // Issue 23, item 14: 8 bodies every year for 1e7 yr is 3.6 GiB of rows, under the 4 GiB
+    // cap; under a 2.9 GB address-space limit the old code aborted (SIGABRT, exit 134) after
+    // ~8 s of work. Now the rows are reserved before the run and the refusal is exit 2.
+    let tmp = tempfile::tempdir().unwrap();
+    let script = format!(
+        "ulimit -v 3000000 && exec {} run {} --out {} --model ll2 --years 1e7 --output-years 1 --quiet",
+        bin(),
+        s(&repo("validation/cases/solar_system.toml")),
+        s(&tmp.path().join("o"))
+    );
+    let o = Command::new("sh").args(["-c", &script]).output().unwrap();
+    assert_eq!(code(&o), 2, "{}", stderr(&o));
+    assert!(stderr(&o).contains("cannot allocate"), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("panicked"), "{}", stderr(&o));
+    assert!(!tmp.path().join("o").exists());
+}
+
+#[test]
 fn eigen_on_hundreds_of_bodies_is_quick() {
     // 300 bodies: the general eigen-solver's O(N^4) once took 27 s; the symmetric form is
     // O(N^3) (tests/laplace_lagrange.rs checks that both agree).
@@ -713,6 +779,27 @@ fn eigen_on_hundreds_of_bodies_is_quick() {
     assert_eq!(code(&o), 0, "{}", stderr(&o));
     assert_eq!(String::from_utf8_lossy(&o.stdout).lines().count(), 301);
     assert!(t0.elapsed().as_secs() < 20, "eigen took {:?}", t0.elapsed());
+}
+
+#[test]
+fn systems_of_thousands_of_bodies_are_refused_at_once() {
+    // Issue 23, item 14: `eigen` on 10,000 bodies took over 2 min and 3.2 GB (N^3); 5000
+    // bodies (inline tables, under the 1 MiB case-file bound; 7 mutual Hill radii apart) are
+    // now refused before any matrix is built. The old code was still computing after the deadline.
+    let mut text = String::from("name = \"disc\"\nbody = [\n");
+    for i in 0..5000 {
+        text.push_str(&format!(
+            "{{name=\"p{i}\",mass_mearth=1e-5,a_au={},e=0.001,inc_deg=0.5,longa_deg=0,varpi_deg=0}},\n",
+            1.002f64.powi(i)
+        ));
+    }
+    text.push_str("]\n[star]\nmass_msun = 1.0\n[run]\nyears = 1000.0\noutput_years = 100.0\n");
+    let tmp = tempfile::tempdir().unwrap();
+    let case = tmp.path().join("disc.toml");
+    std::fs::write(&case, text).unwrap();
+    let o = within(15, &["eigen", s(&case)]);
+    assert_eq!(code(&o), 2, "{}", stderr(&o));
+    assert!(stderr(&o).contains("at most 2000"), "{}", stderr(&o));
 }
 
 #[test]

@@ -186,3 +186,61 @@ fn naff_beats_the_fft_bin_with_noise_and_errors_on_bad_input() {
     let z = vec![Complex64::new(0.0, 0.0); 64];
     assert!(frequency_analysis(&z, dt, 3).unwrap().is_empty());
 }
+
+#[test]
+fn leading_line_does_not_move_with_the_number_of_lines_asked_for() {
+    // A dominant line, a weak neighbour 0.8 resolutions away (unresolved: the window's main
+    // lobe is +-2 resolutions wide) and four resolved lines; N = 4096 samples every 100 yr.
+    // Asking for 1..8 lines must not move the leading line beyond the leakage of the lines
+    // added (Hann sidelobes of lines >= 10 resolutions away: ~1e-4 resolution). The old
+    // search fitted the neighbour as a line and moved the leading one by ~5% of a
+    // resolution (issue 23, item 14: `spectrum`'s leading line shifted with --peaks).
+    let n = 4096;
+    let dt = 100.0;
+    let span = (n - 1) as f64 * dt;
+    let res = ARCSEC_PER_CYCLE / span; // arcsec/yr
+    let lines = [
+        (22.9, 0.25, 0.3),
+        (22.9 - 0.8 * res, 0.02, 1.1),
+        (22.9 + 14.0 * res, 0.006, -0.4),
+        (22.9 - 25.0 * res, 0.004, 2.0),
+        (-67.0, 0.002, 0.7),
+        (120.0, 0.001, -2.5),
+    ];
+    let x: Vec<Complex64> = (0..n)
+        .map(|i| {
+            let t = i as f64 * dt;
+            lines
+                .iter()
+                .map(|&(f, a, ph)| Complex64::from_polar(a, f / 206_264.806_247_096_36 * t + ph))
+                .sum()
+        })
+        .collect();
+    let lead: Vec<f64> = (1..=8)
+        .map(|k| frequency_analysis(&x, dt, k).unwrap()[0].freq_arcsec_yr)
+        .collect();
+    let spread = lead.iter().cloned().fold(f64::MIN, f64::max)
+        - lead.iter().cloned().fold(f64::MAX, f64::min);
+    println!(
+        "leading line over 1..8 lines: spread {:.2e} resolutions",
+        spread / res
+    );
+    // Measured 2.6e-5 resolutions (4.6e-3 with the old search).
+    assert!(
+        spread < 1e-3 * res,
+        "leading line moved {:.2e} resolutions",
+        spread / res
+    );
+    // The resolved lines are all found once asked for, the unresolved one never.
+    let all = frequency_analysis(&x, dt, 8).unwrap();
+    for &(f, _, _) in &lines[2..] {
+        assert!(
+            all.iter().any(|p| (p.freq_arcsec_yr - f).abs() < 0.1 * res),
+            "line {f} not found: {all:?}"
+        );
+    }
+    assert!(all
+        .iter()
+        .skip(1)
+        .all(|p| (p.freq_arcsec_yr - lines[0].0).abs() >= 2.0 * res));
+}

@@ -102,6 +102,49 @@ def _case_arg(case):
     raise ValueError(f"a case is a path, a TOML string, a dict or a milank.System, not {type(case).__name__}")
 
 
+def _real(name, x):
+    """``x`` as a float, or ``None`` for ``None``; a value no float can hold (an int of
+    400 digits, a string) is a ``ValueError`` naming the argument, never an
+    ``OverflowError`` or ``TypeError``. Finiteness and range are the library's to check."""
+    if x is None:
+        return None
+    try:
+        return float(x)
+    except OverflowError:
+        raise ValueError(f"{name}: {str(x)[:20]}... is too large for a float") from None
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: {x!r} is not a number") from None
+
+
+def _reals(name, xs):
+    """A list of floats from a number or any array-like (``_real`` on each element)."""
+    try:
+        arr = np.atleast_1d(np.asarray(xs, dtype=object))
+    except Exception:
+        raise ValueError(f"{name}: not a list of numbers") from None
+    if arr.ndim != 1:
+        raise ValueError(f"{name}: a flat list of numbers (got {arr.ndim} dimensions)")
+    return [_real(f"{name}[{i}]", x) for i, x in enumerate(arr)]
+
+
+def _count(name, x, lo, hi):
+    """``x`` as an int in [lo, hi] (a ``ValueError`` naming the argument otherwise)."""
+    try:
+        n = int(x)
+    except (TypeError, ValueError, OverflowError):
+        raise ValueError(f"{name}: {x!r} is not a whole number") from None
+    if n != x or not lo <= n <= hi:
+        raise ValueError(f"{name}: {str(x)[:20]} is out of range: allowed whole numbers in [{lo}, {hi}]")
+    return n
+
+
+def _body_of(result, body):
+    """The columns of ``body`` in a Result (a ``ValueError`` listing the bodies otherwise)."""
+    if body not in result.bodies:
+        raise ValueError(f"no body {body!r} in the result (bodies: {', '.join(result.bodies)})")
+    return result.bodies[body]
+
+
 class _Progress:
     """The progress of a run, called with the fraction done (0 to 1): a tqdm bar when tqdm
     is installed (``tqdm.auto``: a widget in Jupyter, text on a terminal), else a text bar
@@ -162,8 +205,9 @@ class Result:
 
     def to_pandas(self, body):
         """The body's table as a pandas DataFrame (needs pandas)."""
+        columns = _body_of(self, body)
         import pandas as pd
-        return pd.DataFrame(self.bodies[body])
+        return pd.DataFrame(columns)
 
     def __repr__(self):
         return f"<milank.Result {self.summary.get('case')!r}, model {self.summary.get('model')}, bodies {list(self.bodies)}>"
@@ -178,7 +222,8 @@ def run(case, model=None, years=None, output_years=None, progress=False):
     c, path, is_file = _case_arg(case)
     summary, bodies, stop = _with_progress(
         progress, "milank run",
-        lambda cb: _milank.run(c, path, is_file, model, years, output_years, cb))
+        lambda cb: _milank.run(c, path, is_file, model, _real("years", years),
+                               _real("output_years", output_years), cb))
     res = Result(summary, bodies, (c, path, is_file))
     if stop is not None:
         raise RunStopped(stop, res)
@@ -201,16 +246,14 @@ def cassini(case, body, periods_days, approx=False):
     (days), for every forcing inclination mode: ``{column: array}`` with the columns of
     ``milank cassini`` (theta1_deg..theta4_deg NaN where a state does not exist)."""
     c, path, is_file = _case_arg(case)
-    p = [float(x) for x in np.atleast_1d(periods_days)]
+    p = _reals("periods_days", periods_days)
     return _milank.cassini(c, path, body, p, bool(approx), is_file)
 
 
 def _columns(run, body):
     """``{column: array}`` of ``body`` in a :class:`Result` or a run directory."""
     if isinstance(run, Result):
-        if body not in run.bodies:
-            raise ValueError(f"no body {body!r} in the result (bodies: {', '.join(run.bodies)})")
-        return run.bodies[body]
+        return _body_of(run, body)
     return _milank.read_run_table(os.fspath(run), body)
 
 
@@ -219,7 +262,7 @@ def spectrum(run, body, peaks=5):
     ``milank spectrum``): ``{column: array}`` (``series`` a list of names; ``rank`` and
     ``amplitude`` NaN on the R(eps) rows). ``run`` is a :class:`Result` or a directory
     written by ``milank run``; the arrays go to the library's one implementation."""
-    return _milank.spectrum(_columns(run, body), int(peaks))
+    return _milank.spectrum(_columns(run, body), _count("peaks", peaks, 1, 2**31 - 1))
 
 
 def obliquity_map(case, body, periods_days, obliquities_deg, psi_plus_longa_deg=0.0,
@@ -227,10 +270,11 @@ def obliquity_map(case, body, periods_days, obliquities_deg, psi_plus_longa_deg=
     """Obliquity amplitude (deg) over rotation periods x initial obliquities, as a 2-D array
     ``[obliquity, period]`` (the seed paper's Figs. 5, 6, 10; the orbit computed once)."""
     c, path, is_file = _case_arg(case)
-    p = [float(x) for x in np.atleast_1d(periods_days)]
-    o = [float(x) for x in np.atleast_1d(obliquities_deg)]
-    flat = _milank.obliquity_map(c, path, body, p, o, float(psi_plus_longa_deg), model,
-                                 years, output_years, is_file)
+    p = _reals("periods_days", periods_days)
+    o = _reals("obliquities_deg", obliquities_deg)
+    flat = _milank.obliquity_map(c, path, body, p, o, _real("psi_plus_longa_deg", psi_plus_longa_deg),
+                                 model, _real("years", years), _real("output_years", output_years),
+                                 is_file)
     return flat.reshape(len(o), len(p))
 
 
@@ -241,7 +285,8 @@ def compare(case, years=None, output_years=None, progress=False):
     c, path, is_file = _case_arg(case)
     return _with_progress(
         progress, "milank compare",
-        lambda cb: _milank.compare(c, path, years, output_years, is_file, cb))
+        lambda cb: _milank.compare(c, path, _real("years", years), _real("output_years", output_years),
+                                   is_file, cb))
 
 
 def insolation(run, body, quantity="peak", latitudes_deg=None, solar_longitude_deg=None,
@@ -262,7 +307,7 @@ def insolation(run, body, quantity="peak", latitudes_deg=None, solar_longitude_d
         flux0, a0, year_s = _milank.illumination(body, run_dir=os.fspath(run))
     a = [float(x) for x in cols["a_au"]]
     if flux_w_m2 is not None:
-        flux0, a0 = float(flux_w_m2), (a[0] if a else a0)
+        flux0, a0 = _real("flux_w_m2", flux_w_m2), (a[0] if a else a0)
         if not (math.isfinite(flux0) and flux0 > 0.0):
             raise ValueError(f"flux_w_m2: must be finite and > 0 W/m^2 (got {flux_w_m2})")
     elif flux0 is None:
@@ -270,8 +315,9 @@ def insolation(run, body, quantity="peak", latitudes_deg=None, solar_longitude_d
                          "flux_w_m2 nor [star] luminosity_lsun): give flux_w_m2=W/m^2")
     flux = [flux0 * (a0 / x) ** 2 if x > 0.0 else float("nan") for x in a]
     lats = np.linspace(-90.0, 90.0, 181) if latitudes_deg is None else np.atleast_1d(latitudes_deg)
-    lats = [float(x) for x in lats]
-    flat = _milank.insolation(cols, quantity, lats, [float(x) for x in flux], year_s,
-                              solar_longitude_deg, float(threshold_w_m2))
+    lats = _reals("latitudes_deg", lats)
+    flat = _milank.insolation(cols, quantity, lats, flux, year_s,
+                              _real("solar_longitude_deg", solar_longitude_deg),
+                              _real("threshold_w_m2", threshold_w_m2))
     t = np.asarray(cols["time_yr"])
     return t, np.array(lats), flat.reshape(len(t), len(lats))

@@ -273,3 +273,29 @@ def test_progress_reaches_the_callback_as_a_text_bar():
     p = subprocess.run([sys.executable, "-c", code, K62], capture_output=True, text=True)
     assert p.returncode == 0, p.stderr
     assert "100%" in p.stderr and "milank run [" in p.stderr, p.stderr
+
+
+def test_numbers_no_float_holds_are_value_errors_naming_the_argument():
+    """Issue 23, item 13: a 400-digit int, a negative or huge peak count, a body not in the
+    result raised OverflowError or KeyError; the README promises ValueError."""
+    small = os.path.join(CASES, "kepler62_A_small.toml")
+    huge = 10 ** 400
+    calls = {
+        "years": lambda: milank.run(small, years=huge),
+        "periods_days[0]": lambda: milank.cassini(small, "f", [huge]),
+        "obliquities_deg[1]": lambda: milank.obliquity_map(small, "f", [1.0], [10.0, huge]),
+        "output_years": lambda: milank.compare(small, years=1000, output_years=huge),
+    }
+    for name, call in calls.items():
+        with pytest.raises(ValueError, match=name.replace("[", r"\[").replace("]", r"\]")):
+            call()
+    res = milank.run(small, years=2000, output_years=100)
+    for peaks in (-1, 0, huge, 2.5):
+        with pytest.raises(ValueError, match="peaks"):
+            milank.spectrum(res, "f", peaks=peaks)
+    with pytest.raises(ValueError, match="solar_longitude_deg"):
+        milank.insolation(res, "f", "daily", [0.0], solar_longitude_deg=huge, flux_w_m2=1000.0)
+    with pytest.raises(ValueError, match="no body 'zz'"):
+        res.to_pandas("zz")
+    with pytest.raises(ValueError, match="no body 'zz'"):
+        milank.spectrum(res, "zz")

@@ -64,7 +64,7 @@ pub fn parse_shard(s: Option<&str>) -> Result<Shard> {
 
 /// Most `--threads` per core the process may use (`std::thread::available_parallelism`,
 /// which follows a Slurm allocation's CPU set).
-const MAX_THREADS_PER_CORE: usize = 4;
+pub const MAX_THREADS_PER_CORE: usize = 4;
 
 /// The sweep prepared: the file, what is measured, and the shared orbits.
 struct Plan {

@@ -50,6 +50,7 @@ pub mod grid;
 pub mod integrate;
 pub mod interrupt;
 pub mod io;
+pub mod memory;
 pub mod nbody;
 pub mod orbit;
 pub mod simulate;

@@ -404,6 +404,7 @@ pub(crate) fn check_grid_periods(
     let (base, _) = crate::simulate::spin_params(sys, j)?;
     let b = &sys.bodies[j];
     for &p in periods_days {
+        crate::system::limits::ROT_PERIOD_DAYS.check("", "periods_days", p)?;
         let mut par = base;
         par.physics = par.physics.with_rot_period(p);
         par.check_rotation(&b.name, b.elements.a_au, b.elements.e)

@@ -264,11 +264,59 @@ fn subtract(
 const REFINE_PASSES: usize = 4;
 /// Zero-padding factor of the coarse FFT.
 const PAD: usize = 4;
+/// The least separation of two lines, in units of the resolution `2 pi / T` of the span `T`:
+/// the half-width of the main lobe of the window `1 - cos(2 pi t / T)` (its transform's first
+/// zeros lie at +-2 resolutions). Two lines closer than that are not resolved (Laskar 1993,
+/// Physica D 67, 257, Sect. 3): the feature found there is mostly the leakage of the line
+/// already fitted, and fitting it as a line makes the fit ill-conditioned and moves the
+/// leading line with the number of lines asked for. The search skips that neighbourhood and
+/// goes on to the next resolved line.
+const MIN_LINE_SEPARATION_RESOLUTIONS: f64 = 2.0;
+
+/// Candidate peaks tried per line before the search gives up ([`next_line`]).
+const MAX_CANDIDATES: usize = 8;
+
+/// The next line of the search: the highest local maxima of the padded power `buf` (FFT
+/// order, bin width `dw_grid`) lying at least `min_sep` from every line in `freqs`, tried in
+/// decreasing power with `refine` (which maximises the projection near a bin and fits the
+/// amplitudes); the first refined frequency that stays resolved wins. Leakage skirts of the
+/// lines already fitted are monotonic and so never local maxima.
+fn next_line(
+    buf: &[Complex64],
+    dw_grid: f64,
+    min_sep: f64,
+    freqs: &[f64],
+    mut refine: impl FnMut(f64) -> Option<(f64, Vec<Complex64>)>,
+) -> Option<(f64, Vec<Complex64>)> {
+    let m = buf.len();
+    let bin_w = |k: usize| {
+        let kk = if k < m / 2 {
+            k as f64
+        } else {
+            k as f64 - m as f64
+        };
+        kk * dw_grid
+    };
+    let unresolved = |w: f64| freqs.iter().any(|&f| (f - w).abs() < min_sep);
+    let p = |k: usize| buf[k % m].norm_sqr();
+    let mut cand: Vec<(usize, f64)> = (0..m)
+        .filter(|&k| p(k) >= p(k + m - 1) && p(k) >= p(k + 1) && p(k) > 0.0)
+        .filter(|&k| !unresolved(bin_w(k)))
+        .map(|k| (k, p(k)))
+        .collect();
+    cand.sort_by(|a, b| b.1.total_cmp(&a.1));
+    cand.into_iter()
+        .take(MAX_CANDIDATES)
+        .filter_map(|(k, _)| refine(bin_w(k)))
+        .find(|(w, _)| !unresolved(*w))
+}
 
 /// The `n_peaks` leading spectral lines of `x` (sampled every `dt_yr` years), found by NAFF
-/// (module documentation), sorted by decreasing amplitude. Fewer lines are returned when the
-/// residual vanishes or a new frequency cannot be separated from one already found (within
-/// 1e-3 of the frequency resolution `2 pi / T`). Needs at least 8 samples.
+/// (module documentation), sorted by decreasing amplitude. The search skips features within
+/// two resolutions `2 pi / T` of a line already found ([`MIN_LINE_SEPARATION_RESOLUTIONS`]), so
+/// asking for more lines does not move the leading ones beyond the leakage of the lines
+/// added; fewer lines are returned when the residual vanishes or no resolved line is left.
+/// Needs at least 8 samples.
 pub fn frequency_analysis(x: &[Complex64], dt_yr: f64, n_peaks: usize) -> Result<Vec<Peak>> {
     check(x, dt_yr, 8)?;
     let n = x.len();
@@ -285,7 +333,7 @@ pub fn frequency_analysis(x: &[Complex64], dt_yr: f64, n_peaks: usize) -> Result
     };
     let m_fft = (PAD * n).next_power_of_two();
     let dw_grid = 2.0 * PI / (m_fft as f64 * dt_yr);
-    let resolution = 2.0 * PI / span;
+    let min_sep = MIN_LINE_SEPARATION_RESOLUTIONS * 2.0 * PI / span;
     let fft = FftPlanner::new().plan_fft_forward(m_fft);
     let scale0 = x.iter().map(|z| z.norm()).fold(0.0, f64::max);
     let mut freqs: Vec<f64> = Vec::new();
@@ -298,30 +346,18 @@ pub fn frequency_analysis(x: &[Complex64], dt_yr: f64, n_peaks: usize) -> Result
             buf[i] = resid[i] * chi[i];
         }
         fft.process(&mut buf);
-        let (kmax, pmax) = buf
-            .iter()
-            .enumerate()
-            .map(|(k, z)| (k, z.norm_sqr()))
-            .fold((0, -1.0), |acc, v| if v.1 > acc.1 { v } else { acc });
-        if pmax <= 0.0 || pmax.sqrt() / proj.norm <= 1e-14 * scale0 {
-            break;
-        }
-        let kk = if kmax < m_fft / 2 {
-            kmax as f64
-        } else {
-            kmax as f64 - m_fft as f64
-        };
-        let w0 = kk * dw_grid;
-        let w = proj.maximise(&resid, w0 - dw_grid, w0 + dw_grid);
-        if freqs.iter().any(|&f| (f - w).abs() < 1e-3 * resolution) {
-            break;
-        }
-        let mut trial = freqs.clone();
-        trial.push(w);
-        let Some(c) = fit_amplitudes(x, &t, &trial) else {
+        let Some((w, c)) = next_line(&buf, dw_grid, min_sep, &freqs, |w| {
+            let w = proj.maximise(&resid, w - dw_grid, w + dw_grid);
+            let mut trial = freqs.clone();
+            trial.push(w);
+            fit_amplitudes(x, &t, &trial).map(|c| (w, c))
+        }) else {
             break;
         };
-        freqs = trial;
+        if c.last().is_none_or(|z| z.norm() <= 1e-14 * scale0) {
+            break;
+        }
+        freqs.push(w);
         amps = c;
         resid = subtract(x, &t, &freqs, &amps, None);
     }

@@ -137,6 +137,23 @@ fn absolute(p: &Path) -> PathBuf {
     out
 }
 
+/// The first directory at or under `dir` (links not followed) whose permissions forbid
+/// writing: removing a replaced output needs write permission on each of its directories,
+/// and the permission is the user's word that the directory is not to be changed.
+fn read_only_dir_in(dir: &Path) -> Option<PathBuf> {
+    let meta = fs::symlink_metadata(dir).ok()?;
+    if !meta.is_dir() {
+        return None;
+    }
+    if meta.permissions().readonly() {
+        return Some(dir.to_path_buf());
+    }
+    fs::read_dir(dir)
+        .ok()?
+        .flatten()
+        .find_map(|e| read_only_dir_in(&e.path()))
+}
+
 /// Whether process `pid` runs (Linux: /proc; elsewhere assumed running, so nothing is removed).
 fn process_alive(pid: u32) -> bool {
     if cfg!(target_os = "linux") {
@@ -225,6 +242,14 @@ impl OutputDir {
             return Err(refuse(format!(
                 "exists and was not written by milank (it has no {MARKER}); choose another \
                  directory, or give --force to replace it"
+            )));
+        }
+        if let Some(ro) = dir.is_dir().then(|| read_only_dir_in(dir)).flatten() {
+            return Err(refuse(format!(
+                "{} is read-only, so the directory replaced could not be removed; milank \
+                 leaves a write-protected directory alone: make it writable (chmod -R u+w) \
+                 or choose another directory",
+                ro.display()
             )));
         }
         if !parent.is_dir() {

@@ -215,8 +215,29 @@ pub fn check_output_size(sys: &System, settings: &RunSettings) -> Result<()> {
             ),
         });
     }
+    let want = b * OUTPUT_MEMORY_MARGIN;
+    if Vec::<u8>::new().try_reserve_exact(want as usize).is_err() {
+        return Err(Error::Invalid {
+            key: "run.output_years".into(),
+            message: format!(
+                "{} yr over {} yr for {} bodies needs about {:.1} GiB for its output rows, and \
+                 this process cannot allocate that much (a memory limit: ulimit -v, or a \
+                 Slurm --mem): choose a longer cadence or a shorter span",
+                settings.output_years,
+                settings.years.abs(),
+                sys.bodies.len(),
+                want / 1024f64.powi(3),
+            ),
+        });
+    }
     Ok(())
 }
+
+/// The output memory tried for at the start of a run, as a multiple of [`output_bytes`]: the
+/// rows, the output times, and the allocator's growth. An allocation that fails later aborts
+/// the process (Rust's default), so a run that could not hold its rows is refused first,
+/// by reserving (not touching) that much address space and releasing it at once.
+const OUTPUT_MEMORY_MARGIN: f64 = 1.5;
 
 /// Orbit rows of `n_bodies` bodies at `times` from `sample(body, t)` (a stored or filtered
 /// history), rows per body.
@@ -225,7 +246,7 @@ pub fn sample_rows(
     times: &[f64],
     mut sample: impl FnMut(usize, f64) -> Result<crate::orbit::OrbitSample>,
 ) -> Result<Vec<Vec<OrbitRow>>> {
-    let mut rows: Vec<Vec<OrbitRow>> = vec![Vec::with_capacity(times.len()); n_bodies];
+    let mut rows: Vec<Vec<OrbitRow>> = crate::memory::reserved_series(n_bodies, times.len())?;
     for &t in times {
         for (j, r) in rows.iter_mut().enumerate() {
             let o = sample(j, t)?;

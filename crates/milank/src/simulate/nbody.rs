@@ -224,22 +224,18 @@ fn filtered_or_osculating(
     sys: &System,
 ) -> Result<Vec<Vec<OrbitRow>>> {
     let nb = sys.bodies.len();
-    let mut orbit: Vec<Vec<OrbitRow>> = vec![Vec::with_capacity(usable.len()); nb];
-    match settings.nbody.output {
-        NbodyOutput::Filtered => {
-            orbit = super::sample_rows(nb, usable, |j, t| hist.sample_at(j, t))?;
-        }
-        NbodyOutput::Osculating => {
-            for (t, els) in osculating.iter().take(usable.len()) {
-                for (j, o) in orbit.iter_mut().enumerate() {
-                    let el = els[j];
-                    o.push(OrbitRow {
-                        t_yr: *t,
-                        a_au: el[0],
-                        hkpq: [el[1], el[2], el[3], el[4]],
-                    });
-                }
-            }
+    if settings.nbody.output == NbodyOutput::Filtered {
+        return super::sample_rows(nb, usable, |j, t| hist.sample_at(j, t));
+    }
+    let mut orbit: Vec<Vec<OrbitRow>> = crate::memory::reserved_series(nb, usable.len())?;
+    for (t, els) in osculating.iter().take(usable.len()) {
+        for (j, o) in orbit.iter_mut().enumerate() {
+            let el = els[j];
+            o.push(OrbitRow {
+                t_yr: *t,
+                a_au: el[0],
+                hkpq: [el[1], el[2], el[3], el[4]],
+            });
         }
     }
     Ok(orbit)

@@ -206,7 +206,7 @@ impl OrbitSource {
             OrbitSource::StoredRd4(s) => s.n_bodies(),
             OrbitSource::Nbody(n) => n.orbit.len(),
         };
-        let mut rows: Vec<Vec<OrbitRow>> = vec![Vec::with_capacity(times.len()); nb];
+        let mut rows: Vec<Vec<OrbitRow>> = crate::memory::reserved_series(nb, times.len())?;
         match self {
             OrbitSource::Ll2(ll) => {
                 for &t in times {

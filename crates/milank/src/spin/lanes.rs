@@ -97,7 +97,7 @@ pub fn integrate_spin_lanes(
     run: LaneRun<'_>,
 ) -> Result<Vec<Vec<SpinSample>>> {
     let mut out: Vec<Vec<SpinSample>> =
-        vec![Vec::with_capacity(run.t_out_yr.len()); run.lanes.len()];
+        crate::memory::reserved_series(run.lanes.len(), run.t_out_yr.len())?;
     drive_lanes(history, run, |sys, t, y| {
         let orbit = sys.orbit(t)?;
         let e = orbit.e();

@@ -76,6 +76,8 @@ mod equations;
 mod lanes;
 mod solver;
 
-pub use equations::{orbit_rotation_terms, spin_derivatives, SpinParams, SpinState};
+pub use equations::{
+    orbit_rotation_terms, spin_derivatives, SpinParams, SpinState, MAX_ALPHA_OVER_SPIN,
+};
 pub use lanes::{integrate_spin_lanes, spin_lanes_obliquity_range, LaneRun, SpinLane, LANE_METHOD};
 pub use solver::{integrate_spin, SpinSample, SPIN_METHOD};

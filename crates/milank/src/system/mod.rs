@@ -360,6 +360,17 @@ impl SystemSpec {
     /// The layout rules: at least one body, unique names, innermost first (by semi-major
     /// axis), orbits that do not cross; returns the layout's warnings.
     pub fn check_layout(&self) -> Result<Vec<Warning>> {
+        if self.bodies.len() > MAX_BODIES {
+            return Err(Error::Invalid {
+                key: "body".into(),
+                message: format!(
+                    "{} bodies: at most {MAX_BODIES} (the Laplace-Lagrange solution costs N^3: \
+                     ~10 s and 0.3 GB at 2000 bodies, hours beyond; thousands of bodies are a \
+                     disc, outside the secular theory of planets)",
+                    self.bodies.len()
+                ),
+            });
+        }
         if self.bodies.is_empty() {
             return Err(Error::Invalid {
                 key: "body".into(),
@@ -678,6 +689,12 @@ pub struct Body {
     /// The spin, if any.
     pub spin: Option<SpinInit>,
 }
+
+/// Most bodies a system may hold. The eigen-solution of the Laplace-Lagrange matrices is
+/// O(N^3) in time and O(N^2) in memory: measured with `milank eigen` on one core of a
+/// 2-core AMD EPYC, 1000 bodies take 1.7 s and 83 MB, 2000 take 10.7 s and 340 MB, and
+/// 10,000 took over 2 min and 3.2 GB (issue 23, item 14).
+pub const MAX_BODIES: usize = 2000;
 
 /// The system the models run, in the frame chosen by [`Plane`].
 #[derive(Debug, Clone, PartialEq)]
