@@ -540,3 +540,38 @@ fn merge_refuses_duplicated_missing_and_truncated_rows() {
         assert!(!out.exists(), "{what}: merged anyway");
     }
 }
+
+/// Issue 23, item 11: a finished sweep whose figures could not be drawn (the old code: the
+/// SVG renderer's node limit on a 1000 x 1000 grid) wrote `"complete": true` and then exited
+/// 4. Figures never fail a finished sweep: a warning, exit 0. The failure is made here by a
+/// directory standing where a figure is written.
+#[test]
+fn a_figure_that_cannot_be_written_never_fails_a_finished_sweep() {
+    let d = tempfile::tempdir().unwrap();
+    let sw = sweep_file(
+        d.path(),
+        "sw.toml",
+        "models = [\"rd4\"]\nrecord = [\"obliquity\"]\n[set]\n\"run.years\" = 2000.0\n\
+         \"run.output_years\" = 100.0\n[[axis]]\nkey = \"body.f.spin.obliquity_deg\"\n\
+         linear = { from = 0.0, to = 10.0, n = 2 }\n",
+    );
+    let out = d.path().join("out");
+    let run = || milank(&["sweep", s(&sw), "--out", s(&out), "--quiet"]);
+    ok(&run());
+    let svg = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| p.extension().is_some_and(|x| x == "svg"))
+        .expect("the sweep drew a figure");
+    std::fs::remove_file(&svg).unwrap();
+    std::fs::create_dir(&svg).unwrap();
+    std::fs::write(svg.join("keep"), "a user's file").unwrap();
+    let o = run();
+    ok(&o);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("figures were not drawn"), "{err}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("sweep.json")).unwrap()).unwrap();
+    assert_eq!(summary["complete"], serde_json::Value::Bool(true));
+    assert_eq!(column(&out.join("points.csv"), "point").len(), 2);
+}
