@@ -681,6 +681,91 @@ fn a_missing_run_directory_is_an_input_error() {
 }
 
 #[test]
+fn oversized_inputs_and_requests_are_refused_with_their_bound() {
+    // Issue 23, item 12: run tables, case files and journals were read whole with no size
+    // limit; insolation took 1e9 values; `--threads 100000` spawned thousands of threads.
+    // Each is refused at once (exit 2) with the bound of README.md "Resource bounds".
+    let tmp = tempfile::tempdir().unwrap();
+    let k62 = repo("validation/cases/kepler62_A.toml");
+    let run_dir = tmp.path().join("run");
+    let o = milank(&[
+        "run",
+        s(&k62),
+        "--out",
+        s(&run_dir),
+        "--quiet",
+        "--years",
+        "30000",
+        "--output-years",
+        "100",
+    ]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    // 301 output times x 100000 latitudes = 3e7 values > 2e7.
+    let o = within(
+        10,
+        &[
+            "insolation",
+            s(&run_dir),
+            "--body",
+            "f",
+            "--out",
+            s(&tmp.path().join("i")),
+            "--latitudes",
+            "-90:90:100000",
+        ],
+    );
+    assert_eq!(code(&o), 2, "{}", stderr(&o));
+    assert!(stderr(&o).contains("20000000"), "{}", stderr(&o));
+    // A run table of 1 GiB + 1 byte (sparse: no disk used), refused before it is read.
+    let big = std::fs::OpenOptions::new()
+        .write(true)
+        .open(run_dir.join("f.csv"))
+        .unwrap();
+    big.set_len((1 << 30) + 1).unwrap();
+    let o = within(10, &["spectrum", "--body", "f", s(&run_dir)]);
+    assert_eq!(code(&o), 2, "{}", stderr(&o));
+    assert!(stderr(&o).contains("larger than 1 GiB"), "{}", stderr(&o));
+    // A case file of 2 MiB.
+    let case = tmp.path().join("big.toml");
+    std::fs::write(&case, kepler62_text()).unwrap();
+    let f = std::fs::OpenOptions::new().write(true).open(&case).unwrap();
+    f.set_len(2 << 20).unwrap();
+    let o = within(10, &["eigen", s(&case)]);
+    assert_eq!(code(&o), 2, "{}", stderr(&o));
+    assert!(stderr(&o).contains("larger than 1 MiB"), "{}", stderr(&o));
+    // Threads beyond 4 per core.
+    let sw = tmp.path().join("sw.toml");
+    std::fs::write(
+        &sw,
+        format!(
+            "name = \"t\"\nbase = \"{}\"\nbody = \"f\"\nmodels = [\"rd4\"]\n\
+             record = [\"obliquity\"]\n[[axis]]\nkey = \"body.f.spin.obliquity_deg\"\n\
+             linear = {{ from = 0.0, to = 10.0, n = 2 }}\n",
+            k62.display()
+        ),
+    )
+    .unwrap();
+    let o = within(
+        10,
+        &[
+            "sweep",
+            s(&sw),
+            "--out",
+            s(&tmp.path().join("sw")),
+            "--threads",
+            "100000",
+        ],
+    );
+    assert_eq!(code(&o), 2, "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("--threads 100000: at most"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!tmp.path().join("sw").exists());
+}
+
+#[test]
 fn closed_or_full_standard_output_does_not_panic() {
     let case = repo("validation/cases/kepler62_A.toml");
     // A closed pipe: quiet exit.

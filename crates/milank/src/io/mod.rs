@@ -35,6 +35,21 @@ pub const MAX_TABLE_BYTES: u64 = 1 << 30;
 /// Largest `summary.json` read back, bytes.
 pub const MAX_SUMMARY_BYTES: u64 = 64 << 20;
 
+/// `1 MiB`, `64 MiB`, `1 GiB`: a bound as README.md's "Resource bounds" writes it.
+fn size_text(bytes: u64) -> String {
+    if bytes >= 1 << 30 {
+        format!(
+            "{} GiB",
+            crate::error::fmt_number(bytes as f64 / (1u64 << 30) as f64)
+        )
+    } else {
+        format!(
+            "{} MiB",
+            crate::error::fmt_number(bytes as f64 / (1u64 << 20) as f64)
+        )
+    }
+}
+
 /// Reads a text file of at most `max_bytes`: a missing file, a file too large (or endless,
 /// such as /dev/zero) and text that is not UTF-8 are input errors naming the file.
 pub fn read_text(path: &Path, what: &str, max_bytes: u64) -> Result<String> {
@@ -51,8 +66,21 @@ pub fn read_text(path: &Path, what: &str, max_bytes: u64) -> Result<String> {
             source: e,
         },
     })?;
-    if f.metadata().is_ok_and(|m| m.is_dir()) {
-        return Err(bad(format!("is a directory, not a {what}")));
+    let too_large = || {
+        bad(format!(
+            "larger than {}: not a {what}",
+            size_text(max_bytes)
+        ))
+    };
+    if let Ok(m) = f.metadata() {
+        if m.is_dir() {
+            return Err(bad(format!("is a directory, not a {what}")));
+        }
+        // A regular file's size is known: refuse it before reading a byte (a device or a
+        // pipe is bounded by the read below).
+        if m.is_file() && m.len() > max_bytes {
+            return Err(too_large());
+        }
     }
     let mut bytes = Vec::new();
     f.take(max_bytes + 1)
@@ -62,10 +90,7 @@ pub fn read_text(path: &Path, what: &str, max_bytes: u64) -> Result<String> {
             source: e,
         })?;
     if bytes.len() as u64 > max_bytes {
-        return Err(bad(format!(
-            "larger than {} MiB: not a {what}",
-            max_bytes >> 20
-        )));
+        return Err(too_large());
     }
     String::from_utf8(bytes).map_err(|e| {
         bad(format!(
