@@ -20,16 +20,24 @@ fn milank(args: &[&str]) -> (i32, String, String) {
 
 #[test]
 fn every_command_has_help() {
-    for c in [
-        &["--help"][..],
-        &["eigen", "--help"],
-        &["run", "--help"],
-        &["cassini", "--help"],
-        &["spectrum", "--help"],
-    ] {
-        let (code, out, _) = milank(c);
-        assert_eq!(code, 0);
-        assert!(out.contains("Usage"), "{out}");
+    // Every subcommand `milank --help` lists (not a hand-kept list), each with its usage line
+    // naming it and at least one line of description.
+    let (code, top, _) = milank(&["--help"]);
+    assert_eq!(code, 0);
+    let commands: Vec<String> = top
+        .lines()
+        .skip_while(|l| !l.starts_with("Commands:"))
+        .skip(1)
+        .take_while(|l| l.starts_with("  "))
+        .filter_map(|l| l.split_whitespace().next().map(String::from))
+        .filter(|c| c != "help")
+        .collect();
+    assert!(commands.len() >= 10, "{top}");
+    for c in &commands {
+        let (code, out, _) = milank(&[c, "--help"]);
+        assert_eq!(code, 0, "{c}");
+        assert!(out.contains(&format!("Usage: milank {c}")), "{c}: {out}");
+        assert!(out.lines().next().is_some_and(|l| l.len() > 20), "{c}: {out}");
     }
 }
 

@@ -399,33 +399,3 @@ fn fourth_order_f_from_quadrature() {
         );
     }
 }
-
-/// Cost of the hot kernel (printed, not asserted; meaningful with `--release`).
-#[test]
-fn rd_gradient_timing() {
-    let f = SemiMajorAxisFunctions::new(0.55);
-    let mut rng = ChaCha8Rng::seed_from_u64(7);
-    let states: Vec<(Hkpq, Hkpq)> = (0..1024)
-        .map(|_| {
-            let mut body = || Hkpq {
-                h: rng.gen_range(-0.2..0.2),
-                k: rng.gen_range(-0.2..0.2),
-                p: rng.gen_range(-0.1..0.1),
-                q: rng.gen_range(-0.1..0.1),
-            };
-            (body(), body())
-        })
-        .collect();
-    let reps = 1000;
-    let t0 = std::time::Instant::now();
-    let mut acc = 0.0;
-    for _ in 0..reps {
-        for &(a, b) in &states {
-            let (ga, gb) = rd_gradient(std::hint::black_box(&f), a, b);
-            acc += ga[0] + ga[3] + gb[1] + gb[2];
-        }
-    }
-    let ns = t0.elapsed().as_nanos() as f64 / (reps * states.len()) as f64;
-    println!("rd_gradient: {ns:.1} ns per call (checksum {acc:e})");
-    assert!(acc.is_finite());
-}
