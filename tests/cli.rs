@@ -37,7 +37,10 @@ fn every_command_has_help() {
         let (code, out, _) = milank(&[c, "--help"]);
         assert_eq!(code, 0, "{c}");
         assert!(out.contains(&format!("Usage: milank {c}")), "{c}: {out}");
-        assert!(out.lines().next().is_some_and(|l| l.len() > 20), "{c}: {out}");
+        assert!(
+            out.lines().next().is_some_and(|l| l.len() > 20),
+            "{c}: {out}"
+        );
     }
 }
 

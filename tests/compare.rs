@@ -643,3 +643,131 @@ fn per_model_obliquity_tolerance() {
         "{failures:?}"
     );
 }
+
+/// Issue 21, item 3: `compare` at the shipped case's nominal elements (Kepler-62 A, e and i
+/// as published, not scaled down) passes RD4 against N-body, and fails when RD4 is made
+/// wrong through the library: a J2 10% high on f (its precession constant, seed paper
+/// Eq. 25, 10% high), GR dropped on b (its perihelion advance is most of g1), and the
+/// fourth-order terms dropped (the LL2 run standing in for RD4). One N-body run serves all
+/// four analyses; 1.5e5 yr resolves 2.7 periods of f's obliquity line (23"/yr).
+#[test]
+fn nominal_kepler62_catches_injected_model_errors() {
+    use milank::analysis::compare::{analyse, Comparison, Tolerances};
+    use milank::case::Case;
+    use milank::orbit::ll2::LaplaceLagrange;
+    use milank::simulate::{self, Model};
+    let ov = RunOverrides {
+        years: Some(1.5e5),
+        output_years: Some(100.0),
+        ..Default::default()
+    };
+    let case = Case::from_file(&common::repo("validation/cases/kepler62_A.toml"), &ov).unwrap();
+    let sys = case.prepare().unwrap();
+    let run = |sys: &milank::system::System, m: Model| {
+        simulate::run(sys, &case.run.with_model(m)).unwrap()
+    };
+    let nbody = run(&sys, Model::Nbody);
+    let ll2 = run(&sys, Model::Ll2);
+    let ll = LaplaceLagrange::from_system(&sys).unwrap();
+    // The default tolerances (5% in frequency, 1 deg and 50% in amplitude, 360 deg of drift),
+    // but g1 held to 1%: GR on b adds 30.76"/yr to the diagonal of A (the case file's
+    // comment), 4.7% of g1 = 659"/yr, inside the default 5%; 1% is 5x RD4's measured error
+    // on g1 (1.8e-3 against N-body).
+    let tol = Tolerances {
+        mode_frequency_rel_tol: vec![("g1".into(), 0.01)],
+        ..Tolerances::default()
+    };
+    let compare = |rd4: milank::simulate::RunResult| -> Comparison {
+        analyse(&ll, vec![ll2.clone(), rd4, nbody.clone()], tol.clone(), None).unwrap()
+    };
+    // The checks of RD4 against N-body, and which of them failed.
+    let rd4_checks = |c: &Comparison| -> (usize, Vec<String>) {
+        let mine: Vec<_> = c
+            .checks
+            .iter()
+            .filter(|k| k.what.contains("RD4") && k.what.contains("N-body"))
+            .collect();
+        let made = mine.iter().filter(|k| k.value.is_some()).count();
+        let failed = mine
+            .iter()
+            .filter(|k| k.value.is_some() && !k.passed())
+            .map(|k| {
+                format!(
+                    "{} = {:.4} > {} ({})",
+                    k.what,
+                    k.value.unwrap(),
+                    k.limit,
+                    k.tolerance
+                )
+            })
+            .collect();
+        (made, failed)
+    };
+
+    let real = compare(run(&sys, Model::Rd4));
+    let (made, failed) = rd4_checks(&real);
+    for k in real
+        .checks
+        .iter()
+        .filter(|k| k.what.contains("RD4") && k.what.contains("N-body"))
+    {
+        println!("real RD4: {} = {:?} (limit {})", k.what, k.value, k.limit);
+    }
+    // Made (measured over 1.5e5 yr): g1 1.8e-3, g3 1.7e-2, g4 1.3e-2, s1 8.7e-4, s4 4.2e-3,
+    // s5 2.3e-3 relative; f's amplitude 0.059 deg (12%), drift 0.12 deg, dominant obliquity
+    // frequency 1.3e-4 relative. g2 and g5 are not resolved in this span (reported so).
+    assert!(made >= 10, "only {made} RD4-vs-N-body checks made");
+    assert!(failed.is_empty(), "the real RD4 fails: {failed:?}");
+    let drift = real
+        .obliquity
+        .iter()
+        .find(|r| r.body == "f" && r.model == Model::Rd4)
+        .unwrap()
+        .obliquity_freq
+        .clone();
+    // The drift is the frequency difference over the span: diff * T / 3600 deg.
+    let (d, diff) = (drift.drift_deg.unwrap(), drift.diff_arcsec_yr.unwrap());
+    assert!(
+        (d - diff * 1.5e5 / 3600.0).abs() < 1e-9 * d.abs().max(1.0),
+        "{d} vs {diff}"
+    );
+    // Measured: 0.12 deg (RD4 and N-body differ by 1.3e-4 in the line).
+    assert!(d.abs() < 5.0, "RD4 drifts {d} deg from N-body");
+
+    let mut wrong_j2 = sys.clone();
+    let j = wrong_j2.index_of("f").unwrap();
+    let (par, _) = simulate::spin_params(&wrong_j2, j).unwrap();
+    wrong_j2.bodies[j].spin.as_mut().unwrap().physics.j2 = Some(1.1 * par.j2_effective());
+    let no_gr = {
+        let mut s = sys.clone();
+        assert!(s.bodies[0].gr, "GR is on b in kepler62_A.toml");
+        s.bodies[0].gr = false;
+        s
+    };
+    let mut no_fourth_order = ll2.clone();
+    no_fourth_order.model = Model::Rd4;
+    for (name, rd4, must) in [
+        (
+            "J2 10% high",
+            run(&wrong_j2, Model::Rd4),
+            "dominant obliquity frequency",
+        ),
+        (
+            "GR dropped on b",
+            run(&no_gr, Model::Rd4),
+            "g1: |RD4 - N-body|",
+        ),
+        (
+            "no fourth-order terms",
+            no_fourth_order,
+            "obliquity amplitude RD4 - N-body| / N-body's",
+        ),
+    ] {
+        let (_, failed) = rd4_checks(&compare(rd4));
+        println!("{name}: {failed:?}");
+        assert!(
+            failed.iter().any(|f| f.contains(must)),
+            "{name}: no failed check on {must:?}: {failed:?}"
+        );
+    }
+}

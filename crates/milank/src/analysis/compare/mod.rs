@@ -54,6 +54,9 @@
 //!   |N-body - LL2|/|LL2| and |RD4 - N-body|/|N-body| must not exceed it.
 //! - `obliquity_amplitude_tol_deg` (default 1): |amplitude(model) - amplitude(N-body)| for
 //!   LL2 and RD4.
+//!   The same limit holds the dominant obliquity frequency of LL2 and RD4 against N-body's,
+//!   |model - N-body|/|N-body|, when N-body's line is resolved (a wrong precession constant
+//!   fails it at any span; the drift below is absolute and loosens with the span).
 //! - `max_drift_deg` (default 360): the accumulated phase drift of the dominant obliquity
 //!   frequency, LL2 and RD4 against N-body (when the run resolves that frequency; a secular
 //!   model whose spectrum has no line near N-body's dominant one fails this check).
@@ -877,6 +880,7 @@ fn obliquity_checks(obliquity: &[ObliquityRow], tol: &Tolerances, span: f64) -> 
         {
             checks.extend(amplitude_checks(r, nb, tol));
             checks.push(drift_check(r, nb, tol, span));
+            checks.push(obliquity_frequency_check(r, nb, tol, span));
         }
     }
     checks
@@ -944,6 +948,41 @@ fn drift_check(r: &ObliquityRow, nb: &ObliquityRow, tol: &Tolerances, span: f64)
             "N-body's dominant obliquity frequency is not resolved (fewer than 2 periods in \
              the run)",
         )
+    }
+}
+
+/// |dominant obliquity frequency of `r` - N-body's| / |N-body's| against
+/// `frequency_rel_tol`, made when N-body's line is resolved (as [`drift_check`]). The drift
+/// limit is absolute (360 deg by default) and grows loose with the span; this check holds
+/// the spin axis's precession to the same relative precision as the orbit's modes, so a
+/// precession constant off by a few percent (a wrong J2 or C/MR^2) fails at any span.
+fn obliquity_frequency_check(
+    r: &ObliquityRow,
+    nb: &ObliquityRow,
+    tol: &Tolerances,
+    span: f64,
+) -> Check {
+    let what = format!(
+        "{}: |dominant obliquity frequency {} - N-body| / |N-body|",
+        r.body,
+        r.model.label()
+    );
+    let limit = tol.frequency_rel_tol;
+    let nb_f = nb
+        .obliquity_freq
+        .freq_arcsec_yr
+        .filter(|f| f.abs() * span / ARCSEC_PER_CYCLE >= MIN_CYCLES);
+    match (nb_f, r.obliquity_freq.diff_arcsec_yr) {
+        (Some(f), Some(d)) => Check::made("frequency_rel_tol", what, (d / f).abs(), limit),
+        // No matched line: the model lacks N-body's dominant obliquity line.
+        (Some(_), None) => Check::made("frequency_rel_tol", what, f64::INFINITY, limit),
+        (None, _) => Check::not_made(
+            "frequency_rel_tol",
+            what,
+            limit,
+            "N-body's dominant obliquity frequency is not resolved (fewer than 2 periods in \
+             the run)",
+        ),
     }
 }
 
