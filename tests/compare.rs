@@ -678,7 +678,13 @@ fn nominal_kepler62_catches_injected_model_errors() {
         ..Tolerances::default()
     };
     let compare = |rd4: milank::simulate::RunResult| -> Comparison {
-        analyse(&ll, vec![ll2.clone(), rd4, nbody.clone()], tol.clone(), None).unwrap()
+        analyse(
+            &ll,
+            vec![ll2.clone(), rd4, nbody.clone()],
+            tol.clone(),
+            None,
+        )
+        .unwrap()
     };
     // The checks of RD4 against N-body, and which of them failed.
     let rd4_checks = |c: &Comparison| -> (usize, Vec<String>) {
@@ -770,4 +776,41 @@ fn nominal_kepler62_catches_injected_model_errors() {
             "{name}: no failed check on {must:?}: {failed:?}"
         );
     }
+}
+
+/// Issue 21, item 3: compare's exit 5. Two Jupiters 2.6 mutual Hill radii apart (warned
+/// Hill-unstable): the N-body run stops at a close encounter after 3 output rows, too few
+/// to compare; compare says so (the encounter and the count), exits 5, and writes nothing.
+#[test]
+fn a_comparison_whose_nbody_run_stops_early_exits_5_and_writes_nothing() {
+    let tmp = tempfile::tempdir().unwrap();
+    let case = tmp.path().join("unstable.toml");
+    std::fs::write(
+        &case,
+        "name = \"two Jupiters\"\n[star]\nmass_msun = 1.0\n\
+         [[body]]\nname = \"inner\"\nmass_mjup = 1.0\na_au = 1.0\ne = 0.0\ninc_deg = 0.0\n\
+         longa_deg = 0.0\nvarpi_deg = 0.0\n\
+         [[body]]\nname = \"outer\"\nmass_mjup = 1.0\na_au = 1.25\ne = 0.0\ninc_deg = 0.5\n\
+         longa_deg = 0.0\nvarpi_deg = 0.0\nmean_anomaly_deg = 180.0\n\
+         [run]\nyears = 1.0e4\noutput_years = 1.0\n",
+    )
+    .unwrap();
+    let out = tmp.path().join("c");
+    let o = Command::new(env!("CARGO_BIN_EXE_milank"))
+        .args([
+            "compare",
+            case.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(5), "{err}");
+    assert!(
+        err.contains("close encounter") && err.contains("too few to compare"),
+        "{err}"
+    );
+    assert!(!out.exists(), "compare left a directory");
 }
