@@ -81,3 +81,84 @@ fn point_c_matches_vplanet_and_needs_its_j2() {
     eprintln!("point c with the paper's constants: amplitude {amp_paper:.4} deg");
     assert!(amp_paper > 1.0, "{amp_paper}");
 }
+
+/// VPLanet 2.5.36's DistOrb LL2 run of Kepler-62 A (`data/peers/vplanet_kepler62_A_ll2.csv`,
+/// 1 Myr every 1000 yr, GR on every planet, the input frame; made by
+/// `validation/peers/compare_vplanet.py --models ll2`, recorded in
+/// `data/peers/compare_vplanet_kepler62_A_ll2.json` with its measured differences) against
+/// milank's LL2 on the same set-up, at every stored time. Both solve the same linear secular
+/// equations, milank in closed form (eigen-solution) and VPLanet by integrating them
+/// (eta = 0.01), so the differences are VPLanet's integration error, which accumulates as a
+/// phase error of the fastest mode (g2 = 4932"/yr, 263-yr period, most of c's forced
+/// eccentricity: c's |d(h,k)| reaches 0.075 over the Myr). The bounds hold milank to the
+/// differences the script measured (1.25 x each, per body): a change of milank's LL2 that
+/// moves it away from VPLanet fails, in e and in (p, q).
+#[test]
+fn ll2_orbits_match_vplanets_stored_series() {
+    let path = common::repo("validation/cases/kepler62_A.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let t = text
+        .replace("\ngr = true\n", "\n")
+        .replace("[[body]]\n", "[[body]]\ngr = true\n")
+        .replace("[run]\n", "[run]\nplane = \"input\"\n");
+    let ov = milank::case::RunOverrides {
+        model: Some(milank::simulate::Model::Ll2),
+        years: Some(1e6),
+        output_years: Some(1000.0),
+    };
+    let case = milank::case::Case::from_str(&t, &path, &ov).unwrap();
+    let r = case.run().unwrap();
+    let measured: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(common::repo(
+            "data/peers/compare_vplanet_kepler62_A_ll2.json",
+        ))
+        .unwrap(),
+    )
+    .unwrap();
+    let csv =
+        std::fs::read_to_string(common::repo("data/peers/vplanet_kepler62_A_ll2.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |n: &str| header.iter().position(|h| *h == n).unwrap();
+    let (ct, cb, ch, ck, cp, cq) = (
+        col("time_yr"),
+        col("body"),
+        col("h"),
+        col("k"),
+        col("p"),
+        col("q"),
+    );
+    let mut worst: std::collections::BTreeMap<String, (f64, f64, usize)> = Default::default();
+    for l in lines {
+        let f: Vec<&str> = l.split(',').collect();
+        let num = |c: usize| f[c].parse::<f64>().unwrap();
+        let t_yr = num(ct);
+        let j = r.bodies.iter().position(|b| b.name == f[cb]).unwrap();
+        let i = (t_yr / 1000.0).round() as usize;
+        let row = &r.bodies[j].orbit[i];
+        assert!((row.t_yr - t_yr).abs() < 1e-6, "{} vs {t_yr}", row.t_yr);
+        let [h, k, p, q] = row.hkpq;
+        let de = ((h * h + k * k).sqrt() - (num(ch).powi(2) + num(ck).powi(2)).sqrt()).abs();
+        let dpq = ((p - num(cp)).powi(2) + (q - num(cq)).powi(2)).sqrt();
+        let w = worst.entry(f[cb].to_string()).or_default();
+        *w = (w.0.max(de), w.1.max(dpq), w.2 + 1);
+    }
+    assert_eq!(worst.len(), 5);
+    for (b, (de, dpq, n)) in &worst {
+        let m = &measured["result"]["bodies"][b.as_str()];
+        let (me, mpq) = (
+            m["max_abs_de"].as_f64().unwrap(),
+            m["max_abs_dpq"].as_f64().unwrap(),
+        );
+        println!("{b}: max |de| {de:.3e} (stored {me:.3e}), max |dpq| {dpq:.3e} (stored {mpq:.3e}), {n} times");
+        assert_eq!(*n, 1001, "{b}");
+        assert!(
+            *de <= 1.25 * me + 1e-6,
+            "{b}: |de| {de} vs VPLanet, stored {me}"
+        );
+        assert!(
+            *dpq <= 1.25 * mpq + 1e-6,
+            "{b}: |dpq| {dpq} vs VPLanet, stored {mpq}"
+        );
+    }
+}
