@@ -59,17 +59,22 @@ fn point_b_is_pumped_to_about_20_degrees_and_librates() {
 
 #[test]
 fn point_c_stays_near_its_start() {
-    // Paper point c (Prot 1.091 d, eps0 15 deg): near Cassini state 2, the obliquity stays
-    // within ~1-2 deg of its start and psi + Omega librates closely about 0. (The paper's
-    // ~0.7 deg comes from its code's slightly different secular frequencies: the state-2
-    // obliquity here is very sensitive to s4 and alpha; see tests/cassini.rs.)
+    // Paper point c (Prot 1.091 d, eps0 15 deg): near Cassini state 2, psi + Omega librates
+    // closely about 0 and the obliquity stays near its start. Its swing is measured 2.08 deg
+    // here (13.17-15.25 deg over 1 Myr) against the paper's ~0.7: on state 2, 0.5% in the
+    // precession constant moves the swing by ~1 deg (tests/peers_vplanet.rs, where
+    // VPLanet's J2, 0.55% higher, reproduces VPLanet's swing to 0.05 deg), so the paper's
+    // figure is not a test of it. The bound is the swing's sensitivity to the printed
+    // precision of the constants (~1e-3 relative in alpha: ~0.2 deg), so that a change of
+    // the spin or orbit physics at the 0.1% level fails.
     let r = run_point(15.0, 1.091, 1.0e6);
     let (lo, hi) = obliquity_range(&r);
     eprintln!(
         "point c: obliquity {lo:.2}-{hi:.2} deg, psi+Omega {:?}",
         libration(&r)
     );
-    assert!(hi - 15.0 < 2.0 && 15.0 - lo < 2.0, "{lo}-{hi}");
+    assert!(((hi - lo) - 2.08).abs() < 0.2, "swing {lo}-{hi}");
+    assert!(lo < 15.0 && hi > 15.0, "{lo}-{hi}");
     match libration(&r) {
         milank::analysis::libration::Libration::Librates {
             center_rad,

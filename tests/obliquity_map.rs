@@ -64,21 +64,22 @@ fn map_vs_runs(model: &str, years: f64) -> f64 {
 /// equations, same tolerance 1e-10) but by another integrator: the map steps its points in
 /// lockstep lanes with Dormand-Prince 5(4), a run uses DOP853 (`spin::LANE_METHOD`,
 /// `spin::SPIN_METHOD`). Each is within ~3e-6 deg of a 1e-12 reference at these points
-/// (tests/spin.rs, docs/performance.md), so min and max agree to 1e-5 deg (measured 1.4e-7).
+/// (tests/spin.rs, docs/performance.md), so they could differ by ~6e-6 deg; measured here
+/// 1.4e-7, and the bound is about 10x the largest measured difference of the two tests (2.6e-7).
 #[test]
 fn ll2_cells_equal_direct_runs() {
     let d = map_vs_runs("ll2", 2.0e5);
-    assert!(d < 1e-5, "{d:.3e}");
+    assert!(d < 3e-6, "{d:.3e}");
 }
 
 /// RD4: the map's stored orbit (nodes every 1/50 of the fastest mode, cubic Hermite) drives
-/// the spin as the live RD4 orbit does: over 5e5 yr min and max agree to 1e-5 deg at the
-/// four points (measured 9e-9 to 2.5e-7: the interpolation error, ~1e-6 of the orbit
-/// variables, hardly shows even at the resonances b and d).
+/// the spin as the live RD4 orbit does: over 5e5 yr min and max agree at the four points
+/// to 9e-9 to 2.6e-7 deg (measured: the interpolation error, ~1e-6 of the orbit variables,
+/// hardly shows even at the resonances b and d); bound about 10x that.
 #[test]
 fn rd4_cells_match_direct_runs() {
     let d = map_vs_runs("rd4", 5.0e5);
-    assert!(d < 1e-5, "{d:.3e}");
+    assert!(d < 3e-6, "{d:.3e}");
 }
 
 /// The paper's Fig. 5 structure on a coarse RD4 map (3e5 yr): along each row (initial

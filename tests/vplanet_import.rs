@@ -262,7 +262,7 @@ fn export_then_import_gives_the_same_outputs() {
     // in Msun, J2 as dDynEllip = J2 / moi, psi + Omega as dPrecA = psi. Reading them back
     // changes numbers only by rounding (1e-16 relative), so the orbits agree to rounding and
     // the spins to the spin integrator's own error at tolerance 1e-10 (its adaptive steps
-    // follow rounding-level differences; 1e-8 rad, as tests/nbody_lanes.rs).
+    // follow rounding-level differences: measured 4.9e-11 rad, bound 5e-10).
     for (name, model) in [("kepler62_A", "rd4"), ("tsys", "ll2")] {
         let back = imported(&format!("roundtrip/{name}"), false);
         let orig = original_as_exported(name, model);
@@ -277,13 +277,20 @@ fn export_then_import_gives_the_same_outputs() {
                 }
             }
             if let (Some(sb), Some(so)) = (&b.spin, &o.spin) {
+                let mut worst: f64 = 0.0;
                 for (x, y) in sb.iter().zip(so) {
-                    assert!((x.obliquity_rad - y.obliquity_rad).abs() < 1e-8, "{name}");
+                    let deps = (x.obliquity_rad - y.obliquity_rad).abs();
                     let dpsi = (x.psi_rad - y.psi_rad + 3.0 * std::f64::consts::PI)
                         % std::f64::consts::TAU
                         - std::f64::consts::PI;
-                    assert!(dpsi.abs() < 1e-8, "{name}");
+                    worst = worst.max(deps).max(dpsi.abs());
                 }
+                println!(
+                    "{name} {}: spin round trip differs by {worst:.2e} rad",
+                    b.name
+                );
+                // Measured 4.9e-11 rad (Kepler-62 f, RD4) and 0 (TSYS, LL2): 10x that.
+                assert!(worst < 5e-10, "{name}: {worst:e} rad");
             } else {
                 assert!(b.spin.is_none() && o.spin.is_none());
             }
