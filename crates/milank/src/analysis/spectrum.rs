@@ -271,7 +271,7 @@ const PAD: usize = 4;
 /// already fitted, and fitting it as a line makes the fit ill-conditioned and moves the
 /// leading line with the number of lines asked for. The search skips that neighbourhood and
 /// goes on to the next resolved line.
-const MIN_LINE_SEPARATION_RESOLUTIONS: f64 = 2.0;
+pub const MIN_LINE_SEPARATION_RESOLUTIONS: f64 = 2.0;
 
 /// Candidate peaks tried per line before the search gives up ([`next_line`]).
 const MAX_CANDIDATES: usize = 8;
