@@ -96,7 +96,7 @@ for f in "${FILES[@]}"; do
   out=$WT/target/mutants-out/$key
   rm -rf "$out"; mkdir -p "$out"
   # cargo-mutants numbers shards from 0.
-  (cd "$WT" && cargo mutants --in-place --no-shuffle -j 1 \
+  (cd "$WT" && cargo mutants --in-place --no-shuffle \
       --package milank --file "crates/milank/src/$f" --shard "$((K - 1))/$N" --sharding round-robin \
       --test-package milank-cli --profile mutants --timeout "$TIMEOUT" --output "$out" \
       -- "${tests[@]}") || true   # exit 2/3: mutants missed or timed out
