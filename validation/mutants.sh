@@ -97,11 +97,15 @@ for f in "${FILES[@]}"; do
   rm -rf "$out"; mkdir -p "$out"
   # cargo-mutants numbers shards from 0.
   (cd "$WT" && cargo mutants --in-place --no-shuffle \
-      --package milank --file "crates/milank/src/$f" --shard "$((K - 1))/$N" --sharding round-robin \
-      --test-package milank-cli --profile mutants --timeout "$TIMEOUT" --output "$out" \
-      -- "${tests[@]}") || true   # exit 2/3: mutants missed or timed out
+      --workspace --file "crates/milank/src/$f" --shard "$((K - 1))/$N" --sharding round-robin \
+      --test-package milank-cli --baseline skip --profile mutants --timeout "$TIMEOUT" --output "$out" \
+      -- "${tests[@]}") && rc=0 || rc=$?
   git -C "$WT" checkout -q -- .
-  if [ -f "$out/mutants.out/outcomes.json" ]; then
+  # cargo-mutants: 0 all caught, 2 some missed, 3 some timed out; else (1 usage, 4 the
+  # unmutated tree failed its tests) nothing was measured and the pair is not kept.
+  if [ $rc -ne 0 ] && [ $rc -ne 2 ] && [ $rc -ne 3 ]; then
+    echo "mutants.sh: $f: cargo-mutants exit $rc, nothing measured (see $out/mutants.out/log)" >&2
+  elif [ -f "$out/mutants.out/outcomes.json" ]; then
     rm -rf "$done_dir"; mkdir -p "$done_dir"
     for x in outcomes.json caught.txt missed.txt unviable.txt timeout.txt; do
       [ -f "$out/mutants.out/$x" ] && cp "$out/mutants.out/$x" "$done_dir/"
