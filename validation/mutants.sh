@@ -12,7 +12,10 @@
 # the next call; an interrupted one is run again from its start.
 #
 # The work happens in a git worktree of HEAD under target/mutants-worktree (its own target
-# dir, profile `mutants` of Cargo.toml), never in the checkout you edit. Ends with one line
+# dir, profile `mutants` of Cargo.toml), never in the checkout you edit. Mutants are made in
+# the package milank only (`--workspace` made cargo-mutants 27.1 hold 12 GB while it parsed
+# the report crate), and tested with milank-cli's integration tests; cargo-mutants' own
+# baseline ignores --test-package, so it is skipped (the unmutated suite is CI's). Ends with one line
 #   caught C missed M unviable U timeout T
 # over every finished (file, shard) of this call's selection, and writes
 # validation/mutants/summary.md (per file: caught / viable, with a 95% Wilson interval) and
@@ -97,7 +100,7 @@ for f in "${FILES[@]}"; do
   rm -rf "$out"; mkdir -p "$out"
   # cargo-mutants numbers shards from 0.
   (cd "$WT" && cargo mutants --in-place --no-shuffle \
-      --workspace --file "crates/milank/src/$f" --shard "$((K - 1))/$N" --sharding round-robin \
+      --package milank --file "crates/milank/src/$f" --shard "$((K - 1))/$N" --sharding round-robin \
       --test-package milank-cli --baseline skip --profile mutants --timeout "$TIMEOUT" --output "$out" \
       -- "${tests[@]}") && rc=0 || rc=$?
   git -C "$WT" checkout -q -- .
