@@ -913,3 +913,48 @@ fn every_spin_driver_meets_the_closed_form_precession() {
         }
     }
 }
+
+/// The one rotation check (`SpinParams::check_rotation`): a period is accepted exactly when
+/// it is not faster than break-up and the precession constant is at most 1e-2 of the
+/// rotation rate (DISTROT's averaging over the rotation). Checked over 1e-3..1e12 d for
+/// Kepler-62 f at 0.718 au against the two quantities computed apart; Earth's ratio is
+/// ~1e-7 (alpha = 50.3"/yr, nu = 2 pi / 1 d), far inside; NaN is refused.
+#[test]
+fn rotation_check_accepts_exactly_the_spins_the_model_holds() {
+    use milank::spin::MAX_ALPHA_OVER_SPIN;
+    let (a, e) = (0.718, 0.094);
+    let mut accepted = (0, 0);
+    for k in 0..=150 {
+        let p = 10f64.powf(-3.0 + 0.1 * k as f64);
+        let par = k62f(p);
+        let breakup = milank::system::breakup_period_days(par.body_mass_msun, par.radius_au);
+        let ratio = par.precession_constant_rad_yr(a, e) / 365.25 / par.rotation_rate_rad_day();
+        let want = p >= breakup && ratio <= MAX_ALPHA_OVER_SPIN;
+        let got = par.check_rotation("f", a, e);
+        assert_eq!(
+            got.is_ok(),
+            want,
+            "P = {p} d: breakup {breakup} d, alpha/nu {ratio:e}: {got:?}"
+        );
+        if let Err(err) = got {
+            let msg = err.to_string();
+            let why = if p < breakup { "break-up" } else { "too slow" };
+            assert!(msg.contains(why) && msg.contains("body \"f\""), "{msg}");
+        } else {
+            accepted.0 += 1;
+        }
+        accepted.1 += 1;
+    }
+    // Both refusals happen inside the range: the model holds a window of periods only.
+    assert!(
+        accepted.0 > 20 && accepted.0 < accepted.1 - 20,
+        "{accepted:?}"
+    );
+    assert!(k62f(f64::NAN).check_rotation("f", a, e).is_err());
+    // The documented Earth value: 50.3"/yr over one turn a sidereal day, ~1e-7.
+    let earth = arcsec_yr_to_rad_yr(50.3) / 365.25 / (TAU / 0.99727);
+    assert!(
+        earth > 5e-8 && earth < 2e-7 && earth < 1e-4 * MAX_ALPHA_OVER_SPIN,
+        "{earth:e}"
+    );
+}
