@@ -15,9 +15,11 @@
 # dir, profile `mutants` of Cargo.toml), never in the checkout you edit. Mutants are made in
 # the package milank only (`--workspace` made cargo-mutants 27.1 hold 12 GB while it parsed
 # the report crate), and tested with milank-cli's integration tests; cargo-mutants' own
-# baseline ignores --test-package, so it is skipped (the unmutated suite is CI's). Ends with one line
+# baseline ignores --test-package, so it is skipped (the unmutated suite is CI's). Ends with
+# the score over every finished shard of the files named, then one line for this call's
+# shard alone:
 #   caught C missed M unviable U timeout T
-# over every finished (file, shard) of this call's selection, and writes
+# and writes
 # validation/mutants/summary.md (per file: caught / viable, with a 95% Wilson interval) and
 # validation/mutants/missed.txt (every surviving mutant, as cargo-mutants names it).
 set -euo pipefail
@@ -133,6 +135,7 @@ def wilson(c, v, z=1.96):
     h = z * math.sqrt(p * (1 - p) / v + z * z / (4 * v * v)) / d
     return (m - h, m + h)
 rows, tot, missed = [], [0, 0, 0, 0], []
+this = [0, 0, 0, 0]   # this call's shard only
 for f in files:
     key = f.replace("/", "_")[:-3]
     # Every finished shard of this file (other calls' shards too: the sample grows).
@@ -140,8 +143,10 @@ for f in files:
     c = m = u = t = 0
     for d in dirs:
         p = os.path.join(runs, d)
-        c += count(os.path.join(p, "caught.txt")); m += count(os.path.join(p, "missed.txt"))
-        u += count(os.path.join(p, "unviable.txt")); t += count(os.path.join(p, "timeout.txt"))
+        got = [count(os.path.join(p, x + ".txt")) for x in ("caught", "missed", "unviable", "timeout")]
+        c += got[0]; m += got[1]; u += got[2]; t += got[3]
+        if d.endswith(f"-shard-{k}-of-{n}"):
+            this = [a + b for a, b in zip(this, got)]
         if os.path.exists(os.path.join(p, "missed.txt")):
             missed += [l.rstrip("\n") for l in open(os.path.join(p, "missed.txt")) if l.strip()]
     rows.append((f, c, m, u, t, len(dirs)))
@@ -164,5 +169,7 @@ with open(os.path.join(runs, "..", "summary.md"), "w") as out:
     out.write(f"| **all** | {c} | {m} | {u} | {t} | {sc} | {iv} | |\n")
 with open(os.path.join(runs, "..", "missed.txt"), "w") as out:
     out.write("\n".join(missed) + ("\n" if missed else ""))
-print(f"caught {c} missed {m} unviable {u} timeout {t}")
+print(f"all finished shards of these files: caught {c} missed {m} unviable {u} timeout {t}"
+      + (f", score {c / (c + m):.1%} [{lo:.1%}, {hi:.1%}]" if c + m else ""))
+print("caught {} missed {} unviable {} timeout {}".format(*this))
 EOF
