@@ -958,3 +958,61 @@ fn rotation_check_accepts_exactly_the_spins_the_model_holds() {
         "{earth:e}"
     );
 }
+
+/// psi on the axes of the (zeta, xi) plane, where one of the two is zero: psi = atan2(xi,
+/// zeta) is 0, pi/2, pi, 3 pi/2 there (seed paper Eq. 9: xi = sin eps sin psi, zeta =
+/// sin eps cos psi), and 0 only at the poles (eps = 0 or 180 deg), where psi is undefined.
+#[test]
+fn precession_angle_on_the_axes_and_at_the_poles() {
+    let s = |eps_deg: f64, psi_deg: f64| {
+        SpinState::from_angles(eps_deg.to_radians(), psi_deg.to_radians())
+    };
+    for psi in [0.0, 90.0, 180.0, 270.0] {
+        for eps in [10.0, 90.0, 170.0] {
+            let st = s(eps, psi);
+            // Exactly on an axis: set the other component to 0, as a sampled state may be.
+            let st = SpinState {
+                xi: if psi == 0.0 || psi == 180.0 {
+                    0.0
+                } else {
+                    st.xi
+                },
+                zeta: if psi == 90.0 || psi == 270.0 {
+                    0.0
+                } else {
+                    st.zeta
+                },
+                chi: st.chi,
+            };
+            let got = st.psi_rad().to_degrees();
+            assert!((got - psi).abs() < 1e-9, "eps {eps} psi {psi}: got {got}");
+        }
+    }
+    for eps in [0.0f64, 180.0] {
+        let st = SpinState {
+            xi: 0.0,
+            zeta: 0.0,
+            chi: eps.to_radians().cos(),
+        };
+        assert_eq!(st.psi_rad(), 0.0);
+    }
+}
+
+/// The relativistic spin precession (seed paper Eq. 11, p_g = delta_R / 2 with delta_R =
+/// 3 n^3 a^2 / (c^2 (1 - e^2))): for the Earth-Moon barycentre around the Sun it is the
+/// de Sitter (geodetic) precession, 1.92"/century (Bertotti, Ciufolini & Bender 1987,
+/// PRL 58, 1062; confirmed by lunar laser ranging to 0.6%: Williams et al. 1996, PRD 53,
+/// 6730): within 0.5% at e = 0. Its eccentricity law is 1 / (1 - e^2): 4/3 at e = 0.5.
+#[test]
+fn gr_spin_precession_is_de_sitters() {
+    let mut par = k62f(1.0);
+    par.star_mass_msun = 1.0;
+    par.body_mass_msun = 3.04e-6; // Earth + Moon
+    par.gr = true;
+    let p0 = par.gr_precession_rad_yr(1.0, 0.0) * ARCSEC_PER_RAD * 100.0;
+    assert!((p0 / 1.92 - 1.0).abs() < 5e-3, "{p0}\"/century");
+    let ratio = par.gr_precession_rad_yr(1.0, 0.5) / par.gr_precession_rad_yr(1.0, 0.0);
+    assert!((ratio - 4.0 / 3.0).abs() < 1e-12, "{ratio}");
+    par.gr = false;
+    assert_eq!(par.gr_precession_rad_yr(1.0, 0.0), 0.0);
+}
