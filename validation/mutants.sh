@@ -14,7 +14,8 @@
 # The work happens in a git worktree of HEAD under target/mutants-worktree (its own target
 # dir, profile `mutants` of Cargo.toml), never in the checkout you edit. Mutants are made in
 # the package milank only (`--workspace` made cargo-mutants 27.1 hold 12 GB while it parsed
-# the report crate), and tested with milank-cli's integration tests; cargo-mutants' own
+# the report crate), and tested with milank's unit tests and milank-cli's integration tests
+# (TESTS); cargo-mutants' own
 # baseline ignores --test-package, so it is skipped (the unmutated suite is CI's). Ends with
 # the score over every finished shard of the files named, then one line for this call's
 # shard alone:
@@ -31,7 +32,8 @@ CORE=(
   orbit/rd4.rs analysis/cassini.rs spin/equations.rs orbit/laplace.rs nbody/coords.rs
   nbody/gr.rs analysis/libration.rs
 )
-# The integration tests (tests/<name>.rs) that exercise each file.
+# The integration tests (tests/<name>.rs) that exercise each file; the unit tests of the
+# libraries (`--lib`: milank's own, e.g. elements.rs and rd4.rs) run for every file.
 declare -A TESTS=(
   [orbit/disturbing.rs]="disturbing rd4"
   [nbody/kepler.rs]="nbody_kepler nbody_whfast"
@@ -103,8 +105,8 @@ for f in "${FILES[@]}"; do
   # cargo-mutants numbers shards from 0.
   (cd "$WT" && cargo mutants --in-place --no-shuffle \
       --package milank --file "crates/milank/src/$f" --shard "$((K - 1))/$N" --sharding round-robin \
-      --test-package milank-cli --baseline skip --profile mutants --timeout "$TIMEOUT" --output "$out" \
-      -- "${tests[@]}") && rc=0 || rc=$?
+      --test-package milank --test-package milank-cli --baseline skip --profile mutants \
+      --timeout "$TIMEOUT" --output "$out" -- --lib "${tests[@]}") && rc=0 || rc=$?
   git -C "$WT" checkout -q -- .
   # cargo-mutants: 0 all caught, 2 some missed, 3 some timed out; else (1 usage, 4 the
   # unmutated tree failed its tests) nothing was measured and the pair is not kept.
