@@ -342,6 +342,40 @@ pub fn spin_angles(s: Vec3, inc: f64, longa: f64) -> (f64, f64) {
 mod tests {
     use super::*;
 
+    /// (h, k, p, q) of the seed paper's Eqs. 1-4 and back: the closed forms h = e sin varpi,
+    /// k = e cos varpi, p = sin(i/2) sin Omega, q = sin(i/2) cos Omega, and from_hkpq their
+    /// inverse, to rounding, over e in [0, 0.9], i in [0, 170] deg and every angle.
+    #[test]
+    fn hkpq_closed_forms_and_inverse() {
+        for n in 0..200 {
+            let x = n as f64;
+            let el = Elements {
+                a_au: 1.0,
+                e: 0.9 * ((x * 0.37).sin() * 0.5 + 0.5),
+                inc: (170.0 * ((x * 0.53).cos() * 0.5 + 0.5)).to_radians(),
+                longa: wrap_2pi(x * 1.3),
+                varpi: wrap_2pi(x * 2.1 + 0.2),
+                mean_anomaly: 0.0,
+            };
+            let [h, k, p, q] = el.hkpq();
+            let s = (0.5 * el.inc).sin();
+            assert!((h - el.e * el.varpi.sin()).abs() < 1e-15);
+            assert!((k - el.e * el.varpi.cos()).abs() < 1e-15);
+            assert!((p - s * el.longa.sin()).abs() < 1e-15);
+            assert!((q - s * el.longa.cos()).abs() < 1e-15);
+            let (e, inc, longa, varpi) = from_hkpq([h, k, p, q]);
+            assert!((e - el.e).abs() < 1e-14, "e {e} vs {}", el.e);
+            assert!((inc - el.inc).abs() < 1e-9, "inc {inc} vs {}", el.inc);
+            if el.e > 1e-3 {
+                assert!(wrap_pi(varpi - el.varpi).abs() < 1e-12, "varpi");
+            }
+            if el.inc > 1e-3 {
+                assert!(wrap_pi(longa - el.longa).abs() < 1e-12, "longa");
+            }
+        }
+        assert_eq!(from_hkpq([0.0; 4]), (0.0, 0.0, 0.0, 0.0));
+    }
+
     #[test]
     fn state_round_trip() {
         let mu = 39.47;

@@ -468,4 +468,91 @@ mod tests {
             assert_eq!(model.body_derivatives(&y, j), dy[4 * j..4 * j + 4]);
         }
     }
+
+    /// GR alone (one planet, no pairs: seed paper Eqs. 9-10): the perihelion advance of
+    /// Mercury, 42.98"/century (Clemence 1947, Rev. Mod. Phys. 19, 361; Will 2014, Living
+    /// Rev. Relativ. 17, 4), within 0.1%, from d(varpi)/dt = (k dh/dt - h dk/dt) / e^2;
+    /// and its 1 / (1 - e^2) law.
+    #[test]
+    fn gr_alone_advances_mercurys_perihelion_by_43_arcsec_per_century() {
+        let model = Rd4Model::new(1.0, &[1.66e-7], &[0.387_098], &[true]);
+        let rate = |e: f64| {
+            let (h, k) = (e * 0.3f64.sin(), e * 0.3f64.cos());
+            let mut dy = [0.0; 4];
+            model.derivatives(&[h, k, 0.0, 0.0], &mut dy);
+            (k * dy[0] - h * dy[1]) / (e * e) * crate::constants::ARCSEC_PER_RAD * 100.0
+        };
+        let mercury = rate(0.205_630);
+        assert!((mercury / 42.98 - 1.0).abs() < 1e-3, "{mercury}\"/century");
+        let law = rate(0.6) / rate(0.1);
+        assert!((law - (1.0 - 0.01) / (1.0 - 0.36)).abs() < 1e-12, "{law}");
+    }
+
+    /// The history's samples (h, k, p, q of each body and its dp/dt, dq/dt, from the dense
+    /// output of the recorded steps) against an independent integration of the same
+    /// equations with the other embedded pair (Dormand-Prince 5(4), tolerance 1e-13,
+    /// stopping at each time): agreement to 1e-9 (both global errors are ~1e-11 here), in
+    /// both of `sample`'s branches (derivative cached by `state_at` or not).
+    #[test]
+    fn history_samples_match_an_independent_integration() {
+        use crate::integrate::{integrate_to_outputs, Method};
+        let m = [8.2e-6, 4.1e-7, 4.2e-5, 1.9e-5, 1.1e-5];
+        let a = [0.0553, 0.0929, 0.12, 0.427, 0.718];
+        let model = Rd4Model::new(0.69, &m, &a, &[true, false, false, false, false]);
+        let y0: Vec<f64> = (0..20)
+            .map(|i| {
+                let scale = if i % 4 < 2 { 0.04 } else { 0.008 };
+                scale * ((i * 7 % 11) as f64 / 5.0 - 1.0)
+            })
+            .collect();
+        let times = [1234.5, 5000.0, 9876.0];
+        let opts = Options {
+            rtol: 1e-13,
+            atol: 1e-16,
+            method: Method::Dopri5,
+            ..Default::default()
+        };
+        let want = integrate_to_outputs(&mut model.clone(), 0.0, &y0, &times, opts).unwrap();
+        let mut hist = Rd4History::new(model.clone(), &y0, 1.0e4, 1e-12).unwrap();
+        let mut worst: f64 = 0.0;
+        for (t, w) in times.iter().zip(&want) {
+            let mut dw = vec![0.0; 20];
+            model.derivatives(w, &mut dw);
+            let check = |s: crate::orbit::OrbitSample, j: usize, worst: &mut f64| {
+                let got = [s.h, s.k, s.p, s.q];
+                for c in 0..4 {
+                    *worst = worst.max((got[c] - w[4 * j + c]).abs());
+                }
+                let scale = dw[4 * j + 2].abs().max(dw[4 * j + 3].abs());
+                assert!(
+                    (s.dpdt_per_yr - dw[4 * j + 2]).abs() <= 1e-6 * scale,
+                    "t {t} body {j}"
+                );
+                assert!(
+                    (s.dqdt_per_yr - dw[4 * j + 3]).abs() <= 1e-6 * scale,
+                    "t {t} body {j}"
+                );
+                assert_eq!(s.a_au, a[j]);
+            };
+            for j in 0..5 {
+                let s = hist.sample(j, *t).unwrap();
+                check(s, j, &mut worst);
+            }
+            let _ = hist.state_at(*t).unwrap();
+            for j in (0..5).rev() {
+                let s = hist.sample(j, *t).unwrap();
+                check(s, j, &mut worst);
+            }
+            assert!(
+                (hist.t_yr() - t).abs() <= 1e4,
+                "integrator time {}",
+                hist.t_yr()
+            );
+            assert!(hist.t_yr() >= *t, "the integrator is behind the sample");
+        }
+        assert!(
+            worst < 1e-9,
+            "history vs independent integration: {worst:e}"
+        );
+    }
 }
