@@ -262,3 +262,44 @@ fn symmetric_and_general_eigen_solvers_agree() {
     assert_eq!(big.g_arcsec_yr().len(), 300);
     assert!(big.g_arcsec_yr().iter().all(|g| g.is_finite() && *g > 0.0));
 }
+
+#[test]
+fn ecc_amplitudes_bound_the_two_mode_eccentricity() {
+    // With two planets, k + i h of body j is A_j1 e^{i(g1 t + b1)} + A_j2 e^{i(g2 t + b2)}
+    // (seed paper Sect. 2.1): over one beat period 2 pi / |g1 - g2| its modulus runs from
+    // |A_j1 - A_j2| to A_j1 + A_j2 exactly. Sampled 20000 times a beat the extremes are
+    // within 1e-6 of those (sampling error ~(2 pi / 20000)^2 / 8 relative).
+    let text = "name = \"Jupiter and Saturn\"\n[star]\nmass_msun = 1.0\n\
+                [[body]]\nname = \"J\"\nmass_mjup = 1.0\na_au = 5.2\ne = 0.048\ninc_deg = 1.3\n\
+                longa_deg = 100.5\nvarpi_deg = 14.8\n\
+                [[body]]\nname = \"S\"\nmass_mjup = 0.299\na_au = 9.55\ne = 0.054\ninc_deg = 2.5\n\
+                longa_deg = 113.7\nvarpi_deg = 92.4\n\
+                [run]\nyears = 1e6\noutput_years = 1e3\nmodel = \"ll2\"\n";
+    let case =
+        milank::case::Case::from_str(text, std::path::Path::new("js.toml"), &Default::default())
+            .unwrap();
+    let ll = LaplaceLagrange::from_system(&case.prepare().unwrap()).unwrap();
+    assert_eq!(ll.len(), 2);
+    let g = ll.g_arcsec_yr();
+    let beat_yr = 1_296_000.0 / (g[0] - g[1]).abs();
+    for j in 0..2 {
+        let (a1, a2) = (ll.ecc_amplitude(j, 0), ll.ecc_amplitude(j, 1));
+        assert!(a1 > 0.0 && a2 > 0.0, "body {j}: {a1} {a2}");
+        let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+        for n in 0..=20_000 {
+            let [h, k, _, _] = ll.hkpq(j, beat_yr * n as f64 / 20_000.0);
+            let e = h.hypot(k);
+            lo = lo.min(e);
+            hi = hi.max(e);
+        }
+        assert!(
+            rel(hi, a1 + a2) < 1e-6,
+            "body {j}: max e {hi} vs {}",
+            a1 + a2
+        );
+        assert!(
+            (lo - (a1 - a2).abs()).abs() < 1e-6 * (a1 + a2),
+            "body {j}: min e {lo}"
+        );
+    }
+}
