@@ -612,3 +612,25 @@ fn run_writes_the_insolation_of_its_case() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("luminosity_lsun"));
     assert!(!tmp.path().join("none").exists());
 }
+
+/// The argument checks of the library (issue 23 items 6 and 12), at their edges: a year of
+/// 0 s is refused (the bound is > 0), a threshold of 0 W/m^2 accepted (>= 0); latitudes
+/// strictly decreasing are as good as increasing, a repeated one is refused.
+#[test]
+fn insolation_argument_checks_at_their_edges() {
+    use milank::analysis::insolation::{check_field, QuantityName};
+    let year = 365.25 * 86400.0;
+    assert!(QuantityName::Peak.quantity(None, None, 275.0, 0.0).is_err());
+    assert!(QuantityName::Peak.quantity(None, None, 275.0, year).is_ok());
+    assert!(QuantityName::SummerEnergy
+        .quantity(None, None, 0.0, year)
+        .is_ok());
+    assert!(QuantityName::SummerEnergy
+        .quantity(None, None, -1e-9, year)
+        .is_err());
+    let (a, f) = ([1.0, 1.0], [1361.0, 1361.0]);
+    assert!(check_field(&a, &f, &[-90.0, 0.0, 90.0]).is_ok());
+    assert!(check_field(&a, &f, &[90.0, 0.0, -90.0]).is_ok());
+    assert!(check_field(&a, &f, &[90.0, 0.0, 0.0]).is_err());
+    assert!(check_field(&a, &f, &[0.0, 0.0]).is_err());
+}
