@@ -233,15 +233,16 @@ fn nan_guard() {
         (mu, r0, v0, f64::NAN),
     ] {
         let (mut rr, mut vv) = (r, v);
-        assert_eq!(
-            kepler_drift(m, &mut rr, &mut vv, dt),
-            KeplerStatus::NonFinite
-        );
+        let st = kepler_drift(m, &mut rr, &mut vv, dt);
+        assert_eq!(st, KeplerStatus::NonFinite);
+        assert!(!st.is_ok(), "a refused drift must not read as ok");
         assert_eq!(rr.map(f64::to_bits), r.map(f64::to_bits));
         assert_eq!(vv.map(f64::to_bits), v.map(f64::to_bits));
     }
     let (mut r, mut v) = (r0, v0);
-    assert_eq!(kepler_drift(mu, &mut r, &mut v, 0.0), KeplerStatus::Zero);
+    let st = kepler_drift(mu, &mut r, &mut v, 0.0);
+    assert_eq!(st, KeplerStatus::Zero);
+    assert!(st.is_ok());
     assert_eq!((r, v), (r0, v0));
 }
 
