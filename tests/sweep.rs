@@ -51,6 +51,17 @@ fn sweep_file(dir: &Path, name: &str, body: &str) -> PathBuf {
     p
 }
 
+/// A two-point RD4 spin sweep (f's obliquity 0 and 10 deg, 2000 yr) in `dir`.
+fn two_point_spin_sweep(dir: &Path) -> PathBuf {
+    sweep_file(
+        dir,
+        "sw.toml",
+        "models = [\"rd4\"]\nrecord = [\"obliquity\"]\n[set]\n\"run.years\" = 2000.0\n\
+         \"run.output_years\" = 100.0\n[[axis]]\nkey = \"body.f.spin.obliquity_deg\"\n\
+         linear = { from = 0.0, to = 10.0, n = 2 }\n",
+    )
+}
+
 /// Rows of a points.csv as (header, rows of cells).
 fn table(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
     let text = std::fs::read_to_string(path).unwrap();
@@ -439,13 +450,7 @@ fn set_on_the_command_line_equals_editing_the_case_file() {
 #[test]
 fn a_sweep_never_writes_through_a_symbolic_link() {
     let d = tempfile::tempdir().unwrap();
-    let sw = sweep_file(
-        d.path(),
-        "sw.toml",
-        "models = [\"rd4\"]\nrecord = [\"obliquity\"]\n[set]\n\"run.years\" = 2000.0\n\
-         \"run.output_years\" = 100.0\n[[axis]]\nkey = \"body.f.spin.obliquity_deg\"\n\
-         linear = { from = 0.0, to = 10.0, n = 2 }\n",
-    );
+    let sw = two_point_spin_sweep(d.path());
     let out = d.path().join("out");
     let run = || milank(&["sweep", s(&sw), "--out", s(&out), "--quiet", "--no-plots"]);
     ok(&run());
@@ -548,13 +553,7 @@ fn merge_refuses_duplicated_missing_and_truncated_rows() {
 #[test]
 fn a_figure_that_cannot_be_written_never_fails_a_finished_sweep() {
     let d = tempfile::tempdir().unwrap();
-    let sw = sweep_file(
-        d.path(),
-        "sw.toml",
-        "models = [\"rd4\"]\nrecord = [\"obliquity\"]\n[set]\n\"run.years\" = 2000.0\n\
-         \"run.output_years\" = 100.0\n[[axis]]\nkey = \"body.f.spin.obliquity_deg\"\n\
-         linear = { from = 0.0, to = 10.0, n = 2 }\n",
-    );
+    let sw = two_point_spin_sweep(d.path());
     let out = d.path().join("out");
     let run = || milank(&["sweep", s(&sw), "--out", s(&out), "--quiet"]);
     ok(&run());
