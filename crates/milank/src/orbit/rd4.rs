@@ -491,7 +491,7 @@ mod tests {
     /// The history's samples (h, k, p, q of each body and its dp/dt, dq/dt, from the dense
     /// output of the recorded steps) against an independent integration of the same
     /// equations with the other embedded pair (Dormand-Prince 5(4), tolerance 1e-13,
-    /// stopping at each time): agreement to 1e-9 (both global errors are ~1e-11 here), in
+    /// stopping at each time): measured 4.7e-13 in h, k, p, q, bound 5e-12 (10x), in
     /// both of `sample`'s branches (derivative cached by `state_at` or not).
     #[test]
     fn history_samples_match_an_independent_integration() {
@@ -550,8 +550,9 @@ mod tests {
             );
             assert!(hist.t_yr() >= *t, "the integrator is behind the sample");
         }
+        println!("history vs independent integration: {worst:e}");
         assert!(
-            worst < 1e-9,
+            worst < 5e-12,
             "history vs independent integration: {worst:e}"
         );
     }
