@@ -33,6 +33,18 @@ pub(crate) fn parse_spin(
         ));
     }
     let mut s = Table::new(t.ctx, t.key("spin"), st);
+    let orientation = parse_orientation(&mut s)?;
+    let physics = parse_physics(&mut s, constants)?;
+    s.finish(SPIN_KEYS)?;
+    Ok(Some(Spin {
+        orientation,
+        physics,
+    }))
+}
+
+/// The spin axis of `[body.spin]`: a pole (RA, Dec), or an obliquity with one of the two
+/// precession angles.
+fn parse_orientation(s: &mut Table) -> Result<SpinOrientation> {
     let has_pole = s.has("pole_ra_deg") || s.has("pole_dec_deg");
     let orientation = if has_pole {
         if s.has("obliquity_deg") || s.has("psi_plus_longa_deg") || s.has("precession_angle_deg") {
@@ -79,6 +91,11 @@ pub(crate) fn parse_spin(
             }
         }
     };
+    Ok(orientation)
+}
+
+/// The spin physics of `[body.spin]`: rotation period, C/MR^2, J2 and forced precession.
+fn parse_physics(s: &mut Table, constants: Constants) -> Result<SpinPhysics> {
     let rot = s.req_f64("rot_period_days", "days, > 0")?;
     s.check("rot_period_days", rot, &limits::ROT_PERIOD_DAYS)?;
     let defaults = SpinPhysics::new(rot);
@@ -105,18 +122,14 @@ pub(crate) fn parse_spin(
             "needs forced_precession_arcsec_yr",
         ));
     }
-    s.finish(SPIN_KEYS)?;
-    Ok(Some(Spin {
-        orientation,
-        physics: SpinPhysics {
-            rot_period_days: rot,
-            moi,
-            j2,
-            forced_precession_arcsec_yr: forced,
-            forced_precession_cos_scaling: cos_scaling,
-            constants,
-        },
-    }))
+    Ok(SpinPhysics {
+        rot_period_days: rot,
+        moi,
+        j2,
+        forced_precession_arcsec_yr: forced,
+        forced_precession_cos_scaling: cos_scaling,
+        constants,
+    })
 }
 
 fn parse_mass(t: &mut Table, constants: Constants) -> Result<f64> {

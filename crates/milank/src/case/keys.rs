@@ -112,6 +112,42 @@ fn body_tables(root: &toml::Table) -> Vec<(&str, &toml::Table)> {
     }
 }
 
+/// Which keys a value may be given for: every key of the table but sub-tables (and, for a
+/// sweep axis, only those that take a number).
+#[derive(Clone, Copy)]
+struct Settable {
+    numeric_only: bool,
+}
+
+impl Settable {
+    fn allows(self, k: &str) -> bool {
+        k != "spin" && k != "name" && !(self.numeric_only && NOT_NUMERIC.contains(&k))
+    }
+
+    /// `k` if it is one of `allowed` and settable; otherwise why not, naming the nearest
+    /// settable key (`prefix` is the key's table, as the user writes it).
+    fn pick(self, prefix: &str, k: &str, allowed: &[&str]) -> std::result::Result<String, String> {
+        if allowed.contains(&k) && self.allows(k) {
+            return Ok(k.to_string());
+        }
+        if allowed.contains(&k) {
+            return Err(if self.numeric_only {
+                format!("`{prefix}{k}` does not take a number: a sweep varies numbers")
+            } else {
+                format!("`{prefix}{k}` cannot be set this way")
+            });
+        }
+        let ok: Vec<&str> = allowed.iter().copied().filter(|a| self.allows(a)).collect();
+        Err(match nearest(k, &ok) {
+            Some(n) => format!("`{prefix}{k}` is not a case key; did you mean `{prefix}{n}`?"),
+            None => format!(
+                "`{prefix}{k}` is not a case key (keys there: {})",
+                ok.join(", ")
+            ),
+        })
+    }
+}
+
 /// Resolves a sweep key against a case table, or says why not (naming the nearest valid
 /// key).
 pub(crate) fn resolve(
@@ -119,46 +155,17 @@ pub(crate) fn resolve(
     key: &str,
     numeric_only: bool,
 ) -> std::result::Result<Target, String> {
-    // Keys a value may be given for: every key of the table but sub-tables (and, for a
-    // sweep axis, only those that take a number).
-    let settable =
-        |k: &str| k != "spin" && k != "name" && !(numeric_only && NOT_NUMERIC.contains(&k));
-    let suggest = |prefix: &str, k: &str, allowed: &[&str]| -> String {
-        let ok: Vec<&str> = allowed.iter().copied().filter(|a| settable(a)).collect();
-        if allowed.contains(&k) {
-            return if numeric_only {
-                format!("`{prefix}{k}` does not take a number: a sweep varies numbers")
-            } else {
-                format!("`{prefix}{k}` cannot be set this way")
-            };
-        }
-        match nearest(k, &ok) {
-            Some(n) => format!("`{prefix}{k}` is not a case key; did you mean `{prefix}{n}`?"),
-            None => format!(
-                "`{prefix}{k}` is not a case key (keys there: {})",
-                ok.join(", ")
-            ),
-        }
-    };
-    let states_case = root.contains_key("states");
+    let rules = Settable { numeric_only };
     if let Some(k) = key.strip_prefix("star.") {
-        if states_case {
+        if root.contains_key("states") {
             return Err("a state-vector case takes the star from [states]: no star.* keys".into());
         }
-        let allowed = keys_of(STAR_KEYS);
-        return if allowed.contains(&k) && settable(k) {
-            Ok(Target::Star(k.to_string()))
-        } else {
-            Err(suggest("star.", k, &allowed))
-        };
+        return rules
+            .pick("star.", k, &keys_of(STAR_KEYS))
+            .map(Target::Star);
     }
     if let Some(k) = key.strip_prefix("run.") {
-        let allowed = keys_of(RUN_KEYS);
-        return if allowed.contains(&k) && settable(k) {
-            Ok(Target::Run(k.to_string()))
-        } else {
-            Err(suggest("run.", k, &allowed))
-        };
+        return rules.pick("run.", k, &keys_of(RUN_KEYS)).map(Target::Run);
     }
     let Some(rest) = key.strip_prefix("body.") else {
         let first = key.split('.').next().unwrap_or(key);
@@ -169,6 +176,17 @@ pub(crate) fn resolve(
             "`{key}` is not a case key: keys start with star., run. or body.<name>.{hint}"
         ));
     };
+    resolve_body_key(root, key, rest, rules)
+}
+
+/// Resolves `body.<name>.<key>` (`rest` is the key after `body.`): the body named by the
+/// longest matching name, then its key or its `spin.` key.
+fn resolve_body_key(
+    root: &toml::Table,
+    key: &str,
+    rest: &str,
+    rules: Settable,
+) -> std::result::Result<Target, String> {
     let bodies = body_tables(root);
     let found = bodies
         .iter()
@@ -187,38 +205,30 @@ pub(crate) fn resolve(
         ));
     };
     let k = &rest[name.len() + 1..];
-    let body_hint = if states_case {
-        STATE_BODY_KEYS
-    } else {
-        BODY_KEYS
-    };
     if let Some(sk) = k.strip_prefix("spin.") {
         if !bt.contains_key("spin") {
             return Err(format!(
                 "`{key}`: body \"{name}\" of the base case has no [body.spin] table"
             ));
         }
-        let allowed = keys_of(SPIN_KEYS);
-        return if allowed.contains(&sk) && settable(sk) {
-            Ok(Target::Body {
-                index,
-                spin: true,
-                key: sk.to_string(),
-            })
-        } else {
-            Err(suggest(&format!("body.{name}.spin."), sk, &allowed))
-        };
-    }
-    let allowed = keys_of(body_hint);
-    if allowed.contains(&k) && settable(k) {
-        Ok(Target::Body {
+        let key = rules.pick(&format!("body.{name}.spin."), sk, &keys_of(SPIN_KEYS))?;
+        return Ok(Target::Body {
             index,
-            spin: false,
-            key: k.to_string(),
-        })
-    } else {
-        Err(suggest(&format!("body.{name}."), k, &allowed))
+            spin: true,
+            key,
+        });
     }
+    let body_keys = if root.contains_key("states") {
+        STATE_BODY_KEYS
+    } else {
+        BODY_KEYS
+    };
+    let key = rules.pick(&format!("body.{name}."), k, &keys_of(body_keys))?;
+    Ok(Target::Body {
+        index,
+        spin: false,
+        key,
+    })
 }
 
 /// Sets `key` to `value` in a case table (removing the key's alternatives).

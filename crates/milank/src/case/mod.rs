@@ -136,25 +136,7 @@ impl Case {
     pub fn from_table(root: &toml::Table, path: &Path, overrides: &RunOverrides) -> Result<Case> {
         let ctx = Ctx { file: path };
         let mut r = Table::new(&ctx, "", root);
-        // `[Run]` for `[run]`: name the fix, not a missing table.
-        for k in root.keys() {
-            let top = [
-                "name",
-                "star",
-                "body",
-                "states",
-                "run",
-                "compare",
-                "insolation",
-                "vplanet",
-            ];
-            if let Some(want) = top.iter().find(|t| **t != k && t.eq_ignore_ascii_case(k)) {
-                return Err(ctx.err(
-                    k,
-                    format!("unknown key: keys are case-sensitive; did you mean `{want}`?"),
-                ));
-            }
-        }
+        check_top_level_case(&ctx, root)?;
         let name = r.req_str("name")?.to_string();
         let (run, constants) = run::parse_run(&ctx, &mut r, overrides)?;
         let states = r.opt_table("states")?;
@@ -198,33 +180,7 @@ impl Case {
                 bodies,
             }
         } else {
-            let Some(st) = star_t else {
-                return Err(ctx.err("star", "missing table [star] with mass_msun (> 0)"));
-            };
-            let mut s = Table::new(&ctx, "star", st);
-            let m = s.req_f64("mass_msun", "> 0, solar masses")?;
-            s.check("mass_msun", m, &limits::STAR_MASS_MSUN)?;
-            let lum = s.opt_f64("luminosity_lsun")?;
-            if let Some(l) = lum {
-                s.check("luminosity_lsun", l, &limits::LUMINOSITY_LSUN)?;
-            }
-            s.finish(keys::STAR_KEYS)?;
-            let Some(arr) = body_arr else {
-                return Err(ctx.err("body", "no bodies: give at least one [[body]] table"));
-            };
-            let mut bodies = Vec::new();
-            for (i, v) in arr.iter().enumerate() {
-                let toml::Value::Table(bt) = v else {
-                    return Err(ctx.err(&format!("body[{i}]"), "expected a table"));
-                };
-                bodies.push(body::read_element_body(&ctx, i, bt, constants)?);
-            }
-            SystemSpec {
-                star_mass_msun: m,
-                star_state: None,
-                star_luminosity_lsun: lum,
-                bodies,
-            }
+            read_element_system(&ctx, star_t, body_arr, constants)?
         };
         let warnings = system.check_layout().map_err(|e| e.in_file(path))?;
         Ok(Case {
@@ -364,4 +320,63 @@ impl Case {
             .file_stem()
             .map(|s| s.to_string_lossy().to_string())
     }
+}
+
+/// `[Run]` for `[run]`: names the fix, not a missing table.
+fn check_top_level_case(ctx: &Ctx, root: &toml::Table) -> Result<()> {
+    const TOP: [&str; 8] = [
+        "name",
+        "star",
+        "body",
+        "states",
+        "run",
+        "compare",
+        "insolation",
+        "vplanet",
+    ];
+    for k in root.keys() {
+        if let Some(want) = TOP.iter().find(|t| **t != k && t.eq_ignore_ascii_case(k)) {
+            return Err(ctx.err(
+                k,
+                format!("unknown key: keys are case-sensitive; did you mean `{want}`?"),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The system of an element case: `[star]` and its `[[body]]` tables.
+fn read_element_system(
+    ctx: &Ctx,
+    star_t: Option<&toml::Table>,
+    body_arr: Option<&Vec<toml::Value>>,
+    constants: crate::system::Constants,
+) -> Result<SystemSpec> {
+    let Some(st) = star_t else {
+        return Err(ctx.err("star", "missing table [star] with mass_msun (> 0)"));
+    };
+    let mut s = Table::new(ctx, "star", st);
+    let m = s.req_f64("mass_msun", "> 0, solar masses")?;
+    s.check("mass_msun", m, &limits::STAR_MASS_MSUN)?;
+    let lum = s.opt_f64("luminosity_lsun")?;
+    if let Some(l) = lum {
+        s.check("luminosity_lsun", l, &limits::LUMINOSITY_LSUN)?;
+    }
+    s.finish(keys::STAR_KEYS)?;
+    let Some(arr) = body_arr else {
+        return Err(ctx.err("body", "no bodies: give at least one [[body]] table"));
+    };
+    let mut bodies = Vec::new();
+    for (i, v) in arr.iter().enumerate() {
+        let toml::Value::Table(bt) = v else {
+            return Err(ctx.err(&format!("body[{i}]"), "expected a table"));
+        };
+        bodies.push(body::read_element_body(ctx, i, bt, constants)?);
+    }
+    Ok(SystemSpec {
+        star_mass_msun: m,
+        star_state: None,
+        star_luminosity_lsun: lum,
+        bodies,
+    })
 }

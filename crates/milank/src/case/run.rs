@@ -3,7 +3,7 @@
 
 use super::reader::{Ctx, Table};
 use crate::error::{Error, Result};
-use crate::nbody::{Corrector, ElementFrame, NbodyMap};
+use crate::nbody::{ElementFrame, NbodyMap};
 use crate::simulate::{Model, NbodyOutput, RunSettings};
 use crate::system::{limits, Constants, Plane};
 
@@ -18,14 +18,23 @@ pub struct RunOverrides {
     pub output_years: Option<f64>,
 }
 
-/// One of the spellings `options` (case-file string -> value) or an error listing them.
-fn choice<T: Copy>(t: &Table, key: &str, s: &str, options: &[(&str, T)]) -> Result<T> {
+/// The one of `options` that `spell` spells `s`, or an error listing every spelling.
+fn choice<T: Copy>(
+    t: &Table,
+    key: &str,
+    s: &str,
+    options: &[T],
+    spell: impl Fn(T) -> &'static str,
+) -> Result<T> {
     options
         .iter()
-        .find(|(name, _)| *name == s)
-        .map(|(_, v)| *v)
+        .copied()
+        .find(|o| spell(*o) == s)
         .ok_or_else(|| {
-            let list: Vec<String> = options.iter().map(|(n, _)| format!("\"{n}\"")).collect();
+            let list: Vec<String> = options
+                .iter()
+                .map(|o| format!("\"{}\"", spell(*o)))
+                .collect();
             t.err(key, format!("\"{s}\" is not one of {}", list.join(", ")))
         })
 }
@@ -44,27 +53,13 @@ pub(crate) fn parse_run(
     let output_years = t.req_f64("output_years", "years, > 0")?;
     let mut run = RunSettings::new(years, output_years);
     if let Some(s) = t.opt_str("model")? {
-        run.model = choice(
-            &t,
-            "model",
-            s,
-            &[
-                ("ll2", Model::Ll2),
-                ("rd4", Model::Rd4),
-                ("nbody", Model::Nbody),
-            ],
-        )?;
+        run.model = choice(&t, "model", s, &Model::ALL, |m| m.as_str())?;
     }
     if let Some(s) = t.opt_str("plane")? {
-        run.plane = choice(
-            &t,
-            "plane",
-            s,
-            &[("invariable", Plane::Invariable), ("input", Plane::Input)],
-        )?;
+        run.plane = choice(&t, "plane", s, &Plane::ALL, Plane::as_str)?;
     }
     let constants = match t.opt_str("constants")? {
-        Some(s) => choice(&t, "constants", s, &Constants::ALL)?,
+        Some(s) => choice(&t, "constants", s, &Constants::ALL, Constants::name)?,
         None => Constants::default(),
     };
     if let Some(x) = t.opt_f64("tolerance")? {
@@ -74,15 +69,7 @@ pub(crate) fn parse_run(
         run.nbody.dt_days = Some(t.check("dt_days", d, &limits::DT_DAYS)?);
     }
     if let Some(s) = t.opt_str("elements")? {
-        run.nbody.elements = choice(
-            &t,
-            "elements",
-            s,
-            &[
-                ("jacobi", ElementFrame::Jacobi),
-                ("heliocentric", ElementFrame::Heliocentric),
-            ],
-        )?;
+        run.nbody.elements = choice(&t, "elements", s, &ElementFrame::ALL, ElementFrame::as_str)?;
     }
     if let Some(f) = t.opt_f64("filter_years")? {
         run.nbody.filter_years = Some(t.check("filter_years", f, &limits::FILTER_YEARS)?);
@@ -92,29 +79,12 @@ pub(crate) fn parse_run(
             &t,
             "nbody_output",
             s,
-            &[
-                ("filtered", NbodyOutput::Filtered),
-                ("osculating", NbodyOutput::Osculating),
-            ],
+            &NbodyOutput::ALL,
+            NbodyOutput::as_str,
         )?;
     }
     if let Some(s) = t.opt_str("nbody_map")? {
-        run.nbody.map = choice(
-            &t,
-            "nbody_map",
-            s,
-            &[
-                (
-                    "jacobi",
-                    NbodyMap::Jacobi {
-                        corrector: Corrector::default(),
-                    },
-                ),
-                ("jacobi_lanes", NbodyMap::default()),
-                ("democratic", NbodyMap::Democratic),
-                ("democratic_lanes", NbodyMap::DemocraticLanes),
-            ],
-        )?;
+        run.nbody.map = choice(&t, "nbody_map", s, &NbodyMap::ALL, NbodyMap::as_str)?;
     }
     t.finish(super::body::RUN_KEYS)?;
     Ok((apply_overrides(ctx, run, overrides)?, constants))

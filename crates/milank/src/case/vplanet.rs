@@ -468,6 +468,42 @@ fn read_body(f: &InFile, u: &Units, run: &mut RunBits, out: &mut Vec<Unsupported
             })
         }
     };
+    let has_rot = read_modules(f, &name, out)?;
+    let output_order = f.get("saOutputOrder")?.map(|o| o.values.clone());
+    let mut l = vec![
+        String::new(),
+        "[[body]]".to_string(),
+        format!("name = {name:?}"),
+    ];
+    let a = orbit_lines(f, u, &mut l)?;
+    read_run_bits(f, run)?;
+    let radius = length(f, u, "dRadius", REARTH_M, REARTH_M)?;
+    let period = rot_period_days(f, u)?;
+    let obliquity = angle_deg(f, u, "dObliquity", 180.0)?;
+    if has_rot {
+        let r = radius.unwrap_or(1.0);
+        l.push(format!(
+            "radius_rearth = {}{}",
+            fv(r),
+            if radius.is_none() {
+                "    # dRadius absent: VPLanet's default, 1 Earth radius"
+            } else {
+                ""
+            }
+        ));
+        l.extend(spin_lines(f, u, obliquity, period)?);
+    }
+    Ok(Body {
+        name,
+        a_au: a,
+        lines: l,
+        output_order,
+    })
+}
+
+/// A body file's `saModules`: every module other than distorb and distrot is listed as not
+/// modelled; a body without distorb is refused. Returns whether it has distrot.
+fn read_modules(f: &InFile, name: &str, out: &mut Vec<Unsupported>) -> Result<bool> {
     let modules: Vec<String> = match f.get("saModules")? {
         Some(o) => o.values.iter().map(|m| m.to_ascii_lowercase()).collect(),
         None => Vec::new(),
@@ -481,9 +517,7 @@ fn read_body(f: &InFile, u: &Units, run: &mut RunBits, out: &mut Vec<Unsupported
             });
         }
     }
-    let has_orb = modules.iter().any(|m| m == "distorb");
-    let has_rot = modules.iter().any(|m| m == "distrot");
-    if !has_orb {
+    if !modules.iter().any(|m| m == "distorb") {
         return Err(Error::Config {
             file: f.path.clone(),
             key: "saModules".into(),
@@ -493,12 +527,12 @@ fn read_body(f: &InFile, u: &Units, run: &mut RunBits, out: &mut Vec<Unsupported
             ),
         });
     }
-    let output_order = f.get("saOutputOrder")?.map(|o| o.values.clone());
-    let mut l = vec![
-        String::new(),
-        "[[body]]".to_string(),
-        format!("name = {name:?}"),
-    ];
+    Ok(modules.iter().any(|m| m == "distrot"))
+}
+
+/// The case lines of a body's mass and orbital elements (and its GR flag); returns its
+/// semi-major axis, au.
+fn orbit_lines(f: &InFile, u: &Units, l: &mut Vec<String>) -> Result<f64> {
     let (mk, mv, mnote) = mass_key(f, u)?;
     l.push(format!("{mk} = {}    # {mnote}", fv(mv)));
     let a = length(f, u, "dSemi", AU_M, AU_M)?.ok_or_else(|| Error::Config {
@@ -519,30 +553,7 @@ fn read_body(f: &InFile, u: &Units, run: &mut RunBits, out: &mut Vec<Unsupported
     l.push(format!("inc_deg = {}", fv(inc)));
     let longa = angle_deg(f, u, "dLongA", 360.0)?.unwrap_or(0.0);
     l.push(format!("longa_deg = {}", fv(longa)));
-    let longp = angle_deg(f, u, "dLongP", 360.0)?;
-    let argp = angle_deg(f, u, "dArgP", 360.0)?;
-    let varpi = match (longp, argp) {
-        (Some(_), Some(_)) => {
-            let o = f.get("dArgP")?.expect("read above");
-            return Err(f.err(o, "give dLongP or dArgP, not both"));
-        }
-        (Some(p), None) => {
-            l.push(format!("varpi_deg = {}", fv(p)));
-            p
-        }
-        (None, w) => {
-            let w = w.unwrap_or(0.0);
-            let p = (w + longa).rem_euclid(360.0);
-            l.push(format!(
-                "varpi_deg = {}    # dArgP {} + dLongA {}",
-                fv(p),
-                fv(w),
-                fv(longa)
-            ));
-            p
-        }
-    };
-    let _ = varpi;
+    l.push(varpi_line(f, u, longa)?);
     if let Some(m) = angle_deg(f, u, "dMeanA", 360.0)? {
         l.push(format!(
             "mean_anomaly_deg = {}    # not used by the secular models",
@@ -551,6 +562,34 @@ fn read_body(f: &InFile, u: &Units, run: &mut RunBits, out: &mut Vec<Unsupported
     }
     let gr = f.flag("bGRCorr")?.unwrap_or(false);
     l.push(format!("gr = {gr}"));
+    Ok(a)
+}
+
+/// The `varpi_deg` line: `dLongP`, or `dArgP + dLongA` (not both).
+fn varpi_line(f: &InFile, u: &Units, longa: f64) -> Result<String> {
+    let longp = angle_deg(f, u, "dLongP", 360.0)?;
+    let argp = angle_deg(f, u, "dArgP", 360.0)?;
+    match (longp, argp) {
+        (Some(_), Some(_)) => {
+            let o = f.get("dArgP")?.expect("read above");
+            Err(f.err(o, "give dLongP or dArgP, not both"))
+        }
+        (Some(p), None) => Ok(format!("varpi_deg = {}", fv(p))),
+        (None, w) => {
+            let w = w.unwrap_or(0.0);
+            let p = (w + longa).rem_euclid(360.0);
+            Ok(format!(
+                "varpi_deg = {}    # dArgP {} + dLongA {}",
+                fv(p),
+                fv(w),
+                fv(longa)
+            ))
+        }
+    }
+}
+
+/// What a body file says of the whole run: `sOrbitModel` (one per run) and `bInvPlane`.
+fn read_run_bits(f: &InFile, run: &mut RunBits) -> Result<()> {
     if let Some((m, o)) = f.string("sOrbitModel")? {
         let m = m.to_ascii_lowercase();
         let m = if m.starts_with("ll2") {
@@ -576,28 +615,7 @@ fn read_body(f: &InFile, u: &Units, run: &mut RunBits, out: &mut Vec<Unsupported
     if let Some(b) = f.flag("bInvPlane")? {
         run.inv_plane = Some(run.inv_plane.unwrap_or(false) || b);
     }
-    let radius = length(f, u, "dRadius", REARTH_M, REARTH_M)?;
-    let period = rot_period_days(f, u)?;
-    let obliquity = angle_deg(f, u, "dObliquity", 180.0)?;
-    if has_rot {
-        let r = radius.unwrap_or(1.0);
-        l.push(format!(
-            "radius_rearth = {}{}",
-            fv(r),
-            if radius.is_none() {
-                "    # dRadius absent: VPLanet's default, 1 Earth radius"
-            } else {
-                ""
-            }
-        ));
-        l.extend(spin_lines(f, u, obliquity, period)?);
-    }
-    Ok(Body {
-        name,
-        a_au: a,
-        lines: l,
-        output_order,
-    })
+    Ok(())
 }
 
 /// `dRotPeriod` (negative = days) or `dRotRate` (per the file's time unit) in days;
@@ -757,69 +775,131 @@ pub fn import(vpl_in: &Path, drop_unsupported: bool) -> Result<Import> {
     };
     let mut unsupported = Vec::new();
     let (years, output_years) = span(&primary, &units, &mut unsupported)?;
-    primary.get("sSystemName")?;
     let dir = vpl_in.parent().unwrap_or(Path::new("."));
-    let star_file = InFile::read(&dir.join(&files[0]))?;
-    let su = Units::read(&star_file, units)?;
-    let star_mass_msun = match star_file.num("dMass")? {
+    let star = read_star(&dir.join(&files[0]), units, &mut unsupported)?;
+    let mut run = RunBits::default();
+    let mut bodies = Vec::new();
+    let mut body_files = Vec::new();
+    let mut names = vec![(star.name.clone(), files[0].clone())];
+    for fname in &files[1..] {
+        let f = InFile::read(&dir.join(fname))?;
+        let u = Units::read(&f, units)?;
+        let b = read_body(&f, &u, &mut run, &mut unsupported)?;
+        check_new_body(vpl_in, &names, fname, &b.name)?;
+        names.push((b.name.clone(), fname.clone()));
+        bodies.push(b);
+        body_files.push(f);
+    }
+    let inert = sort_unread(&primary, &star.file, &body_files, &mut unsupported);
+    if !unsupported.is_empty() && !drop_unsupported {
+        return Err(unsupported_error(vpl_in, &unsupported));
+    }
+    bodies.sort_by(|a, b| a.a_au.total_cmp(&b.a_au));
+    let mut t = header_lines(vpl_in, &inert, &unsupported);
+    t.push(String::new());
+    t.push(format!("name = {name:?}"));
+    t.push(String::new());
+    t.push("[star]".into());
+    t.push(format!("mass_msun = {}", fv(star.mass_msun)));
+    for b in &bodies {
+        t.extend(b.lines.iter().cloned());
+    }
+    t.extend(run_lines(&run, years, output_years));
+    t.extend(layout_lines(&name, &units, &names, &bodies));
+    let toml = t.join("\n") + "\n";
+    // The text must be a valid case: read it back before anyone writes it.
+    crate::case::Case::from_str(&toml, Path::new("imported case"), &Default::default())?;
+    let mut inputs = vec![vpl_in.to_path_buf()];
+    inputs.extend(files.iter().map(|f| dir.join(f)));
+    Ok(Import {
+        toml,
+        dropped: unsupported,
+        system_name: name,
+        inputs,
+    })
+}
+
+/// The central body's file: its mass and name; its modules are all listed as not modelled.
+struct StarFile {
+    file: InFile,
+    name: String,
+    mass_msun: f64,
+}
+
+fn read_star(path: &Path, units: Units, unsupported: &mut Vec<Unsupported>) -> Result<StarFile> {
+    let file = InFile::read(path)?;
+    let su = Units::read(&file, units)?;
+    let mass_msun = match file.num("dMass")? {
         Some((m, _)) if m < 0.0 => -m * VPLANET_MEARTH_KG / VPLANET_MSUN_KG,
         Some((m, _)) if m > 0.0 => m * su.mass.0 / VPLANET_MSUN_KG,
         _ => {
             return Err(Error::Config {
-                file: star_file.path.clone(),
+                file: file.path.clone(),
                 key: "dMass".into(),
                 message: "the central body needs a mass > 0 (negative = Earth masses)".into(),
             })
         }
     };
-    let star_name = star_file
+    let name = file
         .string("sName")?
         .map(|(s, _)| s)
         .unwrap_or_else(|| "star".into());
-    if let Some(o) = star_file.get("saModules")? {
+    if let Some(o) = file.get("saModules")? {
         for m in &o.values {
-            out_module(&star_file, m, &mut unsupported);
+            out_module(&file, m, unsupported);
         }
     }
-    let mut run = RunBits::default();
-    let mut bodies = Vec::new();
-    let mut body_files = Vec::new();
-    let mut names = vec![(star_name, files[0].clone())];
-    for fname in &files[1..] {
-        let f = InFile::read(&dir.join(fname))?;
-        let u = Units::read(&f, units)?;
-        let b = read_body(&f, &u, &mut run, &mut unsupported)?;
-        // Each body once, by file and by name (ignoring case, as the case reader does: the
-        // names become file names).
-        if let Some((other, other_file)) = names
-            .iter()
-            .find(|(n, file)| file == fname || n.eq_ignore_ascii_case(&b.name))
-        {
-            let message = if other_file == fname {
-                format!("{fname} is listed twice")
-            } else {
-                format!(
-                    "{fname} names its body \"{}\", as {other_file} does (\"{other}\"): every \
-                     body needs its own name (compared ignoring case)",
-                    b.name
-                )
-            };
-            return Err(Error::Config {
-                file: vpl_in.to_path_buf(),
-                key: "saBodyFiles".into(),
-                message,
-            });
-        }
-        names.push((b.name.clone(), fname.clone()));
-        bodies.push(b);
-        body_files.push(f);
-    }
+    Ok(StarFile {
+        file,
+        name,
+        mass_msun,
+    })
+}
+
+/// Each body once, by file and by name (ignoring case, as the case reader does: the names
+/// become file names).
+fn check_new_body(
+    vpl_in: &Path,
+    names: &[(String, String)],
+    fname: &str,
+    name: &str,
+) -> Result<()> {
+    let Some((other, other_file)) = names
+        .iter()
+        .find(|(n, file)| file == fname || n.eq_ignore_ascii_case(name))
+    else {
+        return Ok(());
+    };
+    let message = if other_file == fname {
+        format!("{fname} is listed twice")
+    } else {
+        format!(
+            "{fname} names its body \"{name}\", as {other_file} does (\"{other}\"): every \
+             body needs its own name (compared ignoring case)"
+        )
+    };
+    Err(Error::Config {
+        file: vpl_in.to_path_buf(),
+        key: "saBodyFiles".into(),
+        message,
+    })
+}
+
+/// Sorts the options no reader asked for: inert ones (output, logging, step control,
+/// quantities DistOrb/DistRot do not use) are returned as `file option`; the rest are added to
+/// `unsupported`.
+fn sort_unread(
+    primary: &InFile,
+    star_file: &InFile,
+    body_files: &[InFile],
+    unsupported: &mut Vec<Unsupported>,
+) -> Vec<String> {
     let mut inert = Vec::new();
-    for f in std::iter::once(&primary)
-        .chain([&star_file])
+    for f in std::iter::once(primary)
+        .chain([star_file])
         .chain(body_files.iter())
     {
-        let star = std::ptr::eq(f, &star_file);
+        let star = std::ptr::eq(f, star_file);
         for o in f.unread() {
             if INERT.contains(&o.name.as_str())
                 || (star
@@ -839,16 +919,12 @@ pub fn import(vpl_in: &Path, drop_unsupported: bool) -> Result<Import> {
             }
         }
     }
-    if !unsupported.is_empty() && !drop_unsupported {
-        return Err(unsupported_error(vpl_in, &unsupported));
-    }
-    bodies.sort_by(|a, b| a.a_au.total_cmp(&b.a_au));
-    let model = run.model.map(|(m, _)| m).unwrap_or_else(|| "rd4".into());
-    let plane = if run.inv_plane.unwrap_or(false) {
-        "invariable"
-    } else {
-        "input"
-    };
+    inert
+}
+
+/// The imported case's header comment: where it came from, the options it did not need and
+/// those it dropped.
+fn header_lines(vpl_in: &Path, inert: &[String], unsupported: &[Unsupported]) -> Vec<String> {
     let mut t = vec![
         HEADER.to_string(),
         format!("# from {} (VPLanet DistOrb/DistRot); edit freely.", vpl_in.display()),
@@ -874,7 +950,7 @@ pub fn import(vpl_in: &Path, drop_unsupported: bool) -> Result<Import> {
         }
         t.push(line);
     }
-    for d in &unsupported {
+    for d in unsupported {
         t.push(format!(
             "# DROPPED {} {}: {}",
             file_name(&d.file),
@@ -882,41 +958,29 @@ pub fn import(vpl_in: &Path, drop_unsupported: bool) -> Result<Import> {
             d.lost
         ));
     }
-    t.push(String::new());
-    t.push(format!("name = {name:?}"));
-    t.push(String::new());
-    t.push("[star]".into());
-    t.push(format!("mass_msun = {}", fv(star_mass_msun)));
-    for b in &bodies {
-        t.extend(b.lines.iter().cloned());
-    }
-    t.push(String::new());
-    t.push("[run]".into());
-    t.push(format!("model = {model:?}    # sOrbitModel"));
-    t.push(format!(
-        "years = {}    # dStopTime, bDoForward / bDoBackward",
-        fv(years)
-    ));
-    t.push(format!(
-        "output_years = {}    # dOutputTime",
-        fv(output_years)
-    ));
-    t.push(format!("plane = {plane:?}    # bInvPlane"));
-    t.push(
+    t
+}
+
+/// `[run]`: the model, span, output step and plane the files give.
+fn run_lines(run: &RunBits, years: f64, output_years: f64) -> Vec<String> {
+    let model = run.model.as_ref().map(|(m, _)| m.as_str()).unwrap_or("rd4");
+    let plane = if run.inv_plane.unwrap_or(false) {
+        "invariable"
+    } else {
+        "input"
+    };
+    vec![
+        String::new(),
+        "[run]".into(),
+        format!("model = {model:?}    # sOrbitModel"),
+        format!(
+            "years = {}    # dStopTime, bDoForward / bDoBackward",
+            fv(years)
+        ),
+        format!("output_years = {}    # dOutputTime", fv(output_years)),
+        format!("plane = {plane:?}    # bInvPlane"),
         "constants = \"vplanet\"    # VPLanet's J2 scaling and masses (docs/constants.md)".into(),
-    );
-    t.extend(layout_lines(&name, &units, &names, &bodies));
-    let toml = t.join("\n") + "\n";
-    // The text must be a valid case: read it back before anyone writes it.
-    crate::case::Case::from_str(&toml, Path::new("imported case"), &Default::default())?;
-    let mut inputs = vec![vpl_in.to_path_buf()];
-    inputs.extend(files.iter().map(|f| dir.join(f)));
-    Ok(Import {
-        toml,
-        dropped: unsupported,
-        system_name: name,
-        inputs,
-    })
+    ]
 }
 
 /// `[vplanet]`: VPLanet's output layout (for `run --format vplanet`).

@@ -52,7 +52,7 @@ pub fn derived_json(sys: &System, res: &RunResult) -> Result<serde_json::Value> 
         "spins": spins,
         "illumination": illumination,
         "tolerance": s.tolerance,
-        "plane": match s.plane { crate::system::Plane::Invariable => "invariable", crate::system::Plane::Input => "input" },
+        "plane": s.plane.as_str(),
         "nbody_dt_days": res.nbody.as_ref().map(|d| d.dt_days),
         "nbody_filter_years": res.nbody.as_ref().map(|d| d.filter_years),
     }))

@@ -112,6 +112,18 @@ impl Default for NbodyMap {
 }
 
 impl NbodyMap {
+    /// Every map a case can name, each with its default corrector (one per spelling).
+    pub const ALL: [NbodyMap; 4] = [
+        NbodyMap::Jacobi {
+            corrector: Corrector::Order11,
+        },
+        NbodyMap::JacobiLanes {
+            corrector: Corrector::Order11,
+        },
+        NbodyMap::Democratic,
+        NbodyMap::DemocraticLanes,
+    ];
+
     /// The case-file spelling (`"jacobi"` for any corrector; `"jacobi_lanes"` for the same
     /// map on SIMD lanes).
     pub fn as_str(self) -> &'static str {
@@ -200,6 +212,19 @@ pub enum ElementFrame {
     Jacobi,
     /// Each planet about the star, with `mu = G (m_0 + m_i)`.
     Heliocentric,
+}
+
+impl ElementFrame {
+    /// Every frame.
+    pub const ALL: [ElementFrame; 2] = [ElementFrame::Jacobi, ElementFrame::Heliocentric];
+
+    /// The case-file spelling (`[run] elements`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ElementFrame::Jacobi => "jacobi",
+            ElementFrame::Heliocentric => "heliocentric",
+        }
+    }
 }
 
 /// A synchronised snapshot: barycentric positions (au) and velocities (au/yr).

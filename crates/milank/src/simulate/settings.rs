@@ -68,6 +68,9 @@ pub enum NbodyOutput {
 }
 
 impl NbodyOutput {
+    /// Both kinds.
+    pub const ALL: [NbodyOutput; 2] = [NbodyOutput::Filtered, NbodyOutput::Osculating];
+
     /// The case-file spelling.
     pub fn as_str(self) -> &'static str {
         match self {

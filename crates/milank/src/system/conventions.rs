@@ -75,9 +75,8 @@ pub struct HydrostaticJ2Reference {
 }
 
 impl Constants {
-    /// Every profile with its case-file spelling.
-    pub const ALL: [(&'static str, Constants); 2] =
-        [("paper", Constants::Paper), ("vplanet", Constants::Vplanet)];
+    /// Every profile ([`Constants::name`] spells each).
+    pub const ALL: [Constants; 2] = [Constants::Paper, Constants::Vplanet];
 
     /// The case-file spelling (`[run] constants`).
     pub fn name(self) -> &'static str {

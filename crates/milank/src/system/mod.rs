@@ -59,6 +59,19 @@ pub enum Plane {
     Input,
 }
 
+impl Plane {
+    /// Every plane.
+    pub const ALL: [Plane; 2] = [Plane::Invariable, Plane::Input];
+
+    /// The case-file spelling (`[run] plane`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Plane::Invariable => "invariable",
+            Plane::Input => "input",
+        }
+    }
+}
+
 /// How the spin axis is oriented initially (input frame).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum SpinOrientation {
