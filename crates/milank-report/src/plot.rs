@@ -373,39 +373,50 @@ pub(crate) const BOTTOM_MARGIN: f64 = 8.0 + 1.2 * TICK_PX + 10.0 + 1.2 * LABEL_P
 
 /// Draws the frame's grid (if `grid`), box, ticks, tick labels and axis labels.
 pub(crate) fn draw_axes(svg: &mut Svg, f: &Frame, x_label: &str, y_label: &str, grid: bool) {
-    let axis = Stroke {
-        color: AXIS_GREY,
-        width: 1.2,
-        dash: None,
-    };
+    let xt = visible_ticks(&f.xticks, &f.x);
+    let yt = visible_ticks(&f.yticks, &f.y);
+    if grid {
+        draw_grid(svg, f, &xt, &yt);
+    }
+    draw_ticks(svg, f, &xt, &yt);
+    svg.frame(f.left, f.top, f.width, f.height, &AXIS_STROKE);
+    draw_axis_labels(svg, f, x_label, y_label, widest_label(&yt));
+}
+
+/// The axes' stroke (box and ticks).
+const AXIS_STROKE: Stroke = Stroke {
+    color: AXIS_GREY,
+    width: 1.2,
+    dash: None,
+};
+
+/// The ticks inside the axis's range.
+fn visible_ticks(ticks: &[f64], m: &AxisMap) -> Vec<f64> {
+    ticks.iter().copied().filter(|v| m.contains(*v)).collect()
+}
+
+/// Grid lines at the major ticks.
+fn draw_grid(svg: &mut Svg, f: &Frame, xt: &[f64], yt: &[f64]) {
     let grid_s = Stroke {
         color: GRID_GREY,
         width: 1.0,
         dash: None,
     };
     let (l, t, r, b) = (f.left, f.top, f.left + f.width, f.top + f.height);
-    let xt: Vec<f64> = f
-        .xticks
-        .iter()
-        .copied()
-        .filter(|v| f.x.contains(*v))
-        .collect();
-    let yt: Vec<f64> = f
-        .yticks
-        .iter()
-        .copied()
-        .filter(|v| f.y.contains(*v))
-        .collect();
-    if grid {
-        for v in &xt {
-            let x = f.x.px(*v);
-            svg.line((x, t), (x, b), &grid_s);
-        }
-        for v in &yt {
-            let y = f.y.px(*v);
-            svg.line((l, y), (r, y), &grid_s);
-        }
+    for v in xt {
+        let x = f.x.px(*v);
+        svg.line((x, t), (x, b), &grid_s);
     }
+    for v in yt {
+        let y = f.y.px(*v);
+        svg.line((l, y), (r, y), &grid_s);
+    }
+}
+
+/// Minor ticks (log axes: 2..9 of each decade), then major ticks with their labels.
+fn draw_ticks(svg: &mut Svg, f: &Frame, xt: &[f64], yt: &[f64]) {
+    let axis = AXIS_STROKE;
+    let (l, b) = (f.left, f.top + f.height);
     let minor = |m: &AxisMap| {
         if m.log {
             log_minor_ticks(m.lo.min(m.hi), m.lo.max(m.hi))
@@ -421,27 +432,21 @@ pub(crate) fn draw_axes(svg: &mut Svg, f: &Frame, x_label: &str, y_label: &str, 
         let y = f.y.px(v);
         svg.line((l - 3.5, y), (l, y), &axis);
     }
-    for v in &xt {
+    for v in xt {
         let x = f.x.px(*v);
         svg.line((x, b), (x, b + 6.0), &axis);
-        svg.text(
-            x,
-            b + 8.0 + ASCENT * TICK_PX,
-            &format_tick(*v),
-            TICK_PX,
-            Anchor::Middle,
-            BLACK,
-            None,
-            None,
-        );
+        let y = b + 8.0 + ASCENT * TICK_PX;
+        let label = format_tick(*v);
+        svg.text(x, y, &label, TICK_PX, Anchor::Middle, BLACK, None, None);
     }
-    for v in &yt {
+    for v in yt {
         let y = f.y.px(*v);
         svg.line((l - 6.0, y), (l, y), &axis);
+        let label = format_tick(*v);
         svg.text(
             l - 9.0,
             y + 0.36 * TICK_PX,
-            &format_tick(*v),
+            &label,
             TICK_PX,
             Anchor::End,
             BLACK,
@@ -449,30 +454,29 @@ pub(crate) fn draw_axes(svg: &mut Svg, f: &Frame, x_label: &str, y_label: &str, 
             None,
         );
     }
-    svg.frame(l, t, f.width, f.height, &axis);
+}
+
+/// The x label under the tick labels and the y label, rotated, left of the widest y tick
+/// label (`y_tick_width` px).
+fn draw_axis_labels(svg: &mut Svg, f: &Frame, x_label: &str, y_label: &str, y_tick_width: f64) {
+    let (l, t, b) = (f.left, f.top, f.top + f.height);
     let xl_y = b + 8.0 + 1.2 * TICK_PX + 10.0 + ASCENT * LABEL_PX;
     if !x_label.is_empty() {
-        svg.text(
-            l + 0.5 * f.width,
-            xl_y,
-            x_label,
-            LABEL_PX,
-            Anchor::Middle,
-            BLACK,
-            None,
-            Some("xlabel"),
-        );
+        let x = l + 0.5 * f.width;
+        let id = Some("xlabel");
+        svg.text(x, xl_y, x_label, LABEL_PX, Anchor::Middle, BLACK, None, id);
     }
-    let yl_x = l - 8.0 - widest_label(&yt) - 10.0 - 0.26 * LABEL_PX;
+    let yl_x = l - 8.0 - y_tick_width - 10.0 - 0.26 * LABEL_PX;
+    let (y, id) = (t + 0.5 * f.height, Some("ylabel"));
     svg.text(
         yl_x,
-        t + 0.5 * f.height,
+        y,
         y_label,
         LABEL_PX,
         Anchor::Middle,
         BLACK,
         Some(-90.0),
-        Some("ylabel"),
+        id,
     );
 }
 

@@ -146,12 +146,19 @@ pub fn obliquity_map(
         return Err(stop.to_error());
     }
     let (base, _) = source.spin_start(sys, j)?;
-    // (psi + Omega)_0 is given in the orbit's frame: Omega of the body at t = 0 there.
-    let longa0 = source.initial_longa(sys, j)?;
-    let psi_plus = grid.psi_plus_longa_deg / DEG_PER_RAD;
-    let lane_opts = Options {
-        method: LANE_METHOD,
-        ..opts
+    let job = MapJob {
+        body: j,
+        base,
+        grid,
+        // (psi + Omega)_0 is given in the orbit's frame: Omega of the body at t = 0 there.
+        psi_minus_longa0_rad: grid.psi_plus_longa_deg / DEG_PER_RAD
+            - source.initial_longa(sys, j)?,
+        source: &source,
+        times: &times,
+        opts: Options {
+            method: LANE_METHOD,
+            ..opts
+        },
     };
     let np = grid.rot_periods_days.len();
     // Batches of up to MAP_LANES initial obliquities at one rotation period.
@@ -165,36 +172,7 @@ pub fn obliquity_map(
         .collect();
     let done: Vec<Result<Vec<(usize, MapCell)>>> = batches
         .par_iter()
-        .map(|(ip, ios)| {
-            let p = grid.rot_periods_days[*ip];
-            let lanes: Vec<SpinLane> = ios
-                .iter()
-                .map(|&io| {
-                    let mut par = base;
-                    par.physics = par.physics.with_rot_period(p);
-                    let eps0 = grid.obliquities_deg[io] / DEG_PER_RAD;
-                    par.obliquity0_rad = eps0;
-                    SpinLane {
-                        params: par,
-                        init: SpinState::from_angles(eps0, psi_plus - longa0),
-                    }
-                })
-                .collect();
-            let mut hist = source.shared_history()?;
-            let run = LaneRun {
-                body: j,
-                lanes: &lanes,
-                t0_yr: 0.0,
-                t_out_yr: &times,
-                opts: lane_opts,
-            };
-            let ranges = spin_lanes_obliquity_range(hist.as_mut(), run)?;
-            Ok(ios
-                .iter()
-                .zip(&ranges)
-                .map(|(&io, &r)| (io * np + ip, cell(p, grid.obliquities_deg[io], r)))
-                .collect())
-        })
+        .map(|(ip, ios)| job.batch(*ip, ios))
         .collect();
     let mut cells: Vec<Option<MapCell>> = vec![None; np * grid.obliquities_deg.len()];
     for batch in done {
@@ -220,7 +198,55 @@ pub fn obliquity_map(
     })
 }
 
-/// The cell of one point from its obliquity samples.
+/// What every batch of a map shares: the body, its spin parameters, the grid, the orbit
+/// and the output times.
+struct MapJob<'a> {
+    body: usize,
+    base: crate::spin::SpinParams,
+    grid: &'a MapGrid,
+    psi_minus_longa0_rad: f64,
+    source: &'a OrbitSource,
+    times: &'a [f64],
+    opts: Options,
+}
+
+impl MapJob<'_> {
+    /// The cells (with their row-major index) of the initial obliquities `ios` at rotation
+    /// period index `ip`, run as lanes of one solver.
+    fn batch(&self, ip: usize, ios: &[usize]) -> Result<Vec<(usize, MapCell)>> {
+        let grid = self.grid;
+        let np = grid.rot_periods_days.len();
+        let p = grid.rot_periods_days[ip];
+        let lanes: Vec<SpinLane> = ios
+            .iter()
+            .map(|&io| {
+                let mut par = self.base;
+                par.physics = par.physics.with_rot_period(p);
+                let eps0 = grid.obliquities_deg[io] / DEG_PER_RAD;
+                par.obliquity0_rad = eps0;
+                SpinLane {
+                    params: par,
+                    init: SpinState::from_angles(eps0, self.psi_minus_longa0_rad),
+                }
+            })
+            .collect();
+        let mut hist = self.source.shared_history()?;
+        let run = LaneRun {
+            body: self.body,
+            lanes: &lanes,
+            t0_yr: 0.0,
+            t_out_yr: self.times,
+            opts: self.opts,
+        };
+        let ranges = spin_lanes_obliquity_range(hist.as_mut(), run)?;
+        Ok(ios
+            .iter()
+            .zip(&ranges)
+            .map(|(&io, &r)| (io * np + ip, cell(p, grid.obliquities_deg[io], r)))
+            .collect())
+    }
+}
+
 /// The cell of one point from its smallest and largest obliquity (rad).
 fn cell(rot_period_days: f64, obliquity0_deg: f64, (lo, hi): (f64, f64)) -> MapCell {
     MapCell {

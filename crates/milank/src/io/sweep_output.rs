@@ -127,77 +127,30 @@ impl SweepDir {
     /// directory holding anything else, or another sweep, is refused (with `restart`, a
     /// directory of another sweep is emptied of the files a sweep writes and started anew).
     pub fn open(dir: &Path, identity: &SweepIdentity, restart: bool) -> Result<SweepDir> {
-        if dir.exists() && !dir.is_dir() {
-            return Err(usage(dir, "exists and is not a directory"));
-        }
-        // Never write or truncate through a link (it may point outside DIR).
-        for name in [MARKER, IDENTITY, JOURNAL, POINTS] {
-            let is_link = fs::symlink_metadata(dir.join(name)).is_ok_and(|m| m.is_symlink());
-            if is_link {
-                return Err(usage(
-                    dir,
-                    format!(
-                        "{name} is a symbolic link; a sweep never writes through a link \
-                         (remove it, or choose another --out)"
-                    ),
-                ));
-            }
-        }
-        let id_path = dir.join(IDENTITY);
-        if dir.exists() && !id_path.exists() {
-            let empty = fs::read_dir(dir)
-                .map_err(|e| io_err(dir, e))?
-                .next()
-                .is_none();
-            if !empty {
-                return Err(usage(
-                    dir,
-                    "exists and is not a sweep directory (no .milank-sweep): choose another --out",
-                ));
-            }
-        }
+        refuse_foreign_dir(dir)?;
         fs::create_dir_all(dir).map_err(|e| io_err(dir, e))?;
-        if id_path.exists() {
+        let id_path = dir.join(IDENTITY);
+        let fresh = !id_path.exists();
+        if fresh {
+            write_synced(&dir.join(MARKER), b"")?;
+            write_synced(&id_path, identity.to_text().as_bytes())?;
+        }
+        // The lock first: nothing of a sweep that is running is read as stale or removed.
+        let lock = lock_identity(dir, &id_path)?;
+        if !fresh {
             // An identity this version cannot read (another milank version's) is another
             // sweep.
             let old = SweepIdentity::read(dir).ok();
             if old.as_ref() != Some(identity) {
                 if !restart {
-                    let what = if let Some(old) = &old {
-                        if old.hash != identity.hash {
-                            "the sweep file, the base case or the milank version changed"
-                        } else if old.shard != identity.shard {
-                            "it was run with another --shard"
-                        } else {
-                            "its columns differ"
-                        }
-                    } else {
-                        "written by another milank version"
-                    };
-                    return Err(usage(
-                        dir,
-                        format!(
-                            "holds another sweep ({what}); choose another --out, or --restart \
-                             to discard its points"
-                        ),
-                    ));
+                    return Err(another_sweep(dir, old.as_ref(), identity));
                 }
-                for f in [JOURNAL, POINTS, "sweep.json", IDENTITY] {
+                for f in [JOURNAL, POINTS, "sweep.json"] {
                     let _ = fs::remove_file(dir.join(f));
                 }
+                // In place (File::create truncates the locked file, same inode).
+                write_synced(&id_path, identity.to_text().as_bytes())?;
             }
-        }
-        if !id_path.exists() {
-            write_synced(&dir.join(MARKER), b"")?;
-            write_synced(&id_path, identity.to_text().as_bytes())?;
-        }
-        let lock = File::open(&id_path).map_err(|e| io_err(&id_path, e))?;
-        match lock.try_lock() {
-            Ok(()) => {}
-            Err(fs::TryLockError::WouldBlock) => {
-                return Err(usage(dir, "another milank sweep is writing this directory"))
-            }
-            Err(fs::TryLockError::Error(e)) => return Err(io_err(&id_path, e)),
         }
         let jpath = dir.join(JOURNAL);
         let mut journal = OpenOptions::new()
@@ -278,6 +231,71 @@ fn write_replacing(dir: &Path, name: &str, bytes: &[u8]) -> Result<()> {
         let _ = d.sync_all();
     }
     Ok(())
+}
+
+/// Refuses a path that is not a directory, a directory of the user's (not empty and no
+/// identity file), and a sweep file that is a symbolic link (never written through).
+fn refuse_foreign_dir(dir: &Path) -> Result<()> {
+    if dir.exists() && !dir.is_dir() {
+        return Err(usage(dir, "exists and is not a directory"));
+    }
+    // Never write or truncate through a link (it may point outside DIR).
+    for name in [MARKER, IDENTITY, JOURNAL, POINTS] {
+        let is_link = fs::symlink_metadata(dir.join(name)).is_ok_and(|m| m.is_symlink());
+        if is_link {
+            return Err(usage(
+                dir,
+                format!(
+                    "{name} is a symbolic link; a sweep never writes through a link \
+                     (remove it, or choose another --out)"
+                ),
+            ));
+        }
+    }
+    if dir.exists() && !dir.join(IDENTITY).exists() {
+        let empty = fs::read_dir(dir)
+            .map_err(|e| io_err(dir, e))?
+            .next()
+            .is_none();
+        if !empty {
+            return Err(usage(
+                dir,
+                "exists and is not a sweep directory (no .milank-sweep): choose another --out",
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Takes the sweep's lock (on its identity file), or refuses while another run holds it.
+fn lock_identity(dir: &Path, id_path: &Path) -> Result<File> {
+    let lock = File::open(id_path).map_err(|e| io_err(id_path, e))?;
+    match lock.try_lock() {
+        Ok(()) => Ok(lock),
+        Err(fs::TryLockError::WouldBlock) => {
+            Err(usage(dir, "another milank sweep is writing this directory"))
+        }
+        Err(fs::TryLockError::Error(e)) => Err(io_err(id_path, e)),
+    }
+}
+
+/// Why `dir` holds another sweep than `identity`.
+fn another_sweep(dir: &Path, old: Option<&SweepIdentity>, identity: &SweepIdentity) -> Error {
+    let what = match old {
+        Some(old) if old.hash != identity.hash => {
+            "the sweep file, the base case or the milank version changed"
+        }
+        Some(old) if old.shard != identity.shard => "it was run with another --shard",
+        Some(_) => "its columns differ",
+        None => "written by another milank version",
+    };
+    usage(
+        dir,
+        format!(
+            "holds another sweep ({what}); choose another --out, or --restart to discard its \
+             points"
+        ),
+    )
 }
 
 fn write_synced(path: &Path, bytes: &[u8]) -> Result<()> {
@@ -575,6 +593,27 @@ mod tests {
         assert!(SweepDir::open(&dir, &ident(Shard::ALL), false).is_err());
         drop(a);
         assert!(SweepDir::open(&dir, &ident(Shard::ALL), false).is_ok());
+    }
+
+    #[test]
+    fn restart_never_discards_the_points_of_a_sweep_that_is_running() {
+        // A sweep of another identity is writing the directory; `--restart` must not empty
+        // its journal under it (the lock is taken before anything is removed).
+        let d = tempfile::tempdir().unwrap();
+        let dir = d.path().join("s");
+        let running = SweepDir::open(&dir, &ident(Shard::ALL), false).unwrap();
+        running.append("0,1,2").unwrap();
+        let mut other = ident(Shard::ALL);
+        other.hash = "def".into();
+        let e = SweepDir::open(&dir, &other, true).err().unwrap();
+        assert!(e.to_string().contains("another milank sweep"), "{e}");
+        assert_eq!(fs::read_to_string(dir.join(JOURNAL)).unwrap(), "0,1,2\n");
+        assert_eq!(SweepIdentity::read(&dir).unwrap(), ident(Shard::ALL));
+        drop(running);
+        // Once it has stopped, --restart replaces it.
+        let s = SweepDir::open(&dir, &other, true).unwrap();
+        assert!(s.resumed().is_empty());
+        assert_eq!(SweepIdentity::read(&dir).unwrap(), other);
     }
 
     #[test]

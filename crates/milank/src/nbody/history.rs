@@ -83,6 +83,15 @@ struct StepScratch {
 }
 
 impl StepScratch {
+    /// For the planets of `sim`.
+    fn for_simulation(sim: &Simulation) -> Self {
+        let masses = sim.masses_msun();
+        let gm: Vec<f64> = (1..masses.len())
+            .map(|i| crate::constants::G_AU3_MSUN_YR2 * (masses[0] + masses[i]))
+            .collect();
+        StepScratch::new(&gm)
+    }
+
     /// For planets with `gm_star_plus[i] = G (m_0 + m_{i+1})`.
     fn new(gm_star_plus: &[f64]) -> Self {
         let nb = gm_star_plus.len();
@@ -277,74 +286,30 @@ impl NBodyHistory {
         rotate_to_invariable: bool,
         progress: &mut dyn FnMut(f64),
     ) -> Result<(NBodyHistory, NBodyRunInfo)> {
-        if !(block_yr.is_finite() && block_yr > 0.0 && years.is_finite() && years != 0.0) {
-            return Err(Error::Physics {
-                context: "N-body history".into(),
-                message: format!("block_yr = {block_yr} and years = {years} must be > 0 and != 0"),
-            });
-        }
+        check_span(block_yr, years)?;
         let dir = years.signum();
         let dt = sim.dt_yr().abs();
         let steps_per_block = ((block_yr / dt).round() as u64).max(1);
         let w = steps_per_block as f64 * dt;
         let nb = sim.n_bodies() - 1;
-        let masses = sim.masses_msun().to_vec();
-        let gm: Vec<f64> = (1..=nb)
-            .map(|i| crate::constants::G_AU3_MSUN_YR2 * (masses[0] + masses[i]))
-            .collect();
+        let mut scratch = StepScratch::for_simulation(&sim);
         let e0 = sim.energy();
         let rotation = if rotate_to_invariable {
             Rotation::to_plane_normal(sim.angular_momentum())
         } else {
             Rotation::IDENTITY
         };
-        let mut scratch = StepScratch::new(&gm);
-        let mut energy_max: f64 = 0.0;
         let mut steps = 0u64;
-        // Backward pad.
-        let mut back = sim.clone();
-        back.set_dt_yr(-dir * dt)?;
-        let mut pad: Vec<Vec<[f64; 5]>> = Vec::with_capacity(PAD_BLOCKS);
-        for _ in 0..PAD_BLOCKS {
-            let mut b = Block::new(nb);
-            for _ in 0..steps_per_block {
-                back.step();
-                steps += 1;
-                b.add(&mut back, &mut scratch);
-            }
-            back.check()?;
-            pad.push(b.mean(&rotation));
-        }
-        pad.reverse();
+        let pad = backward_pad(&sim, dir * dt, steps_per_block, &rotation, &mut scratch)?;
+        steps += (PAD_BLOCKS as u64) * steps_per_block;
         // Forward.
         let mut fwd = sim;
         fwd.set_dt_yr(dir * dt)?;
         let total_blocks = ((years.abs() / w).ceil() as usize) + PAD_BLOCKS + 1;
         let mut blocks = pad;
-        let mut osculating = Vec::new();
-        let mut next_out = 0usize;
+        let mut out = Outputs::new(output_times, dir * dt, e0);
         let mut stop = None;
-        let record = |s: &Simulation, rot: &Rotation| -> Result<Vec<[f64; 5]>> {
-            let st = s.synchronized();
-            let (hp, hv) = st.heliocentric();
-            Ok((1..=nb)
-                .map(|i| {
-                    let mu = crate::constants::G_AU3_MSUN_YR2 * (masses[0] + masses[i]);
-                    let h = cross(hp[i], hv[i]);
-                    let rn = norm(hp[i]);
-                    let e = sub(scale(cross(hv[i], h), 1.0 / mu), scale(hp[i], 1.0 / rn));
-                    let a = 1.0 / (2.0 / rn - dot(hv[i], hv[i]) / mu);
-                    mean_elements(rot.apply(h), rot.apply(e), a)
-                })
-                .collect())
-        };
-        let out_due = |t: f64, next: usize| -> bool {
-            next < output_times.len() && (output_times[next] - t) * dir <= 0.5 * dt
-        };
-        while out_due(fwd.t_yr(), next_out) && (output_times[next_out] * dir) <= 0.5 * dt {
-            osculating.push((fwd.t_yr(), record(&fwd, &rotation)?));
-            next_out += 1;
-        }
+        out.record_at_start(&fwd, &rotation);
         'outer: for bi in 0..total_blocks {
             let mut b = Block::new(nb);
             for s in 0..steps_per_block {
@@ -357,12 +322,7 @@ impl NBodyHistory {
                         break 'outer;
                     }
                 }
-                if out_due(fwd.t_yr(), next_out) {
-                    osculating.push((fwd.t_yr(), record(&fwd, &rotation)?));
-                    let de = ((fwd.energy() - e0) / e0).abs();
-                    energy_max = energy_max.max(de);
-                    next_out += 1;
-                }
+                out.record_if_due(&fwd, &rotation);
             }
             if let Err(e) = fwd.check() {
                 stop = Some(e);
@@ -373,26 +333,9 @@ impl NBodyHistory {
             crate::interrupt::check(fwd.t_yr())?;
         }
         let de = ((fwd.energy() - e0) / e0).abs();
-        energy_max = energy_max.max(de);
-        let n_nodes = blocks.len();
-        let mut data: Vec<[Vec<f64>; 5]> = (0..nb)
-            .map(|_| std::array::from_fn(|_| Vec::with_capacity(n_nodes)))
-            .collect();
-        for blk in &blocks {
-            for (i, el) in blk.iter().enumerate() {
-                for c in 0..5 {
-                    data[i][c].push(el[c]);
-                }
-            }
-        }
-        let step = dir * w;
-        let c0 = -(PAD_BLOCKS as f64 - 0.5) * step;
-        let hist = NBodyHistory {
-            c0,
-            step,
-            n_bodies: nb,
-            data,
-        };
+        let energy_max = out.energy_max.max(de);
+        let osculating = out.osculating;
+        let hist = NBodyHistory::from_blocks(&blocks, nb, dir * w);
         let t_last = hist.last_time();
         if stop.is_none() && (t_last - years) * dir < -1e-9 * years.abs() {
             return Err(Error::Integration {
@@ -411,6 +354,29 @@ impl NBodyHistory {
                 t_last_yr: t_last,
             },
         ))
+    }
+
+    /// The history of the block means (the first [`PAD_BLOCKS`] of them the backward pad),
+    /// blocks `step` yr apart (signed) and centred on their spans.
+    fn from_blocks(blocks: &[Vec<[f64; 5]>], nb: usize, step: f64) -> NBodyHistory {
+        let n_nodes = blocks.len();
+        let mut data: Vec<[Vec<f64>; 5]> = (0..nb)
+            .map(|_| std::array::from_fn(|_| Vec::with_capacity(n_nodes)))
+            .collect();
+        for blk in blocks {
+            for (i, el) in blk.iter().enumerate() {
+                for c in 0..5 {
+                    data[i][c].push(el[c]);
+                }
+            }
+        }
+        let c0 = -(PAD_BLOCKS as f64 - 0.5) * step;
+        NBodyHistory {
+            c0,
+            step,
+            n_bodies: nb,
+            data,
+        }
     }
 
     /// Number of filtered nodes.
@@ -512,6 +478,112 @@ impl NBodyHistory {
             dqdt_per_yr: dq,
         })
     }
+}
+
+/// A filter block > 0 and a span != 0, both finite.
+fn check_span(block_yr: f64, years: f64) -> Result<()> {
+    if !(block_yr.is_finite() && block_yr > 0.0 && years.is_finite() && years != 0.0) {
+        return Err(Error::Physics {
+            context: "N-body history".into(),
+            message: format!("block_yr = {block_yr} and years = {years} must be > 0 and != 0"),
+        });
+    }
+    Ok(())
+}
+
+/// The osculating records of a run at its requested output times (at the step nearest each),
+/// and the largest energy error seen there.
+struct Outputs<'a> {
+    times: &'a [f64],
+    next: usize,
+    /// The signed step, yr.
+    dt_yr: f64,
+    e0: f64,
+    osculating: Vec<(f64, Vec<[f64; 5]>)>,
+    energy_max: f64,
+}
+
+impl<'a> Outputs<'a> {
+    fn new(times: &'a [f64], dt_yr: f64, e0: f64) -> Self {
+        Outputs {
+            times,
+            next: 0,
+            dt_yr,
+            e0,
+            osculating: Vec::new(),
+            energy_max: 0.0,
+        }
+    }
+
+    /// Whether the next output time is within half a step of `t` (or behind it).
+    fn due(&self, t: f64) -> bool {
+        let dir = self.dt_yr.signum();
+        self.next < self.times.len() && (self.times[self.next] - t) * dir <= 0.5 * self.dt_yr.abs()
+    }
+
+    /// The records of the output times within half a step of the start.
+    fn record_at_start(&mut self, s: &Simulation, rot: &Rotation) {
+        let dir = self.dt_yr.signum();
+        while self.due(s.t_yr()) && (self.times[self.next] * dir) <= 0.5 * self.dt_yr.abs() {
+            self.osculating.push((s.t_yr(), osculating_record(s, rot)));
+            self.next += 1;
+        }
+    }
+
+    /// After a step: the record (and an energy check) if an output time is due.
+    fn record_if_due(&mut self, s: &Simulation, rot: &Rotation) {
+        if self.due(s.t_yr()) {
+            self.osculating.push((s.t_yr(), osculating_record(s, rot)));
+            let de = ((s.energy() - self.e0) / self.e0).abs();
+            self.energy_max = self.energy_max.max(de);
+            self.next += 1;
+        }
+    }
+}
+
+/// [`PAD_BLOCKS`] block means before the start: a copy of `sim` run backwards (against
+/// `forward_dt_yr`), returned in time order, so that the filter has nodes on both sides of
+/// t = 0.
+fn backward_pad(
+    sim: &Simulation,
+    forward_dt_yr: f64,
+    steps_per_block: u64,
+    rotation: &Rotation,
+    scratch: &mut StepScratch,
+) -> Result<Vec<Vec<[f64; 5]>>> {
+    let nb = sim.n_bodies() - 1;
+    let mut back = sim.clone();
+    back.set_dt_yr(-forward_dt_yr)?;
+    let mut pad: Vec<Vec<[f64; 5]>> = Vec::with_capacity(PAD_BLOCKS);
+    for _ in 0..PAD_BLOCKS {
+        let mut b = Block::new(nb);
+        for _ in 0..steps_per_block {
+            back.step();
+            b.add(&mut back, scratch);
+        }
+        back.check()?;
+        pad.push(b.mean(rotation));
+    }
+    pad.reverse();
+    Ok(pad)
+}
+
+/// Osculating heliocentric (a, h, k, p, q) of every planet of `s` (synchronised), in the
+/// frame `rot` turns to.
+fn osculating_record(s: &Simulation, rot: &Rotation) -> Vec<[f64; 5]> {
+    let masses = s.masses_msun();
+    let st = s.synchronized();
+    let (hp, hv) = st.heliocentric();
+    (1..masses.len())
+        .map(|i| {
+            let mu = crate::constants::G_AU3_MSUN_YR2 * (masses[0] + masses[i]);
+            let h = cross(hp[i], hv[i]);
+            let rn = norm(hp[i]);
+            let e = sub(scale(cross(hv[i], h), 1.0 / mu), scale(hp[i], 1.0 / rn));
+            let a = 1.0 / (2.0 / rn - dot(hv[i], hv[i]) / mu);
+            mean_elements(rot.apply(h), rot.apply(e), a)
+        })
+        .collect()
 }
 
 #[cfg(test)]

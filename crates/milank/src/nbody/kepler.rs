@@ -238,30 +238,54 @@ fn drift_staged(mu: f64, r: &mut Vec3, v: &mut Vec3, dt: f64, first: KeplerStatu
         zeta0: mu - beta * r0,
         beta,
     };
-
-    // Stage 1: remove whole periods of a bound orbit.
-    let mut dt_red = dt;
-    let mut long_step = false;
-    let mut sqrt_beta = 0.0;
-    let mut mean_motion = 0.0;
-    if beta > 0.0 {
-        sqrt_beta = beta.sqrt();
-        mean_motion = beta * sqrt_beta / mu;
-        let period = TAU / mean_motion;
-        if dt.abs() > 0.5 * period {
-            dt_red = dt - (dt / period).round() * period;
-        }
-        long_step = dt_red.abs() > LONG_STEP_FRACTION * period;
+    let red = orb.reduced(dt);
+    // Stage 2: Newton, then the fallbacks (each from its own start).
+    let mut solved = None;
+    if first == KeplerStatus::Newton {
+        solved = orb.solve_newton(red.initial_guess(&orb), red.dt_yr);
     }
-
-    // Initial guess.
-    let mut s = if long_step {
-        elliptic_guess(&orb, sqrt_beta, mean_motion, dt_red)
+    if solved.is_none() && first != KeplerStatus::Bisection {
+        solved = orb.solve_laguerre_conway(&red);
+    }
+    if solved.is_none() {
+        solved = orb.solve_bisection(&red, v2);
+    }
+    let Some((s, status, g_at_s)) = solved else {
+        return KeplerStatus::NonFinite;
+    };
+    let gfun = g_at_s.unwrap_or_else(|| stiefel(beta, s));
+    if orb.apply_f_and_g(gfun, r, v) {
+        status
     } else {
-        // Third-order series inversion of t(s) = r0 s + eta0 s^2/2 + zeta0 s^3/6 + ...
-        // The series is only meaningful while its correction is small (long hyperbolic
-        // steps can flip its sign); otherwise start from the first-order dt / r0.
-        let u = dt_red / r0;
+        KeplerStatus::NonFinite
+    }
+}
+
+/// The drift time with whole periods of a bound orbit removed (stage 1), with what the
+/// guesses need.
+struct ReducedStep {
+    /// The drift time less whole periods, yr.
+    dt_yr: f64,
+    /// More than [`LONG_STEP_FRACTION`] of a period is left: the elliptic guess serves.
+    long_step: bool,
+    /// `sqrt(beta)` (0 for an unbound orbit).
+    sqrt_beta: f64,
+    /// `beta^(3/2) / mu` (0 for an unbound orbit).
+    mean_motion: f64,
+}
+
+impl ReducedStep {
+    /// The first guess of `s`: the elliptic one for long steps, else the third-order series
+    /// inversion of `t(s) = r0 s + eta0 s^2/2 + zeta0 s^3/6 + ...`. The series is only
+    /// meaningful while its correction is small (long hyperbolic steps can flip its sign);
+    /// otherwise it starts from the first-order `dt / r0`.
+    #[inline(always)]
+    fn initial_guess(&self, orb: &Orbit0) -> f64 {
+        if self.long_step {
+            return elliptic_guess(orb, self.sqrt_beta, self.mean_motion, self.dt_yr);
+        }
+        let (r0, eta0) = (orb.r0, orb.eta0);
+        let u = self.dt_yr / r0;
         let w = u / r0;
         let m = 1.0 - 0.5 * w * (eta0 - u * (eta0 * eta0 / r0 - orb.zeta0 / 3.0));
         if (0.5..=1.5).contains(&m) {
@@ -269,118 +293,141 @@ fn drift_staged(mu: f64, r: &mut Vec3, v: &mut Vec3, dt: f64, first: KeplerStatu
         } else {
             u
         }
-    };
+    }
+}
 
-    // Stage 2: Newton.
-    let mut status = KeplerStatus::NonFinite;
-    let mut gfun = [0.0; 4];
-    let mut have_g_at_s = false;
-    if first == KeplerStatus::Newton {
+/// A solved universal anomaly: `s`, the stage that found it and, when that stage had them,
+/// the G functions at `s`.
+type Solved = (f64, KeplerStatus, Option<[f64; 4]>);
+
+impl Orbit0 {
+    /// Stage 1: removes whole periods of a bound orbit from `dt`.
+    #[inline(always)]
+    fn reduced(&self, dt: f64) -> ReducedStep {
+        let mut red = ReducedStep {
+            dt_yr: dt,
+            long_step: false,
+            sqrt_beta: 0.0,
+            mean_motion: 0.0,
+        };
+        if self.beta > 0.0 {
+            red.sqrt_beta = self.beta.sqrt();
+            red.mean_motion = self.beta * red.sqrt_beta / self.mu;
+            let period = TAU / red.mean_motion;
+            if dt.abs() > 0.5 * period {
+                red.dt_yr = dt - (dt / period).round() * period;
+            }
+            red.long_step = red.dt_yr.abs() > LONG_STEP_FRACTION * period;
+        }
+        red
+    }
+
+    /// Stage 2: Newton from `s`, at most [`NEWTON_MAX_ITER`] steps; a 2-cycle between
+    /// neighbouring values counts as converged.
+    #[inline(always)]
+    fn solve_newton(&self, mut s: f64, dt: f64) -> Option<Solved> {
         let mut s_prev = f64::NAN;
         for _ in 0..NEWTON_MAX_ITER {
-            let (s_new, g) = orb.newton(s, dt_red);
+            let (s_new, g) = self.newton(s, dt);
             if !s_new.is_finite() {
-                break;
+                return None;
             }
             if s_new == s || (s_new - s).abs() <= S_TOL * s.abs() {
                 // Converged: keep s (a change below 4 ulp) and the G functions at s.
-                gfun = g;
-                have_g_at_s = true;
-                status = KeplerStatus::Newton;
-                break;
+                return Some((s, KeplerStatus::Newton, Some(g)));
             }
             if s_new == s_prev {
-                status = KeplerStatus::Newton;
-                s = s_new;
-                break;
+                return Some((s_new, KeplerStatus::Newton, None));
             }
             s_prev = s;
             s = s_new;
         }
+        None
     }
 
-    // Stage 3: Laguerre-Conway (n = 5).
-    if status == KeplerStatus::NonFinite && first != KeplerStatus::Bisection {
+    /// Stage 3: Laguerre-Conway (n = 5) from the elliptic guess (bound) or `dt / r0`.
+    #[inline(never)]
+    fn solve_laguerre_conway(&self, red: &ReducedStep) -> Option<Solved> {
         const N: f64 = 5.0;
-        s = if beta > 0.0 {
-            elliptic_guess(&orb, sqrt_beta, mean_motion, dt_red)
+        let dt = red.dt_yr;
+        let mut s = if self.beta > 0.0 {
+            elliptic_guess(self, red.sqrt_beta, red.mean_motion, dt)
         } else {
-            dt_red / r0
+            dt / self.r0
         };
         let mut s_prev = f64::NAN;
         for _ in 0..LAGUERRE_MAX_ITER {
-            let (f, fp, fpp, _) = orb.eval(s, dt_red);
+            let (f, fp, fpp, _) = self.eval(s, dt);
             let disc = ((N - 1.0) * (N - 1.0) * fp * fp - N * (N - 1.0) * f * fpp)
                 .abs()
                 .sqrt();
             let den = fp + disc.copysign(fp);
             let s_new = s - N * f / den;
             if !s_new.is_finite() {
-                break;
+                return None;
             }
             if s_new == s || s_new == s_prev || (s_new - s).abs() <= S_TOL * s.abs() {
-                status = KeplerStatus::LaguerreConway;
-                s = s_new;
-                break;
+                return Some((s_new, KeplerStatus::LaguerreConway, None));
             }
             s_prev = s;
             s = s_new;
         }
+        None
     }
 
-    // Stage 4: bisection on a guaranteed bracket (t(s) is increasing since r > 0).
-    if status == KeplerStatus::NonFinite {
-        if let Some((mut lo, mut hi)) = bracket(&orb, sqrt_beta, mean_motion, dt_red, v2) {
-            for _ in 0..BISECTION_MAX_ITER {
-                let mid = 0.5 * (lo + hi);
-                if mid <= lo || mid >= hi {
-                    break;
-                }
-                let (f, _, _, _) = orb.eval(mid, dt_red);
-                if f.is_nan() {
-                    break;
-                }
-                if f > 0.0 {
-                    hi = mid;
-                } else {
-                    lo = mid;
-                }
+    /// Stage 4: bisection on a guaranteed bracket (t(s) is increasing since r > 0).
+    #[inline(never)]
+    fn solve_bisection(&self, red: &ReducedStep, v2: f64) -> Option<Solved> {
+        let dt = red.dt_yr;
+        let (mut lo, mut hi) = bracket(self, red.sqrt_beta, red.mean_motion, dt, v2)?;
+        for _ in 0..BISECTION_MAX_ITER {
+            let mid = 0.5 * (lo + hi);
+            if mid <= lo || mid >= hi {
+                break;
             }
-            s = 0.5 * (lo + hi);
-            if s.is_finite() {
-                status = KeplerStatus::Bisection;
+            let (f, _, _, _) = self.eval(mid, dt);
+            if f.is_nan() {
+                break;
+            }
+            if f > 0.0 {
+                hi = mid;
+            } else {
+                lo = mid;
             }
         }
+        let s = 0.5 * (lo + hi);
+        s.is_finite().then_some((s, KeplerStatus::Bisection, None))
     }
-    if status == KeplerStatus::NonFinite {
-        return status;
+
+    /// Moves `(r, v)` by the f and g functions of the G functions at the solved `s`; false
+    /// (and `(r, v)` unchanged) when a coefficient is not finite.
+    #[inline(always)]
+    fn apply_f_and_g(&self, gfun: [f64; 4], r: &mut Vec3, v: &mut Vec3) -> bool {
+        let (mu, r0, eta0) = (self.mu, self.r0, self.eta0);
+        let [g0, g1, g2, _g3] = gfun;
+        let rn = r0 * g0 + eta0 * g1 + mu * g2;
+        let fm1 = -mu * g2 / r0;
+        let g = r0 * g1 + eta0 * g2;
+        let fdot = -mu * g1 / (r0 * rn);
+        // gdot - 1 from the Lagrange identity f gdot - fdot g = 1 when f is not small: keeps
+        // the rounding of the four coefficients consistent (angular momentum and, to first
+        // order, energy), instead of rounding each independently.
+        let f = 1.0 + fm1;
+        let gdm1 = if f > 0.5 {
+            (fdot * g - fm1) / f
+        } else {
+            -mu * g2 / rn
+        };
+        if !(fm1.is_finite() && g.is_finite() && fdot.is_finite() && gdm1.is_finite()) {
+            return false;
+        }
+        let (r_old, v_old) = (*r, *v);
+        for k in 0..3 {
+            r[k] += fm1 * r_old[k] + g * v_old[k];
+            v[k] += fdot * r_old[k] + gdm1 * v_old[k];
+        }
+        true
     }
-    if !have_g_at_s {
-        gfun = stiefel(beta, s);
-    }
-    let [g0, g1, g2, _g3] = gfun;
-    let rn = r0 * g0 + eta0 * g1 + mu * g2;
-    let fm1 = -mu * g2 / r0;
-    let g = r0 * g1 + eta0 * g2;
-    let fdot = -mu * g1 / (r0 * rn);
-    // gdot - 1 from the Lagrange identity f gdot - fdot g = 1 when f is not small: keeps
-    // the rounding of the four coefficients consistent (angular momentum and, to first
-    // order, energy), instead of rounding each independently.
-    let f = 1.0 + fm1;
-    let gdm1 = if f > 0.5 {
-        (fdot * g - fm1) / f
-    } else {
-        -mu * g2 / rn
-    };
-    if !(fm1.is_finite() && g.is_finite() && fdot.is_finite() && gdm1.is_finite()) {
-        return KeplerStatus::NonFinite;
-    }
-    let (r_old, v_old) = (*r, *v);
-    for k in 0..3 {
-        r[k] += fm1 * r_old[k] + g * v_old[k];
-        v[k] += fdot * r_old[k] + gdm1 * v_old[k];
-    }
-    status
 }
 
 /// Universal-anomaly guess for an ellipse from the eccentric anomaly: solves the Kepler

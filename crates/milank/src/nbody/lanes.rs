@@ -188,6 +188,75 @@ pub struct DriftReport {
     pub failed_body: Option<usize>,
 }
 
+/// The invariants of each lane's orbit at the start of a drift and its universal anomaly
+/// `s` (the series guess, then Newton's).
+struct LaneOrbits {
+    r0: [f64; LANES],
+    inv_r0: [f64; LANES],
+    eta0: [f64; LANES],
+    zeta0: [f64; LANES],
+    beta: [f64; LANES],
+    s: [f64; LANES],
+}
+
+impl LaneOrbits {
+    /// Newton in lock-step, with Danby's quartic correction (Danby 1988, Sect. 6.6): the
+    /// Newton change dN (from the rearranged, cancellation-free step) is divided by
+    /// 1 + a, a = (d2 t2 / 2 + d2^2 t3 / 6) / t1, d2 = dN / (1 + dN t2 / (2 t1)), with t1,
+    /// t2, t3 the first three derivatives of t(s). Both divisions are taken as series
+    /// (the neglected terms are O(dN^4), so the order, four, is kept without their
+    /// latency). A lane whose Newton change is below LANE_ACCEPT of s takes its last
+    /// update and is done: its G functions are carried to the new s by Taylor series
+    /// (G1' = G0, G2' = G1, G0' = -beta G1; the delta^4 terms are below 1e-20), which
+    /// saves the pass that would only confirm convergence. Returns G1 and G2 at the new `s`
+    /// and which lanes converged.
+    #[inline(always)]
+    fn newton(&mut self, h: f64) -> ([f64; LANES], [f64; LANES], [bool; LANES]) {
+        let (r0, eta0, zeta0, beta) = (&self.r0, &self.eta0, &self.zeta0, &self.beta);
+        let s = &mut self.s;
+        let mut g1 = [0.0; LANES];
+        let mut g2 = [0.0; LANES];
+        let mut done = [false; LANES];
+        for _ in 0..LANE_NEWTON_MAX_ITER {
+            let mut all = true;
+            for l in 0..LANES {
+                let sl = s[l];
+                let s2 = sl * sl;
+                let b = beta[l];
+                let (c2, c3) = c2c3(b * s2);
+                let gg2 = c2 * s2;
+                let gg3 = c3 * s2 * sl;
+                let gg1 = sl - b * gg3;
+                let gg0 = 1.0 - b * gg2;
+                let q = eta0[l] * gg1 + zeta0[l] * gg2;
+                let inv_t1 = 1.0 / (r0[l] + q);
+                let dn = (sl * q - eta0[l] * gg2 - zeta0[l] * gg3 + h) * inv_t1 - sl;
+                let t2 = eta0[l] * gg0 + zeta0[l] * gg1;
+                let t3 = zeta0[l] * gg0 - b * eta0[l] * gg1;
+                let d2 = dn * (1.0 - 0.5 * dn * t2 * inv_t1);
+                let a = (0.5 * d2 * t2 + d2 * d2 * t3 * (1.0 / 6.0)) * inv_t1;
+                let d = dn * (1.0 - a + a * a);
+                let accept = dn.abs() <= LANE_ACCEPT * sl.abs();
+                let half_d2 = 0.5 * d * d;
+                let sixth_d3 = half_d2 * d * (1.0 / 3.0);
+                let g1n = gg1 + d * gg0 - b * (half_d2 * gg1 + sixth_d3 * gg0);
+                let g2n = gg2 + d * gg1 + half_d2 * gg0 - b * sixth_d3 * gg1;
+                let was = done[l];
+                g1[l] = if was { g1[l] } else { g1n };
+                g2[l] = if was { g2[l] } else { g2n };
+                s[l] = if was { sl } else { sl + d };
+                let now = was | accept;
+                done[l] = now;
+                all &= now;
+            }
+            if all {
+                break;
+            }
+        }
+        (g1, g2, done)
+    }
+}
+
 impl Lanes8 {
     /// Lanes for planets `1..n_bodies` of the democratic-heliocentric arrays `x`, `u`
     /// (slot 0, the barycentre, is not held here), `gm[i] = G m_i`, GR prefactors `gr_k`,
@@ -478,104 +547,25 @@ impl Lanes8 {
     /// The drift, written lane by lane without branches (compiled per instruction set).
     #[inline(always)]
     fn drift_body(&mut self, h: f64) -> DriftReport {
-        let muk = self.mu_k.0;
-        let mut r0 = [0.0; LANES];
-        let mut inv_r0 = [0.0; LANES];
-        let mut eta0 = [0.0; LANES];
-        let mut zeta0 = [0.0; LANES];
-        let mut beta = [0.0; LANES];
-        let mut s = [0.0; LANES];
-        // Setup and the fourth-order series guess: the reversion of
-        // t(s) / r0 = s + c2 s^2 + c3 s^3 + c4 s^4 + ..., c2 = eta0 / (2 r0), c3 = zeta0 / (6 r0),
-        // c4 = -beta eta0 / (24 r0), is u - c2 u^2 + (2 c2^2 - c3) u^3
-        // + (5 c2 c3 - 5 c2^3 - c4) u^4 with u = dt / r0 (kepler::drift_staged stops at u^3).
-        for l in 0..LANES {
-            let mu = muk[l];
-            let (x0, x1, x2) = (self.x[0].0[l], self.x[1].0[l], self.x[2].0[l]);
-            let (v0, v1, v2) = (self.u[0].0[l], self.u[1].0[l], self.u[2].0[l]);
-            let r = (x0 * x0 + x1 * x1 + x2 * x2).sqrt();
-            let inv_r = 1.0 / r;
-            let vv = v0 * v0 + v1 * v1 + v2 * v2;
-            let eta = x0 * v0 + x1 * v1 + x2 * v2;
-            let b = 2.0 * mu * inv_r - vv;
-            let z0 = mu - b * r;
-            let uu = h * inv_r;
-            let k2 = 0.5 * eta * inv_r;
-            let k3 = z0 * inv_r * (1.0 / 6.0);
-            let k4 = -b * eta * inv_r * (1.0 / 24.0);
-            let a3 = 2.0 * k2 * k2 - k3;
-            let a4 = 5.0 * k2 * (k3 - k2 * k2) - k4;
-            r0[l] = r;
-            inv_r0[l] = inv_r;
-            eta0[l] = eta;
-            zeta0[l] = z0;
-            beta[l] = b;
-            s[l] = uu * (1.0 + uu * (-k2 + uu * (a3 + uu * a4)));
-        }
-        // Newton in lock-step, with Danby's quartic correction (Danby 1988, Sect. 6.6): the
-        // Newton change dN (from the rearranged, cancellation-free step) is divided by
-        // 1 + a, a = (d2 t2 / 2 + d2^2 t3 / 6) / t1, d2 = dN / (1 + dN t2 / (2 t1)), with t1,
-        // t2, t3 the first three derivatives of t(s). Both divisions are taken as series
-        // (the neglected terms are O(dN^4), so the order, four, is kept without their
-        // latency). A lane whose Newton change is below LANE_ACCEPT of s takes its last
-        // update and is done: its G functions are carried to the new s by Taylor series
-        // (G1' = G0, G2' = G1, G0' = -beta G1; the delta^4 terms are below 1e-20), which
-        // saves the pass that would only confirm convergence.
-        let mut g1 = [0.0; LANES];
-        let mut g2 = [0.0; LANES];
-        let mut done = [false; LANES];
-        for _ in 0..LANE_NEWTON_MAX_ITER {
-            let mut all = true;
-            for l in 0..LANES {
-                let sl = s[l];
-                let s2 = sl * sl;
-                let b = beta[l];
-                let (c2, c3) = c2c3(b * s2);
-                let gg2 = c2 * s2;
-                let gg3 = c3 * s2 * sl;
-                let gg1 = sl - b * gg3;
-                let gg0 = 1.0 - b * gg2;
-                let q = eta0[l] * gg1 + zeta0[l] * gg2;
-                let inv_t1 = 1.0 / (r0[l] + q);
-                let dn = (sl * q - eta0[l] * gg2 - zeta0[l] * gg3 + h) * inv_t1 - sl;
-                let t2 = eta0[l] * gg0 + zeta0[l] * gg1;
-                let t3 = zeta0[l] * gg0 - b * eta0[l] * gg1;
-                let d2 = dn * (1.0 - 0.5 * dn * t2 * inv_t1);
-                let a = (0.5 * d2 * t2 + d2 * d2 * t3 * (1.0 / 6.0)) * inv_t1;
-                let d = dn * (1.0 - a + a * a);
-                let accept = dn.abs() <= LANE_ACCEPT * sl.abs();
-                let half_d2 = 0.5 * d * d;
-                let sixth_d3 = half_d2 * d * (1.0 / 3.0);
-                let g1n = gg1 + d * gg0 - b * (half_d2 * gg1 + sixth_d3 * gg0);
-                let g2n = gg2 + d * gg1 + half_d2 * gg0 - b * sixth_d3 * gg1;
-                let was = done[l];
-                g1[l] = if was { g1[l] } else { g1n };
-                g2[l] = if was { g2[l] } else { g2n };
-                s[l] = if was { sl } else { sl + d };
-                let now = was | accept;
-                done[l] = now;
-                all &= now;
-            }
-            if all {
-                break;
-            }
-        }
+        let mut st = self.drift_setup(h);
+        let (g1, g2, done) = st.newton(h);
         // Update the converged lanes in place; the others are redone below.
+        let muk = self.mu_k.0;
         let mut ok = [false; LANES];
         for l in 0..LANES {
             let mu = muk[l];
-            let sl = s[l];
-            let z = beta[l] * sl * sl;
-            let g0 = 1.0 - beta[l] * g2[l];
-            let rn = r0[l] * g0 + eta0[l] * g1[l] + mu * g2[l];
-            let fm1 = -mu * g2[l] * inv_r0[l];
-            let g = r0[l] * g1[l] + eta0[l] * g2[l];
+            let sl = st.s[l];
+            let z = st.beta[l] * sl * sl;
+            let g0 = 1.0 - st.beta[l] * g2[l];
+            let rn = st.r0[l] * g0 + st.eta0[l] * g1[l] + mu * g2[l];
+            let fm1 = -mu * g2[l] * st.inv_r0[l];
+            let g = st.r0[l] * g1[l] + st.eta0[l] * g2[l];
             // gdot - 1 as in the scalar solver (from the Lagrange identity while f > 0.5),
             // without a branch, and with the two divisions independent of each other.
             let f = 1.0 + fm1;
             let inv_rn = 1.0 / rn;
             let inv_f = 1.0 / f;
-            let fdot = -mu * g1[l] * inv_r0[l] * inv_rn;
+            let fdot = -mu * g1[l] * st.inv_r0[l] * inv_rn;
             let gdm1 = if f > 0.5 {
                 (fdot * g - fm1) * inv_f
             } else {
@@ -598,6 +588,47 @@ impl Lanes8 {
             self.u[2].0[l] = v2 + (fdot * x2 + gdm1 * v2);
         }
         self.scalar_fallback(&ok, h)
+    }
+
+    /// Setup and the fourth-order series guess: the reversion of
+    /// t(s) / r0 = s + c2 s^2 + c3 s^3 + c4 s^4 + ..., c2 = eta0 / (2 r0), c3 = zeta0 / (6 r0),
+    /// c4 = -beta eta0 / (24 r0), is u - c2 u^2 + (2 c2^2 - c3) u^3
+    /// + (5 c2 c3 - 5 c2^3 - c4) u^4 with u = dt / r0 (kepler::drift_staged stops at u^3).
+    #[inline(always)]
+    fn drift_setup(&self, h: f64) -> LaneOrbits {
+        let muk = self.mu_k.0;
+        let mut st = LaneOrbits {
+            r0: [0.0; LANES],
+            inv_r0: [0.0; LANES],
+            eta0: [0.0; LANES],
+            zeta0: [0.0; LANES],
+            beta: [0.0; LANES],
+            s: [0.0; LANES],
+        };
+        for l in 0..LANES {
+            let mu = muk[l];
+            let (x0, x1, x2) = (self.x[0].0[l], self.x[1].0[l], self.x[2].0[l]);
+            let (v0, v1, v2) = (self.u[0].0[l], self.u[1].0[l], self.u[2].0[l]);
+            let r = (x0 * x0 + x1 * x1 + x2 * x2).sqrt();
+            let inv_r = 1.0 / r;
+            let vv = v0 * v0 + v1 * v1 + v2 * v2;
+            let eta = x0 * v0 + x1 * v1 + x2 * v2;
+            let b = 2.0 * mu * inv_r - vv;
+            let z0 = mu - b * r;
+            let uu = h * inv_r;
+            let k2 = 0.5 * eta * inv_r;
+            let k3 = z0 * inv_r * (1.0 / 6.0);
+            let k4 = -b * eta * inv_r * (1.0 / 24.0);
+            let a3 = 2.0 * k2 * k2 - k3;
+            let a4 = 5.0 * k2 * (k3 - k2 * k2) - k4;
+            st.r0[l] = r;
+            st.inv_r0[l] = inv_r;
+            st.eta0[l] = eta;
+            st.zeta0[l] = z0;
+            st.beta[l] = b;
+            st.s[l] = uu * (1.0 + uu * (-k2 + uu * (a3 + uu * a4)));
+        }
+        st
     }
 
     /// Redoes the lanes not marked `ok` (left unchanged by the vector drift) with the scalar
@@ -825,22 +856,27 @@ mod avx512 {
         _mm512_fmadd_pd(b4, w8, _mm512_fmadd_pd(d1, w4, d0))
     }
 
-    /// The vector part of [`Lanes8::drift`]: returns which lanes were advanced; the others
-    /// are left unchanged for the scalar fallback.
+    /// The invariants of each lane's orbit and the first guess of its universal anomaly.
+    struct Setup {
+        r0: __m512d,
+        inv_r: __m512d,
+        eta: __m512d,
+        beta: __m512d,
+        zeta: __m512d,
+        s: __m512d,
+    }
+
+    /// Setup and the fourth-order series guess (as in drift_body).
+    #[inline]
     #[target_feature(enable = "avx512f")]
-    pub(super) fn drift(l8: &mut Lanes8, h: f64) -> [bool; LANES] {
+    fn setup(x: &[__m512d; 3], u: &[__m512d; 3], mu: __m512d, hv: __m512d) -> Setup {
         let s1 = |v: f64| _mm512_set1_pd(v);
-        let (x, u) = (load3(&l8.x), load3(&l8.u));
-        // SAFETY: `Lane` is 64-byte aligned and holds 8 f64.
-        let mu = unsafe { _mm512_load_pd(l8.mu_k.0.as_ptr()) };
-        let hv = s1(h);
         let one = s1(1.0);
-        // Setup and the fourth-order series guess (as in drift_body).
-        let r2 = dot3(&x, &x);
+        let r2 = dot3(x, x);
         let inv_r = inv_sqrt(r2);
         let r0 = _mm512_mul_pd(r2, inv_r);
-        let vv = dot3(&u, &u);
-        let eta = dot3(&x, &u);
+        let vv = dot3(u, u);
+        let eta = dot3(x, u);
         let beta = _mm512_fmsub_pd(_mm512_add_pd(mu, mu), inv_r, vv);
         let zeta = _mm512_fnmadd_pd(beta, r0, mu);
         let uu = _mm512_mul_pd(hv, inv_r);
@@ -856,9 +892,33 @@ mod avx512 {
         let poly = _mm512_fmadd_pd(uu, a4, a3);
         let poly = _mm512_fmsub_pd(uu, poly, k2);
         let poly = _mm512_fmadd_pd(uu, poly, one);
-        let mut s = _mm512_mul_pd(uu, poly);
+        let s = _mm512_mul_pd(uu, poly);
+        Setup {
+            r0,
+            inv_r,
+            eta,
+            beta,
+            zeta,
+            s,
+        }
+    }
 
-        // Lock-step Newton with Danby's correction and acceptance (as in drift_body).
+    /// The solved anomaly of each lane with G1 and G2 there, and the lanes that converged.
+    struct Solved {
+        s: __m512d,
+        g1: __m512d,
+        g2: __m512d,
+        done: __mmask8,
+    }
+
+    /// Lock-step Newton with Danby's correction and acceptance (as in drift_body).
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    fn newton(st: &Setup, hv: __m512d) -> Solved {
+        let s1 = |v: f64| _mm512_set1_pd(v);
+        let one = s1(1.0);
+        let (r0, eta, beta, zeta) = (st.r0, st.eta, st.beta, st.zeta);
+        let mut s = st.s;
         let mut g1 = _mm512_setzero_pd();
         let mut g2 = _mm512_setzero_pd();
         let mut done: __mmask8 = 0;
@@ -921,6 +981,22 @@ mod avx512 {
                 break;
             }
         }
+        Solved { s, g1, g2, done }
+    }
+
+    /// The vector part of [`Lanes8::drift`]: returns which lanes were advanced; the others
+    /// are left unchanged for the scalar fallback.
+    #[target_feature(enable = "avx512f")]
+    pub(super) fn drift(l8: &mut Lanes8, h: f64) -> [bool; LANES] {
+        let s1 = |v: f64| _mm512_set1_pd(v);
+        let (x, u) = (load3(&l8.x), load3(&l8.u));
+        // SAFETY: `Lane` is 64-byte aligned and holds 8 f64.
+        let mu = unsafe { _mm512_load_pd(l8.mu_k.0.as_ptr()) };
+        let hv = s1(h);
+        let one = s1(1.0);
+        let st = setup(&x, &u, mu, hv);
+        let Solved { s, g1, g2, done } = newton(&st, hv);
+        let (r0, inv_r, eta, beta) = (st.r0, st.inv_r, st.eta, st.beta);
         // Final update of the accepted lanes in place (as in drift_body).
         let z = _mm512_mul_pd(beta, _mm512_mul_pd(s, s));
         let g0 = _mm512_fnmadd_pd(beta, g2, one);

@@ -106,33 +106,13 @@ fn series<const M: usize>(s: f64, j: u32, alpha: f64) -> [f64; M] {
     for k in 1..=j {
         pre *= (s + f64::from(k) - 1.0) / f64::from(k);
     }
-
+    if alpha == 0.0 {
+        return series_at_zero(pre, s, j);
+    }
     let j64 = u64::from(j);
     let jf = f64::from(j);
     let a2 = alpha * alpha;
     let mut sum = [0.0_f64; M];
-
-    if alpha == 0.0 {
-        // Only the term with exponent j + 2n = m survives in the m-th derivative:
-        // D^m alpha^m = m!.
-        let mut c = 1.0;
-        let mut n = 0u64;
-        for (m, out) in sum.iter_mut().enumerate() {
-            let m = m as u64;
-            if m < j64 || !(m - j64).is_multiple_of(2) {
-                continue;
-            }
-            let target = (m - j64) / 2;
-            while n < target {
-                n += 1;
-                let nf = n as f64;
-                c *= (s + nf - 1.0) * (s + jf + nf - 1.0) / (nf * (jf + nf));
-            }
-            *out = pre * c * falling(m, m as usize);
-        }
-        return sum;
-    }
-
     // pw[m] = alpha^(j + 2n - m) once j + 2n >= m (set lazily, then multiplied by alpha^2).
     let mut pw = [0.0_f64; M];
     let mut have_pw = [false; M];
@@ -152,13 +132,71 @@ fn series<const M: usize>(s: f64, j: u32, alpha: f64) -> [f64; M] {
             }
             sum[m] += c * falling(e, m) * pw[m];
         }
-
         // Next coefficient and the tail bound for every series (module docs).
         n += 1;
         let nf = n as f64;
         let cr = (s + nf - 1.0) * (s + jf + nf - 1.0) / (nf * (jf + nf));
         c *= cr;
-        let e_next = j64 + 2 * n;
+        let next = NextTerm {
+            e: j64 + 2 * n,
+            c,
+            cr,
+            alpha,
+        };
+        if next.every_tail_below_tolerance(&sum, &pw, &have_pw) || n as usize >= MAX_TERMS {
+            break;
+        }
+    }
+    for v in sum.iter_mut() {
+        *v *= pre;
+    }
+    sum
+}
+
+/// The series at alpha = 0: only the term with exponent j + 2n = m survives in the m-th
+/// derivative (D^m alpha^m = m!).
+fn series_at_zero<const M: usize>(pre: f64, s: f64, j: u32) -> [f64; M] {
+    let j64 = u64::from(j);
+    let jf = f64::from(j);
+    let mut sum = [0.0_f64; M];
+    let mut c = 1.0;
+    let mut n = 0u64;
+    for (m, out) in sum.iter_mut().enumerate() {
+        let m = m as u64;
+        if m < j64 || !(m - j64).is_multiple_of(2) {
+            continue;
+        }
+        let target = (m - j64) / 2;
+        while n < target {
+            n += 1;
+            let nf = n as f64;
+            c *= (s + nf - 1.0) * (s + jf + nf - 1.0) / (nf * (jf + nf));
+        }
+        *out = pre * c * falling(m, m as usize);
+    }
+    sum
+}
+
+/// The next term of the series: its exponent `e = j + 2n`, coefficient `c` and the ratio
+/// `cr` of `c` to the previous one.
+struct NextTerm {
+    e: u64,
+    c: f64,
+    cr: f64,
+    alpha: f64,
+}
+
+impl NextTerm {
+    /// Whether every series has started and has a geometric tail bound (module docs) below
+    /// [`TAIL_TOL`] of its sum; `pw[m]` is the last power of alpha series `m` used.
+    fn every_tail_below_tolerance<const M: usize>(
+        &self,
+        sum: &[f64; M],
+        pw: &[f64; M],
+        have_pw: &[bool; M],
+    ) -> bool {
+        let a2 = self.alpha * self.alpha;
+        let e_next = self.e;
         let mut done = true;
         for m in 0..M {
             if e_next < m as u64 {
@@ -171,7 +209,7 @@ fn series<const M: usize>(s: f64, j: u32, alpha: f64) -> [f64; M] {
             for i in 0..m as u64 {
                 ffr *= (e_next + 2 - i) as f64 / (e_next - i) as f64;
             }
-            let rho = a2 * cr.max(1.0) * ffr;
+            let rho = a2 * self.cr.max(1.0) * ffr;
             if rho >= 1.0 {
                 done = false;
                 continue;
@@ -179,19 +217,13 @@ fn series<const M: usize>(s: f64, j: u32, alpha: f64) -> [f64; M] {
             let pw_next = if have_pw[m] {
                 pw[m] * a2
             } else {
-                alpha.powi((e_next - m as u64) as i32)
+                self.alpha.powi((e_next - m as u64) as i32)
             };
-            let next = c * falling(e_next, m) * pw_next;
+            let next = self.c * falling(e_next, m) * pw_next;
             if next > TAIL_TOL * (1.0 - rho) * sum[m] {
                 done = false;
             }
         }
-        if done || n as usize >= MAX_TERMS {
-            break;
-        }
+        done
     }
-    for v in sum.iter_mut() {
-        *v *= pre;
-    }
-    sum
 }
