@@ -14,6 +14,30 @@
 /// t0) / h`, `r1 + th (r2 + (1-th) (r3 + th r4))` is the cubic Hermite interpolant of the
 /// step's ends `y`, `y_new` and slopes `f_old`, `f_new` (the `rcont1..4` of the codes DOPRI5
 /// and DOP853, Hairer et al. Sect. II.6 and II.10).
+/// A dense-output table of `rows` rows of `n` (row-major: row `j` is `rc[j n .. (j + 1) n]`)
+/// with rows 0..4 the cubic Hermite coefficients of every component
+/// ([`hermite_coefficients`]); the method fills the rest.
+pub(crate) fn hermite_table(
+    rows: usize,
+    y: &[f64],
+    y_new: &[f64],
+    h: f64,
+    f_old: &[f64],
+    f_new: &[f64],
+) -> Vec<f64> {
+    let n = y.len();
+    let mut rc = vec![0.0; rows * n];
+    for i in 0..n {
+        for (j, c) in hermite_coefficients(y[i], y_new[i], h, f_old[i], f_new[i])
+            .into_iter()
+            .enumerate()
+        {
+            rc[j * n + i] = c;
+        }
+    }
+    rc
+}
+
 #[inline(always)]
 pub(crate) fn hermite_coefficients(y: f64, y_new: f64, h: f64, f_old: f64, f_new: f64) -> [f64; 4] {
     let ydiff = y_new - y;

@@ -38,7 +38,7 @@
 #![allow(clippy::excessive_precision)]
 
 use super::adaptive::{Adaptive, Core, EmbeddedPair, Trial};
-use super::dense::hermite_coefficients;
+use super::dense::hermite_table;
 pub use super::dense::DenseSegment;
 use super::OdeSystem;
 
@@ -440,14 +440,8 @@ impl Dop853Pair {
         );
         sys.rhs(t + C16 * h, yt, k16);
         core.n_rhs += 4;
-        let mut rc = vec![0.0; 8 * n];
+        let mut rc = hermite_table(8, &y[..n], &ynew[..n], h, &k1[..n], &k13[..n]);
         for i in 0..n {
-            for (j, c) in hermite_coefficients(y[i], ynew[i], h, k1[i], k13[i])
-                .into_iter()
-                .enumerate()
-            {
-                rc[j * n + i] = c;
-            }
             let ks = [
                 k1[i], k6[i], k7[i], k8[i], k9[i], k10[i], k11[i], k12[i], k13[i], k14[i], k15[i],
                 k16[i],

@@ -19,7 +19,7 @@
 //! handling are the driver [`super::adaptive::Adaptive`] shared with [`super::dop853`].
 
 use super::adaptive::{Adaptive, Core, EmbeddedPair, Trial};
-use super::dense::hermite_coefficients;
+use super::dense::hermite_table;
 pub use super::dense::DenseSegment;
 pub use super::{OdeSystem, Options};
 
@@ -198,14 +198,8 @@ impl EmbeddedPair for Dopri5Pair {
         let ynew = &core.ynew;
         let k1 = &core.k1;
         let [_, k3, k4, k5, k6, k7] = &self.k;
-        let mut rc = vec![0.0; 5 * n];
+        let mut rc = hermite_table(5, &y[..n], &ynew[..n], h, &k1[..n], &k7[..n]);
         for i in 0..n {
-            for (j, c) in hermite_coefficients(y[i], ynew[i], h, k1[i], k7[i])
-                .into_iter()
-                .enumerate()
-            {
-                rc[j * n + i] = c;
-            }
             rc[4 * n + i] =
                 h * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);
         }

@@ -265,24 +265,10 @@ impl Lanes8 {
     pub fn new(x: &[[f64; 3]], u: &[[f64; 3]], gm: &[f64], gr_k: &[f64], thr2: &[f64]) -> Self {
         let nb = gm.len();
         let n = nb - 1;
-        assert!(n <= LANES, "Lanes8 holds at most {LANES} planets, got {n}");
-        let mu = gm[0];
-        assert!(
-            mu > 0.0 && mu.is_finite(),
-            "Lanes8 needs G m_0 > 0 (the dummy lanes orbit it), got {mu}"
-        );
-        let mut l8 = Lanes8::empty(n, mu);
-        for l in 0..LANES {
-            if l < n {
-                l8.gm2[l] = gm[l + 1];
-                l8.kgr.0[l] = gr_k[l + 1];
-            } else {
-                // Massless dummy on a circular orbit, far from everything and from the other
-                // dummies (their radii differ by DUMMY_RADIUS_AU).
-                let r = DUMMY_RADIUS_AU * (l + 1) as f64;
-                l8.x[0].0[l] = r;
-                l8.u[1].0[l] = (mu / r).sqrt();
-            }
+        let mut l8 = Lanes8::empty(n, gm[0]);
+        for l in 0..n {
+            l8.gm2[l] = gm[l + 1];
+            l8.kgr.0[l] = gr_k[l + 1];
             l8.gm2[l + LANES] = l8.gm2[l];
         }
         l8.load_state(x, u);
@@ -290,10 +276,21 @@ impl Lanes8 {
         l8
     }
 
-    /// `n` planets about `G m_0 = mu`, every lane at rest at the origin, no masses, no GR,
-    /// no thresholds (the constructors fill them in).
+    /// `n` planets about `G m_0 = mu`, every planet's lane at rest at the origin, no masses,
+    /// no GR, no thresholds (the constructors fill them in). The dummy lanes `n..LANES` are
+    /// massless, on circular orbits far from everything and from each other (their radii
+    /// differ by [`DUMMY_RADIUS_AU`]). Panics if `n > LANES` (the callers check) or `mu` is
+    /// not > 0.
     fn empty(n: usize, mu: f64) -> Self {
-        Lanes8 {
+        assert!(
+            n <= LANES,
+            "a lane group holds at most {LANES} planets, got {n}"
+        );
+        assert!(
+            mu > 0.0 && mu.is_finite(),
+            "Lanes8 needs G m_0 > 0 (the dummy lanes orbit it), got {mu}"
+        );
+        let mut l8 = Lanes8 {
             n,
             mu,
             mu_k: Lane([mu; LANES]),
@@ -303,7 +300,13 @@ impl Lanes8 {
             kgr: Lane::default(),
             thr2: [Lane::default(); 4],
             isa: kernels_for_cpu(),
+        };
+        for l in n..LANES {
+            let r = DUMMY_RADIUS_AU * (l + 1) as f64;
+            l8.x[0].0[l] = r;
+            l8.u[1].0[l] = (mu / r).sqrt();
         }
+        l8
     }
 
     /// A lane group for the Jacobi map: planets `1..=mu_kep.len()` of the arrays later given
@@ -313,26 +316,10 @@ impl Lanes8 {
     /// larger systems into groups).
     pub fn drift_group(mu0: f64, mu_kep: &[f64], gm: &[f64]) -> Self {
         let n = mu_kep.len();
-        assert!(
-            n <= LANES,
-            "a lane group holds at most {LANES} planets, got {n}"
-        );
-        assert!(
-            mu0 > 0.0 && mu0.is_finite(),
-            "Lanes8 needs G m_0 > 0 (the dummy lanes orbit it), got {mu0}"
-        );
         let mut l8 = Lanes8::empty(n, mu0);
-        for l in 0..LANES {
-            if l < n {
-                l8.mu_k.0[l] = mu_kep[l];
-                l8.gm2[l] = gm[l];
-                l8.gm2[l + LANES] = gm[l];
-            } else {
-                let r = DUMMY_RADIUS_AU * (l + 1) as f64;
-                l8.x[0].0[l] = r;
-                l8.u[1].0[l] = (mu0 / r).sqrt();
-            }
-        }
+        l8.mu_k.0[..n].copy_from_slice(mu_kep);
+        l8.gm2[..n].copy_from_slice(&gm[..n]);
+        l8.gm2[LANES..LANES + n].copy_from_slice(&gm[..n]);
         l8
     }
 
