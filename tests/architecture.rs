@@ -42,7 +42,7 @@ const CRATES: &[Krate] = &[
             ],
             &["system"],
             &["integrate"],
-            &["orbit", "spin", "nbody"],
+            &["orbit", "spin", "nbody", "tides"],
             &["simulate"],
             &["analysis"],
             &["io"],

@@ -45,6 +45,22 @@ pub const REARTH_AU: f64 = REARTH_M / AU_M;
 /// Earth mass, kg (Prsa et al. 2016, as in the seed paper, Section 2.2).
 pub const MEARTH_KG: f64 = 5.972_186e24;
 
+/// Seconds in a Julian year (365.25 d of 86 400 s; IAU).
+pub const SECONDS_PER_YEAR: f64 = DAYS_PER_YEAR * 86_400.0;
+
+/// Nominal solar mass parameter GM_sun, m^3 s^-2 (IAU 2015 Resolution B3; Prsa et al. 2016,
+/// AJ 152, 41).
+pub const GM_SUN_M3_S2: f64 = 1.327_124_4e20;
+
+/// Newtonian constant of gravitation, m^3 kg^-1 s^-2 (CODATA 2018; Tiesinga et al. 2021,
+/// Rev. Mod. Phys. 93, 025010).
+pub const G_SI: f64 = 6.674_30e-11;
+
+/// Solar mass in kg: [`GM_SUN_M3_S2`] over [`G_SI`] (the quotient carries the 2.2e-5
+/// uncertainty of G). Used only to express a power or an energy in SI units; every rate
+/// of the library depends on masses through G M alone.
+pub const MSUN_KG: f64 = GM_SUN_M3_S2 / G_SI;
+
 /// Earth's J2 used as the reference of the hydrostatic scaling (Cook 1980, seed paper Eq. 25).
 pub const J2_EARTH: f64 = 1.082_65e-3;
 

@@ -56,6 +56,7 @@ pub mod orbit;
 pub mod simulate;
 pub mod spin;
 pub mod system;
+pub mod tides;
 pub mod warning;
 
 pub use error::{Error, ErrorKind, Result};
