@@ -7,6 +7,9 @@
 //! k2 0.3, rg 0.5, P = 1 d, obliquity 23.5 deg, Q = 100 or tau = 638 s; a = 0.21847 au,
 //! e = 0.38.
 
+// VPLanet's logs print 17 significant digits; the values are kept as it prints them.
+#![allow(clippy::excessive_precision)]
+
 use super::cpl::{self, CplEquilibrium, PhaseSigns};
 use super::ctl;
 use super::*;
