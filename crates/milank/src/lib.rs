@@ -12,7 +12,9 @@
 //! 3. [`integrate`] (embedded Runge-Kutta pairs: DOP853 for RD4 and the spins,
 //!    Dormand-Prince 5(4) for lockstep lanes); the physics: [`orbit`] (Laplace-Lagrange LL2,
 //!    the 4th-order secular model RD4, the [`orbit::OrbitHistory`] trait every orbit meets the
-//!    spin solver at), [`spin`] (DISTROT), [`nbody`] (Wisdom-Holman);
+//!    spin solver at), [`spin`] (DISTROT), [`nbody`] (Wisdom-Holman), [`tides`] (equilibrium
+//!    tides of a star-planet pair, constant phase and constant time lag; not yet coupled to
+//!    the orbit and spin models);
 //! 4. [`simulate`]: [`simulate::RunSettings`], the one dispatch on the orbit model
 //!    ([`simulate::OrbitSource`]) and the run engine ([`simulate::run`]);
 //! 5. [`analysis`]: Cassini states, spectra, libration, obliquity maps, the three-model
