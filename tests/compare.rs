@@ -669,7 +669,8 @@ fn nominal_kepler62_catches_injected_model_errors() {
     let nbody = run(&sys, Model::Nbody);
     let ll2 = run(&sys, Model::Ll2);
     let ll = LaplaceLagrange::from_system(&sys).unwrap();
-    // The default tolerances (5% in frequency, 1 deg and 50% in amplitude, 360 deg of drift),
+    // The default tolerances (5% in frequency, 50% in amplitude with N-body's resolution as
+    // the floor, 360 deg of drift),
     // but g1 held to 1%: GR on b adds 30.76"/yr to the diagonal of A (the case file's
     // comment), 4.7% of g1 = 659"/yr, inside the default 5%; 1% is 5x RD4's measured error
     // on g1 (1.8e-3 against N-body).
@@ -722,7 +723,7 @@ fn nominal_kepler62_catches_injected_model_errors() {
     // Made (measured over 1.5e5 yr): g1 1.8e-3, g3 1.7e-2, g4 1.3e-2, s1 8.7e-4, s4 4.2e-3,
     // s5 2.3e-3 relative; f's amplitude 0.059 deg (12%), drift 0.12 deg, dominant obliquity
     // frequency 1.3e-4 relative. g2 and g5 are not resolved in this span (reported so).
-    assert!(made >= 10, "only {made} RD4-vs-N-body checks made");
+    assert!(made >= 9, "only {made} RD4-vs-N-body checks made");
     assert!(failed.is_empty(), "the real RD4 fails: {failed:?}");
     let drift = real
         .obliquity
@@ -766,7 +767,7 @@ fn nominal_kepler62_catches_injected_model_errors() {
         (
             "no fourth-order terms",
             no_fourth_order,
-            "obliquity amplitude RD4 - N-body| / N-body's",
+            "obliquity amplitude RD4 - N-body| (deg) against 0.5 x N-body's",
         ),
     ] {
         let (_, failed) = rd4_checks(&compare(rd4));

@@ -82,41 +82,44 @@ fn point_c_matches_vplanet_and_needs_its_j2() {
     assert!(amp_paper > 1.0, "{amp_paper}");
 }
 
-/// VPLanet 2.5.36's DistOrb LL2 run of Kepler-62 A (`data/peers/vplanet_kepler62_A_ll2.csv`,
-/// 1 Myr every 1000 yr, GR on every planet, the input frame; made by
-/// `validation/peers/compare_vplanet.py --models ll2`, recorded in
-/// `data/peers/compare_vplanet_kepler62_A_ll2.json` with its measured differences) against
-/// milank's LL2 on the same set-up, at every stored time. Both solve the same linear secular
-/// equations, milank in closed form (eigen-solution) and VPLanet by integrating them
-/// (eta = 0.01), so the differences are VPLanet's integration error, which accumulates as a
-/// phase error of the fastest mode (g2 = 4932"/yr, 263-yr period, most of c's forced
-/// eccentricity: c's |d(h,k)| reaches 0.075 over the Myr). The bounds hold milank to the
-/// differences the script measured (1.25 x each, per body): a change of milank's LL2 that
-/// moves it away from VPLanet fails, in e and in (p, q).
-#[test]
-fn ll2_orbits_match_vplanets_stored_series() {
-    let path = common::repo("validation/cases/kepler62_A.toml");
+/// VPLanet 2.5.36's DistOrb runs (`data/peers/vplanet_<case>_<model>.csv`, every 1000 yr,
+/// the input frame; made by `validation/peers/compare_vplanet.py`, whose command, VPLanet
+/// version and measured differences are in `data/peers/compare_vplanet_<case>_<model>.json`)
+/// against milank's run of the same set-up, at every stored time. The bounds hold milank to
+/// the differences the script measured (1.25 x each, per body, plus 1e-6 for the stored
+/// digits): a change of milank's secular model that moves it away from VPLanet fails, in e
+/// and in (p, q). `gr_all`: GR on every planet (VPLanet's LL2 needs bGRCorr equal on all).
+fn orbits_match_vplanets_stored_series(
+    case: &str,
+    model: milank::simulate::Model,
+    years: f64,
+    gr_all: bool,
+) {
+    let stem = format!("{case}_{}", model.as_str());
+    let path = common::repo(&format!("validation/cases/{case}.toml"));
     let text = std::fs::read_to_string(&path).unwrap();
-    let t = text
-        .replace("\ngr = true\n", "\n")
-        .replace("[[body]]\n", "[[body]]\ngr = true\n")
-        .replace("[run]\n", "[run]\nplane = \"input\"\n");
+    let mut t = text.replace("[run]\n", "[run]\nplane = \"input\"\n");
+    if gr_all {
+        t = t
+            .replace("\ngr = true\n", "\n")
+            .replace("[[body]]\n", "[[body]]\ngr = true\n");
+    }
     let ov = milank::case::RunOverrides {
-        model: Some(milank::simulate::Model::Ll2),
-        years: Some(1e6),
+        model: Some(model),
+        years: Some(years),
         output_years: Some(1000.0),
     };
     let case = milank::case::Case::from_str(&t, &path, &ov).unwrap();
     let r = case.run().unwrap();
     let measured: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(common::repo(
-            "data/peers/compare_vplanet_kepler62_A_ll2.json",
-        ))
+        &std::fs::read_to_string(common::repo(&format!(
+            "data/peers/compare_vplanet_{stem}.json"
+        )))
         .unwrap(),
     )
     .unwrap();
     let csv =
-        std::fs::read_to_string(common::repo("data/peers/vplanet_kepler62_A_ll2.csv")).unwrap();
+        std::fs::read_to_string(common::repo(&format!("data/peers/vplanet_{stem}.csv"))).unwrap();
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     let col = |n: &str| header.iter().position(|h| *h == n).unwrap();
@@ -143,22 +146,53 @@ fn ll2_orbits_match_vplanets_stored_series() {
         let w = worst.entry(f[cb].to_string()).or_default();
         *w = (w.0.max(de), w.1.max(dpq), w.2 + 1);
     }
-    assert_eq!(worst.len(), 5);
+    assert_eq!(worst.len(), r.bodies.len(), "{stem}: every body stored");
     for (b, (de, dpq, n)) in &worst {
         let m = &measured["result"]["bodies"][b.as_str()];
         let (me, mpq) = (
             m["max_abs_de"].as_f64().unwrap(),
             m["max_abs_dpq"].as_f64().unwrap(),
         );
-        println!("{b}: max |de| {de:.3e} (stored {me:.3e}), max |dpq| {dpq:.3e} (stored {mpq:.3e}), {n} times");
-        assert_eq!(*n, 1001, "{b}");
+        println!("{stem} {b}: max |de| {de:.3e} (stored {me:.3e}), max |dpq| {dpq:.3e} (stored {mpq:.3e}), {n} times");
+        assert_eq!(*n as u64, m["n_times"].as_u64().unwrap(), "{stem} {b}");
         assert!(
             *de <= 1.25 * me + 1e-6,
-            "{b}: |de| {de} vs VPLanet, stored {me}"
+            "{stem} {b}: |de| {de} vs VPLanet, stored {me}"
         );
         assert!(
             *dpq <= 1.25 * mpq + 1e-6,
-            "{b}: |dpq| {dpq} vs VPLanet, stored {mpq}"
+            "{stem} {b}: |dpq| {dpq} vs VPLanet, stored {mpq}"
         );
     }
+}
+
+/// Kepler-62 A under LL2 (1 Myr, GR on every planet). Both codes solve the same linear
+/// secular equations, milank in closed form (eigen-solution) and VPLanet by integrating them
+/// (eta = 0.01), so the differences are VPLanet's integration error, which accumulates as a
+/// phase error of the fastest mode (g2 = 4932"/yr, 263-yr period, most of c's forced
+/// eccentricity: c's |d(h,k)| reaches 0.075 over the Myr).
+#[test]
+fn ll2_orbits_match_vplanets_stored_series() {
+    orbits_match_vplanets_stored_series("kepler62_A", milank::simulate::Model::Ll2, 1e6, true);
+}
+
+/// TSYS under LL2 (5e5 yr) and RD4 (5e4 yr), GR as the case has it. Planet 2 (e 0.2, i 20
+/// deg) carries the differences: under LL2 the integration error of VPLanet's scheme
+/// (|de| 1.6e-3), under RD4 also VPLanet's one differing fourth-order term (validation/peers
+/// README): |de| 3.5e-3 over 5e4 yr.
+#[test]
+fn tsys_orbits_match_vplanets_stored_series() {
+    use milank::simulate::Model;
+    orbits_match_vplanets_stored_series("tsys", Model::Ll2, 5e5, false);
+    orbits_match_vplanets_stored_series("tsys", Model::Rd4, 5e4, false);
+}
+
+/// Kepler-62 A under RD4 as VPLanet 2.5.36 ran it (GR on b only, its stored series ends at
+/// 3.84e5 yr). VPLanet's RD4 differs from milank's in one fourth-order term (the f4 term of
+/// validation/peers' README), and near the 3:2 commensurability of c and d that term moves
+/// the apsides far apart (|de| up to 0.19 on c): the stored differences are VPLanet's term,
+/// and the test holds milank to them.
+#[test]
+fn kepler62_rd4_orbits_match_vplanets_stored_series() {
+    orbits_match_vplanets_stored_series("kepler62_A", milank::simulate::Model::Rd4, 3.84e5, false);
 }

@@ -72,6 +72,7 @@ fn obliquity_json(cmp: &Comparison) -> Vec<Value> {
                 "body": r.body, "model": r.model.as_str(),
                 "obliquity_min_deg": r.min_deg, "obliquity_max_deg": r.max_deg,
                 "obliquity_amplitude_deg": r.amplitude_deg,
+                "obliquity_amplitude_resolution_deg": r.amplitude_resolution_deg,
                 "rms_diff_vs_nbody_deg": r.rms_diff_deg, "max_diff_vs_nbody_deg": r.max_diff_deg,
                 "obliquity_frequency": drift_json(&r.obliquity_freq),
                 "inclination_frequency": drift_json(&r.inc_freq),
@@ -121,14 +122,17 @@ fn tolerances_json(cmp: &Comparison) -> Value {
     json!({
         "frequency_rel_tol": cmp.tolerances.frequency_rel_tol,
         "obliquity_amplitude_tol_deg": cmp.tolerances.obliquity_amplitude_tol_deg,
+        "obliquity_amplitude_rel_tol": cmp.tolerances.obliquity_amplitude_rel_tol,
         "max_drift_deg": cmp.tolerances.max_drift_deg,
         "mode_frequency_rel_tol": cmp.tolerances.mode_frequency_rel_tol.iter().map(|(k, x)| (k.clone(), json!(x))).collect::<serde_json::Map<String, Value>>(),
         "ll2": {
             "obliquity_amplitude_tol_deg": cmp.tolerances.obliquity_amplitude_tol_for(Model::Ll2),
+            "obliquity_amplitude_rel_tol": cmp.tolerances.obliquity_amplitude_rel_tol_for(Model::Ll2),
             "max_drift_deg": cmp.tolerances.max_drift_for(Model::Ll2),
         },
         "rd4": {
             "obliquity_amplitude_tol_deg": cmp.tolerances.obliquity_amplitude_tol_for(Model::Rd4),
+            "obliquity_amplitude_rel_tol": cmp.tolerances.obliquity_amplitude_rel_tol_for(Model::Rd4),
             "max_drift_deg": cmp.tolerances.max_drift_for(Model::Rd4),
         },
     })

@@ -107,22 +107,33 @@ fn header_md(s: &mut String, cmp: &Comparison, passed: bool) {
 
 /// The tolerances of the checks, per model and per mode where the case sets them.
 fn tolerances_md(s: &mut String, cmp: &Comparison) {
+    let t = &cmp.tolerances;
+    let abs = |a: Option<f64>| a.map_or("none".to_string(), |x| x.to_string());
     s.push_str(&format!(
-        "- tolerances: frequency_rel_tol = {}, obliquity_amplitude_tol_deg = {}, max_drift_deg = {}\n\n",
-        cmp.tolerances.frequency_rel_tol,
-        cmp.tolerances.obliquity_amplitude_tol_deg,
-        cmp.tolerances.max_drift_deg
+        "- tolerances: frequency_rel_tol = {}, obliquity_amplitude_rel_tol = {} (floor: \
+         N-body's amplitude resolution), obliquity_amplitude_tol_deg = {}, max_drift_deg = {}\n\n",
+        t.frequency_rel_tol,
+        t.obliquity_amplitude_rel_tol,
+        abs(t.obliquity_amplitude_tol_deg),
+        t.max_drift_deg
     ));
     for m in [Model::Ll2, Model::Rd4] {
-        let (a, d) = (
-            cmp.tolerances.obliquity_amplitude_tol_for(m),
-            cmp.tolerances.max_drift_for(m),
+        let (a, r, d) = (
+            t.obliquity_amplitude_tol_for(m),
+            t.obliquity_amplitude_rel_tol_for(m),
+            t.max_drift_for(m),
         );
-        if a != cmp.tolerances.obliquity_amplitude_tol_deg || d != cmp.tolerances.max_drift_deg {
+        if a != t.obliquity_amplitude_tol_deg
+            || r != t.obliquity_amplitude_rel_tol
+            || d != t.max_drift_deg
+        {
             s.push_str(&format!(
-                "- {} vs N-body (its own [compare.{}], see the case file for why): obliquity_amplitude_tol_deg = {a}, max_drift_deg = {d}\n\n",
+                "- {} vs N-body (its own [compare.{}], see the case file for why): \
+                 obliquity_amplitude_rel_tol = {r}, obliquity_amplitude_tol_deg = {}, \
+                 max_drift_deg = {d}\n\n",
                 m.label(),
-                m.as_str()
+                m.as_str(),
+                abs(a)
             ));
         }
     }

@@ -24,10 +24,6 @@ pub(crate) fn parse_compare(ctx: &Ctx, ct: &toml::Table) -> Result<Tolerances> {
     let mut c = Tolerances::default();
     for (k, slot) in [
         ("frequency_rel_tol", &mut c.frequency_rel_tol),
-        (
-            "obliquity_amplitude_tol_deg",
-            &mut c.obliquity_amplitude_tol_deg,
-        ),
         ("max_drift_deg", &mut c.max_drift_deg),
         (
             "obliquity_amplitude_rel_tol",
@@ -37,6 +33,10 @@ pub(crate) fn parse_compare(ctx: &Ctx, ct: &toml::Table) -> Result<Tolerances> {
         if let Some(x) = t.opt_f64(k)? {
             *slot = t.check(k, x, &limits::POSITIVE)?;
         }
+    }
+    if let Some(x) = t.opt_f64("obliquity_amplitude_tol_deg")? {
+        let x = t.check("obliquity_amplitude_tol_deg", x, &limits::POSITIVE)?;
+        c.obliquity_amplitude_tol_deg = Some(x);
     }
     if let Some(v) = t.get("require_modes") {
         let bad = || {

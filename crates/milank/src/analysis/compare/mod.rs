@@ -52,11 +52,18 @@
 //!
 //! - `frequency_rel_tol` (default 0.05): for every identified mode, |RD4 - LL2|/|LL2|,
 //!   |N-body - LL2|/|LL2| and |RD4 - N-body|/|N-body| must not exceed it.
-//! - `obliquity_amplitude_tol_deg` (default 1): |amplitude(model) - amplitude(N-body)| for
-//!   LL2 and RD4.
-//!   The same limit holds the dominant obliquity frequency of LL2 and RD4 against N-body's,
-//!   |model - N-body|/|N-body|, when N-body's line is resolved (a wrong precession constant
-//!   fails it at any span; the drift below is absolute and loosens with the span).
+//! - `obliquity_amplitude_rel_tol` (default 0.5): |amplitude(model) - amplitude(N-body)|
+//!   for LL2 and RD4 must not exceed this fraction of N-body's amplitude, or N-body's own
+//!   amplitude resolution if that is larger ([`amplitude_resolution_deg`]: the noise the
+//!   filtered N-body obliquity carries from sample to sample, and what the output cadence
+//!   can miss of an extreme). The limit follows the size of the swing: 0.5 deg for a 1-deg
+//!   swing, 10 deg for a 20-deg one, and no flat number passes a wrong model at small
+//!   amplitudes.
+//! - `obliquity_amplitude_tol_deg` (default none): an absolute limit in degrees as well, for
+//!   a case file that states why.
+//! - The dominant obliquity frequency of LL2 and RD4 is held to `frequency_rel_tol` against
+//!   N-body's, |model - N-body|/|N-body|, when N-body's line is resolved (a wrong precession
+//!   constant fails it at any span; the drift below is absolute and loosens with the span).
 //! - `max_drift_deg` (default 360): the accumulated phase drift of the dominant obliquity
 //!   frequency, LL2 and RD4 against N-body (when the run resolves that frequency; a secular
 //!   model whose spectrum has no line near N-body's dominant one fails this check).
@@ -116,8 +123,51 @@ pub const MIN_CYCLES: f64 = 2.0;
 pub const WINDOW_RESOLUTIONS: f64 = 3.0;
 /// ... plus this fraction of |f|.
 pub const WINDOW_REL: f64 = 0.2;
-/// Obliquity amplitudes (deg) below which a relative amplitude is not checked.
+/// Smallest amplitude limit (deg): below N-body's measured resolution when that is smaller
+/// still (rounding of the spin solver's 1e-10 tolerance over a run is ~1e-8 deg).
 pub const MIN_AMPLITUDE_DEG: f64 = 1e-6;
+
+/// The resolution (deg) of an amplitude `max - min` measured on the obliquity samples
+/// `obl_deg` taken every `out_dt_yr`, whose dominant line has period `period_yr` (if
+/// resolved): the sample-to-sample noise, `sigma` from the median absolute second
+/// difference (a white noise of rms `sigma` gives second differences of rms `sqrt(6) sigma`;
+/// a smooth swing of period P contributes `A (2 pi dt / P)^2`, negligible at the cadences
+/// used), moves each extreme by up to `3 sigma`; and a cadence `dt` can miss the top of a
+/// sinusoid of half-amplitude `A/2` by `A/2 (1 - cos(pi dt / P))` at each end, so a
+/// measured swing `m` misses at most `m (1 / cos(pi dt / P) - 1)` (all of it once
+/// `dt > P / 3`). Never below
+/// [`MIN_AMPLITUDE_DEG`].
+pub fn amplitude_resolution_deg(obl_deg: &[f64], out_dt_yr: f64, period_yr: Option<f64>) -> f64 {
+    let mut d2: Vec<f64> = obl_deg
+        .windows(3)
+        .map(|w| (w[0] - 2.0 * w[1] + w[2]).abs())
+        .collect();
+    let noise = if d2.is_empty() {
+        0.0
+    } else {
+        let mid = d2.len() / 2;
+        let (_, median, _) = d2.select_nth_unstable_by(mid, f64::total_cmp);
+        // MAD of a normal variate to its rms: 1.4826.
+        let sigma = 1.4826 * *median / 6f64.sqrt();
+        6.0 * sigma
+    };
+    let (lo, hi) = minmax(obl_deg);
+    // The nearest sample to a crest is at most dt/2 from it: a measured swing `m` of a
+    // sinusoid is at least `A cos(pi dt / P)`, so it misses at most `m (1/c - 1)`; a cadence
+    // of half a period or more does not resolve the swing (the whole of it is uncertain).
+    let cadence = match period_yr {
+        Some(p) if p.is_finite() && p > 0.0 => {
+            let c = (std::f64::consts::PI * out_dt_yr / p).cos();
+            if c > 0.5 {
+                (hi - lo) * (1.0 / c - 1.0)
+            } else {
+                hi - lo
+            }
+        }
+        _ => 0.0,
+    };
+    (noise + cadence).max(MIN_AMPLITUDE_DEG)
+}
 /// Lines weaker than this fraction of the strongest line in the window are not matched.
 pub const AMPLITUDE_FLOOR: f64 = 0.5;
 
@@ -217,6 +267,9 @@ pub struct ObliquityRow {
     pub max_deg: f64,
     /// `max - min`, deg.
     pub amplitude_deg: f64,
+    /// The resolution of `amplitude_deg`, deg ([`amplitude_resolution_deg`], with the
+    /// period of N-body's dominant obliquity line).
+    pub amplitude_resolution_deg: f64,
     /// Against N-body (absent for the N-body row).
     pub rms_diff_deg: Option<f64>,
     /// Largest |difference| against N-body, deg.
@@ -746,6 +799,9 @@ fn obliquity_rows(runs: &[RunResult], bodies: &[String], smp: Sampling) -> Vec<O
             };
             let sp = &sp[..smp.n.min(sp.len())];
             let mut row = obliquity_range_row(&bodies[j], *m, sp);
+            let obl_deg: Vec<f64> = sp.iter().map(|s| s.obliquity_rad * DEG_PER_RAD).collect();
+            let period = nb_obl.map(|p| ARCSEC_PER_CYCLE / p.freq_arcsec_yr.abs());
+            row.amplitude_resolution_deg = amplitude_resolution_deg(&obl_deg, smp.out_dt, period);
             if *m == Model::Nbody {
                 row.obliquity_freq = own(nb_obl, smp.span);
                 row.inc_freq = own(nb_inc, smp.span);
@@ -794,6 +850,7 @@ fn obliquity_range_row(body: &str, model: Model, sp: &[SpinSample]) -> Obliquity
         min_deg: lo,
         max_deg: hi,
         amplitude_deg: hi - lo,
+        amplitude_resolution_deg: MIN_AMPLITUDE_DEG,
         rms_diff_deg: None,
         max_diff_deg: None,
         obliquity_freq: Drift::default(),
@@ -886,37 +943,32 @@ fn obliquity_checks(obliquity: &[ObliquityRow], tol: &Tolerances, span: f64) -> 
     checks
 }
 
-/// |amplitude - N-body's| against the absolute and the relative tolerance of `r`'s model.
-fn amplitude_checks(r: &ObliquityRow, nb: &ObliquityRow, tol: &Tolerances) -> [Check; 2] {
+/// |amplitude - N-body's| against the relative tolerance of `r`'s model times N-body's
+/// amplitude, floored at N-body's amplitude resolution; and against the absolute tolerance,
+/// when the case sets one.
+fn amplitude_checks(r: &ObliquityRow, nb: &ObliquityRow, tol: &Tolerances) -> Vec<Check> {
     let name = r.model.label();
     let diff = (r.amplitude_deg - nb.amplitude_deg).abs();
-    let absolute = Check::made(
-        "obliquity_amplitude_tol_deg",
-        format!("{}: |obliquity amplitude {name} - N-body| (deg)", r.body),
+    let rel = tol.obliquity_amplitude_rel_tol_for(r.model);
+    let mut checks = vec![Check::made(
+        "obliquity_amplitude_rel_tol",
+        format!(
+            "{}: |obliquity amplitude {name} - N-body| (deg) against {rel} x N-body's \
+             {:.4} deg (floor: its resolution, {:.2e} deg)",
+            r.body, nb.amplitude_deg, nb.amplitude_resolution_deg
+        ),
         diff,
-        tol.obliquity_amplitude_tol_for(r.model),
-    );
-    let what = format!(
-        "{}: |obliquity amplitude {name} - N-body| / N-body's",
-        r.body
-    );
-    let limit = tol.obliquity_amplitude_rel_tol_for(r.model);
-    let relative = if nb.amplitude_deg > MIN_AMPLITUDE_DEG {
-        Check::made(
-            "obliquity_amplitude_rel_tol",
-            what,
-            diff / nb.amplitude_deg,
+        (rel * nb.amplitude_deg).max(nb.amplitude_resolution_deg),
+    )];
+    if let Some(limit) = tol.obliquity_amplitude_tol_for(r.model) {
+        checks.push(Check::made(
+            "obliquity_amplitude_tol_deg",
+            format!("{}: |obliquity amplitude {name} - N-body| (deg)", r.body),
+            diff,
             limit,
-        )
-    } else {
-        Check::not_made(
-            "obliquity_amplitude_rel_tol",
-            what,
-            limit,
-            "N-body's obliquity amplitude is below 1e-6 deg",
-        )
-    };
-    [absolute, relative]
+        ));
+    }
+    checks
 }
 
 /// The drift of `r`'s dominant obliquity line against N-body's, made when N-body's line is
@@ -1105,6 +1157,53 @@ mod tests {
             amplitude: a,
             phase_rad: 0.0,
         }
+    }
+
+    /// The amplitude resolution against its two closed forms: a clean sinusoid sampled at
+    /// its extremes has none (the floor); one sampled 1/8 period off its top misses
+    /// `A/2 (1 - cos(pi dt/P))` at each end, which the bound covers; Gaussian noise of rms
+    /// sigma (seeded) is estimated from the median second difference to within its sampling
+    /// error (2000 samples: the median's relative error ~ 1.25 / sqrt(2000) = 3%, bound 10%).
+    #[test]
+    fn amplitude_resolution_follows_the_noise_and_the_cadence() {
+        use rand::{Rng, SeedableRng};
+        use std::f64::consts::{PI, TAU};
+        // Box-Muller: a standard normal variate from two uniform ones.
+        let normal = |rng: &mut rand_chacha::ChaCha8Rng| {
+            let (u1, u2): (f64, f64) = (rng.gen::<f64>().max(1e-300), rng.gen());
+            (-2.0 * u1.ln()).sqrt() * (TAU * u2).cos()
+        };
+        let p = 100.0;
+        // A clean swing of amplitude 2 sampled 100 times a period.
+        let clean: Vec<f64> = (0..2000).map(|k| (TAU * k as f64 / 100.0).cos()).collect();
+        let r = amplitude_resolution_deg(&clean, 1.0, Some(p));
+        // The smooth swing's own second differences, at most (2 pi / 100)^2 = 3.9e-3, read
+        // as noise: 6 x 1.4826 / sqrt(6) x that; the cadence term 2 (1 / cos(pi / 100) - 1)
+        // = 9.9e-4. Under 1% of the amplitude of 2.
+        let smooth_d2 = (TAU / 100.0f64).powi(2);
+        let c = (PI / 100.0).cos();
+        let bound = 6.0 * 1.4826 * smooth_d2 / 6f64.sqrt() + 2.0 * (1.0 / c - 1.0);
+        assert!(r <= bound + 1e-12 && r < 0.02, "{r} vs {bound}");
+        // Cadence: dt = P/4 with the samples 1/8 period off the crests.
+        let off: Vec<f64> = (0..400)
+            .map(|k| (TAU * (k as f64 + 0.5) / 4.0).cos())
+            .collect();
+        let (lo, hi) = minmax(&off);
+        let missed = 2.0 - (hi - lo); // the true amplitude is 2
+                                      // dt = P/4 > P/3? No: cos(pi/4) = 0.71 > 0.5, so the bound is m (1/c - 1), reached
+                                      // here exactly (the samples as far from the crests as the cadence allows).
+        let bound = amplitude_resolution_deg(&off, 1.0, Some(4.0));
+        let c = (PI / 4.0).cos();
+        assert!(
+            (missed - (hi - lo) * (1.0 / c - 1.0)).abs() < 1e-12,
+            "missed {missed}"
+        );
+        assert!(missed <= bound, "missed {missed}, bound {bound}");
+        // Noise: sigma = 0.01 on a constant.
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(21);
+        let noisy: Vec<f64> = (0..2000).map(|_| 0.01 * normal(&mut rng)).collect();
+        let got = amplitude_resolution_deg(&noisy, 1.0, None) / 6.0;
+        assert!((got / 0.01 - 1.0).abs() < 0.1, "sigma estimated {got}");
     }
 
     #[test]

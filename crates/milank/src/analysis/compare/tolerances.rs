@@ -8,14 +8,18 @@ pub struct Tolerances {
     /// Per-mode max |relative difference| of RD4 and N-body frequencies vs LL2, and of RD4
     /// vs N-body (default 0.05).
     pub frequency_rel_tol: f64,
-    /// Max |obliquity amplitude(model) - amplitude(N-body)|, deg, for LL2 and RD4 (default 1).
-    pub obliquity_amplitude_tol_deg: f64,
+    /// Max |obliquity amplitude(model) - amplitude(N-body)|, deg, for LL2 and RD4: an
+    /// absolute limit the case file sets for a reason it states (default none: the relative
+    /// limit below, with N-body's own resolution as its floor, is the check).
+    pub obliquity_amplitude_tol_deg: Option<f64>,
     /// Max accumulated phase drift of the dominant obliquity frequency, LL2 and RD4 vs
     /// N-body, deg (default 360).
     pub max_drift_deg: f64,
     /// Max |amplitude(model) - amplitude(N-body)| / amplitude(N-body) for LL2 and RD4
     /// (default 0.5: a secular swing half again or half of N-body's fails, whatever its
-    /// size in degrees; checked when N-body's amplitude is above 1e-6 deg).
+    /// size in degrees). The limit in degrees is this times N-body's amplitude, but never
+    /// below N-body's own amplitude resolution ([`super::amplitude_resolution_deg`]): a
+    /// difference the N-body run cannot resolve does not fail.
     pub obliquity_amplitude_rel_tol: f64,
     /// Modes that must be identified under RD4 and N-body (labels "g4", "s5"; default none):
     /// a comparison in which one of them is not identifiable fails.
@@ -46,7 +50,7 @@ impl Default for Tolerances {
     fn default() -> Self {
         Tolerances {
             frequency_rel_tol: 0.05,
-            obliquity_amplitude_tol_deg: 1.0,
+            obliquity_amplitude_tol_deg: None,
             max_drift_deg: 360.0,
             obliquity_amplitude_rel_tol: 0.5,
             require_modes: Vec::new(),
@@ -66,11 +70,12 @@ impl Tolerances {
         }
     }
 
-    /// The obliquity-amplitude limit (deg) for model `m` against N-body.
-    pub fn obliquity_amplitude_tol_for(&self, m: Model) -> f64 {
+    /// The absolute obliquity-amplitude limit (deg) for model `m` against N-body, if the
+    /// case sets one.
+    pub fn obliquity_amplitude_tol_for(&self, m: Model) -> Option<f64> {
         self.model(m)
             .obliquity_amplitude_tol_deg
-            .unwrap_or(self.obliquity_amplitude_tol_deg)
+            .or(self.obliquity_amplitude_tol_deg)
     }
 
     /// The relative obliquity-amplitude limit for model `m` against N-body.
