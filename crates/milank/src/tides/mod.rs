@@ -35,13 +35,18 @@
 //! ([`angular_momentum_rate_along_normal`], [`angular_momentum_magnitude_rate`],
 //! [`mechanical_energy_rate`]).
 //!
-//! Not here (by design, for later layers): the locking logic of EqTide (its `dMaxLockDiff`
-//! and `bForceEqSpin`: the rotation held at the equilibrium rate, with the `da/dt` of a
-//! locked body of Fleming et al. 2018), the coupling to the orbit models, case keys.
+//! [`evolve`] integrates the pair in time under either model, with EqTide's tidal locking
+//! (its `dMaxLockDiff` and `bForceEqSpin`: the rotation held at the equilibrium rate, with
+//! the CPL `da/dt` of a locked body of Fleming et al. 2018).
+//!
+//! Not here (by design, for later layers): the coupling to the orbit models, case keys.
 
 pub mod cpl;
 pub mod ctl;
+pub mod evolve;
 
+#[cfg(test)]
+mod evolve_tests;
 #[cfg(test)]
 mod tests;
 
@@ -132,7 +137,7 @@ pub(crate) fn invalid(key: &str, v: f64, what: &str) -> Error {
 
 /// A value per body of the pair: a parameter of the model (Q, tau) or a result
 /// ([`TideRates`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct PerBody<T> {
     /// For (or of the tide raised on) the star.
     pub star: T,

@@ -46,7 +46,7 @@ fn rate_from_period_days(p_days: f64) -> f64 {
 }
 
 /// GJ 581 d and its star, as VPLanet's TideLock example sets them.
-fn gj581d() -> PairState {
+pub(super) fn gj581d() -> PairState {
     PairState {
         star: TidalBody {
             mass_msun: kg(0.31 * VPL_MSUN),
@@ -71,12 +71,12 @@ fn gj581d() -> PairState {
     }
 }
 
-const GJ_Q: PerBody<f64> = PerBody {
+pub(super) const GJ_Q: PerBody<f64> = PerBody {
     star: 1e6,
     planet: 100.0,
 };
 
-fn gj_tau_yr() -> PerBody<f64> {
+pub(super) fn gj_tau_yr() -> PerBody<f64> {
     PerBody {
         star: 1.0 / VPL_YEARSEC,
         planet: 638.0 / VPL_YEARSEC,
