@@ -2,7 +2,7 @@
 """VPLanet's TideLock example (GJ 581 d, EqTide alone), CPL and CTL, as peer data for milank.
 
     python3 validation/peers/vplanet_tidelock.py [--examples /work/shared/vplanet/examples/TideLock]
-        [--vplanet vplanet] [--out-dir data/peers] [--etas 0.01,0.001]
+        [--vplanet vplanet] [--out-dir data/peers] [--etas 0.01,0.001,0.0001,0.00001]
 
 For each model (CPL, CTL) and each dEta of --etas, the example's three input files are copied
 into a temporary directory and run there with `vplanet vpl.in`. Two edits are made to the
@@ -17,8 +17,8 @@ Writes data/peers/vplanet_tidelock_cpl.csv and _ctl.csv: header lines starting w
 subsampling), then `time_yr,rot_period_days,obliquity_deg,a_au,e` from the planet's
 `.forward` file of the dEta = 0.01 run (the example's), and one column per other dEta,
 `rot_period_days_eta<eta>` and `obliquity_deg_eta<eta>`, at the same times (the output
-times are the same). Subsampled: every row up to 5 output intervals after the latest lock
-time of the runs, then every 10th row (1 Myr); the forward files have 10001 rows.
+times are the same). Subsampled: every 20th row (2 Myr), the last, and every row within 10
+output intervals (1 Myr) of a lock time of any run; the forward files have 10001 rows.
 
 LockTime is read from the planet's block of the final log (`(LockTime) Lock Time [sec]`),
 converted with VPLanet's year (3.15576e7 s).
@@ -99,7 +99,7 @@ def main():
     ap.add_argument("--examples", default="/work/shared/vplanet/examples/TideLock")
     ap.add_argument("--vplanet", default=shutil.which("vplanet") or "vplanet")
     ap.add_argument("--out-dir", default="data/peers")
-    ap.add_argument("--etas", default="0.01,0.001")
+    ap.add_argument("--etas", default="0.01,0.001,0.0001,0.00001")
     args = ap.parse_args()
     etas = [float(x) for x in args.etas.split(",")]
     assert etas[0] == 0.01, "the first dEta is the example's, 0.01"
@@ -112,9 +112,10 @@ def main():
                 abs(r[0] - b[0]) <= 1e-9 * max(1.0, b[0]) for r, b in zip(rows, base)
             ), "output times differ between dEta runs"
         dt_out = base[1][0] - base[0][0]
-        t_lock_max = max(r[1] for r in runs)
+        locks = [r[1] for r in runs if r[1] >= 0]
         keep = [i for i, row in enumerate(base)
-                if row[0] <= t_lock_max + 5 * dt_out or i % 10 == 0 or i == len(base) - 1]
+                if i % 20 == 0 or i == len(base) - 1
+                or any(abs(row[0] - t) <= 10 * dt_out for t in locks)]
         out = os.path.join(args.out_dir, f"vplanet_tidelock_{model.lower()}.csv")
         with open(out, "w") as f:
             f.write(f"# VPLanet {version(args.vplanet)}, examples/TideLock/{model} (GJ 581 d, "
@@ -125,8 +126,8 @@ def main():
             for eta, (rows, lock, secs) in zip(etas, runs):
                 f.write(f"# dEta {eta}: LockTime_yr {lock!r}, run time {secs:.1f} s, "
                         f"{len(rows)} forward rows\n")
-            f.write(f"# rows: all up to {t_lock_max + 5 * dt_out:.6g} yr, then every 10th "
-                    f"({len(keep)} of {len(base)})\n")
+            f.write(f"# rows: every 20th (2 Myr), the last, and all within 10 output intervals "
+                    f"of a lock time ({len(keep)} of {len(base)})\n")
             cols = ["time_yr", "rot_period_days", "obliquity_deg", "a_au", "e"]
             for eta in etas[1:]:
                 cols += [f"rot_period_days_eta{eta}", f"obliquity_deg_eta{eta}"]

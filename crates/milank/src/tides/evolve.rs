@@ -66,9 +66,12 @@ use std::f64::consts::TAU;
 pub const MAX_STEPS: u64 = 10_000_000;
 
 /// Absolute tolerance of the integration, in the units of each variable (au, rad/yr,
-/// rad, and 1 for `e`): it matters only for the variables that decay to zero (an
-/// obliquity, an eccentricity), which are then resolved to 1e-14.
-pub const ABS_TOL: f64 = 1e-14;
+/// rad, and 1 for `e`). Tiny on purpose: the error control is relative for every
+/// variable, so an obliquity or an eccentricity decaying exponentially to zero keeps its
+/// relative accuracy (a tidally damped obliquity falls by tens of decades in a Gyr); it
+/// only keeps the norm finite for a variable that is exactly zero (a star at zero
+/// obliquity stays there: its rate is proportional to `sin psi`).
+pub const ABS_TOL: f64 = 1e-100;
 
 /// The tidal model and its parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
