@@ -145,7 +145,11 @@ pub fn equilibrium_rotation_rate_rad_yr(
             cpl::equilibrium_rotation_rate_rad_yr(n, state.e, *equilibrium)
         }
         TideModel::Ctl { .. } => {
-            let body = if on_planet { &state.planet } else { &state.star };
+            let body = if on_planet {
+                &state.planet
+            } else {
+                &state.star
+            };
             ctl::equilibrium_rotation_rate_rad_yr(n, state.e, body.obliquity_rad)
         }
     }
@@ -171,7 +175,11 @@ pub fn locked_rates(
         let rates = pick_mut(&mut r, on_planet);
         rates.drot_rate_dt_rad_yr2 = 0.0;
         if let TideModel::Cpl { q, .. } = model {
-            let body = if on_planet { &state.planet } else { &state.star };
+            let body = if on_planet {
+                &state.planet
+            } else {
+                &state.star
+            };
             let z = cpl::z_factor(state, *pick(q, on_planet), on_planet)?;
             let eps2 = PhaseSigns::new(body.rot_rate_rad_yr, state.mean_motion_rad_yr()).e2;
             let gm1m2 = G_AU3_MSUN_YR2 * state.star.mass_msun * state.planet.mass_msun;
@@ -292,7 +300,10 @@ fn check_input(state: &PairState, lock: &LockRule, t_out_yr: &[f64], rel_tol: f6
             "must be finite and in (0, 1)",
         ));
     }
-    for (which, d) in [("star", lock.max_lock_diff.star), ("planet", lock.max_lock_diff.planet)] {
+    for (which, d) in [
+        ("star", lock.max_lock_diff.star),
+        ("planet", lock.max_lock_diff.planet),
+    ] {
         if let Some(d) = d {
             if !(d.is_finite() && d >= 0.0) {
                 return Err(invalid(
@@ -350,7 +361,8 @@ impl Recorder<'_> {
             h.t_yr.push(t);
             h.a_au.push(s.a_au);
             h.e.push(s.e);
-            for (on_planet, body, rates) in [(false, &s.star, &r.star), (true, &s.planet, &r.planet)]
+            for (on_planet, body, rates) in
+                [(false, &s.star, &r.star), (true, &s.planet, &r.planet)]
             {
                 pick_mut(&mut h.rot_period_days, on_planet)
                     .push(TAU / body.rot_rate_rad_yr * DAYS_PER_YEAR);
@@ -398,7 +410,10 @@ fn lock_body(
     *pick_mut(lock_time, on_planet) = Some(t);
     let s = sys.state(y)?;
     y[*pick(&ROT, on_planet)] = *pick(
-        &PerBody { star: s.star.rot_rate_rad_yr, planet: s.planet.rot_rate_rad_yr },
+        &PerBody {
+            star: s.star.rot_rate_rad_yr,
+            planet: s.planet.rot_rate_rad_yr,
+        },
         on_planet,
     );
     Ok(())
@@ -535,10 +550,22 @@ pub fn evolve(
             t_yr: Vec::with_capacity(t_out_yr.len()),
             a_au: Vec::new(),
             e: Vec::new(),
-            rot_period_days: PerBody { star: Vec::new(), planet: Vec::new() },
-            obliquity_rad: PerBody { star: Vec::new(), planet: Vec::new() },
-            heating_msun_au2_yr3: PerBody { star: Vec::new(), planet: Vec::new() },
-            locked: PerBody { star: Vec::new(), planet: Vec::new() },
+            rot_period_days: PerBody {
+                star: Vec::new(),
+                planet: Vec::new(),
+            },
+            obliquity_rad: PerBody {
+                star: Vec::new(),
+                planet: Vec::new(),
+            },
+            heating_msun_au2_yr3: PerBody {
+                star: Vec::new(),
+                planet: Vec::new(),
+            },
+            locked: PerBody {
+                star: Vec::new(),
+                planet: Vec::new(),
+            },
             lock_time_yr: lock_time,
             steps: 0,
         },
@@ -546,6 +573,9 @@ pub fn evolve(
     let t_last = t_out_yr.last().copied().unwrap_or(0.0);
     let mut t = 0.0;
     let mut steps = 0u64;
+    // The first step of a restart: the last step before it (the integrator's own starting
+    // guess needs nonzero rates, and a locked circular orbit can have none).
+    let mut h_init = None;
     loop {
         lock_if_inside(&mut sys, lock, &mut lock_time, t, &mut y)?;
         let y_start = y.clone();
@@ -562,6 +592,7 @@ pub fn evolve(
                 (e, _) => e,
             }
         };
+        let opts = Options { h_init, ..opts };
         let mut ig = Integrator::new(&mut sys, t, &y, 1.0, opts).map_err(|e| fail(&mut sys, e))?;
         let mut y_prev = y.clone();
         let restart = loop {
@@ -591,7 +622,7 @@ pub fn evolve(
                 let d = pick(&lock.max_lock_diff, on_planet).expect("a body with a threshold");
                 if sys.attracts(&ye, on_planet, d)? {
                     lock_body(&mut sys, &mut lock_time, on_planet, te, &mut ye)?;
-                    break Some((te, ye));
+                    break Some((te, ye, seg.t1() - seg.t0));
                 }
                 // Inside but not attracted: no lock; the rest of the step is recorded.
                 rec.record_until(&sys, seg.t1(), |tt, out| seg.eval(tt, out))?;
@@ -602,9 +633,10 @@ pub fn evolve(
             y_prev = y_end;
         };
         match restart {
-            Some((te, ye)) => {
+            Some((te, ye, h_last)) => {
                 t = te;
                 y = ye;
+                h_init = Some(h_last);
             }
             None => break,
         }
