@@ -62,7 +62,8 @@ use crate::integrate::{DenseSegment, Integrator, Method, OdeSystem, Options};
 use std::f64::consts::TAU;
 
 /// Most accepted integrator steps of one [`evolve`] call (all restarts together). A run of
-/// GJ 581 d over 1 Gyr at a relative tolerance of 1e-10 takes some thousands.
+/// GJ 581 d over 1 Gyr at a relative tolerance of 1e-10 takes about 360 (CPL) or 220
+/// (CTL).
 pub const MAX_STEPS: u64 = 10_000_000;
 
 /// Absolute tolerance of the integration, in the units of each variable (au, rad/yr,
@@ -517,7 +518,6 @@ pub fn evolve(
         locked: lock.force_eq_spin,
         last_error: None,
     };
-    // The model's parameters are checked by one evaluation of the rates.
     let mut y = vec![0.0; DIM];
     y[A] = state.a_au;
     y[E] = state.e;
@@ -534,6 +534,7 @@ pub fn evolve(
             lock_body(&mut sys, &mut lock_time, on_planet, 0.0, &mut y)?;
         }
     }
+    // The model's parameters (Q, tau) are checked by one evaluation of the rates.
     let mut dy = vec![0.0; DIM];
     sys.derivatives(&y, &mut dy)?;
     let opts = Options {

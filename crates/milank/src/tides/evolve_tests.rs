@@ -97,8 +97,8 @@ fn detuning(model: &TideModel, h: &TideHistory, i: usize) -> f64 {
     (s.planet.rot_rate_rad_yr - w_eq) / w_eq
 }
 
-/// GJ 581 d's pair at output `i` of `h` (the star's spin is not in the history: it stays
-/// as it started, to the precision the quantities here need).
+/// GJ 581 d's pair (its fixed parameters) with the state at output `i` of `h`, the spin
+/// rates read back from the periods.
 fn state_at(h: &TideHistory, i: usize) -> PairState {
     let mut s = gj581d();
     s.a_au = h.a_au[i];
