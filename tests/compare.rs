@@ -738,8 +738,8 @@ fn nominal_kepler62_catches_injected_model_errors() {
         (d - diff * 1.5e5 / 3600.0).abs() < 1e-9 * d.abs().max(1.0),
         "{d} vs {diff}"
     );
-    // Measured: 0.12 deg (RD4 and N-body differ by 1.3e-4 in the line).
-    assert!(d.abs() < 5.0, "RD4 drifts {d} deg from N-body");
+    // Measured: 0.12 deg (RD4 and N-body differ by 1.3e-4 in the line); bound 10x.
+    assert!(d.abs() < 1.2, "RD4 drifts {d} deg from N-body");
 
     let mut wrong_j2 = sys.clone();
     let j = wrong_j2.index_of("f").unwrap();

@@ -7,7 +7,9 @@
 //! Bounds. Point b is pumped by a secular spin-orbit resonance to ~20 deg: its swing (12.86
 //! deg) is set by the resonance width, and the two codes' secular frequencies differ by
 //! < 1e-3 relative (VPLanet's RD4 differs from milank's in one 4th-order term; README of
-//! validation/peers), which moves the swing by a few hundredths of a degree: within 0.3 deg.
+//! validation/peers), which moves the swing by a few hundredths of a degree: measured 0.0136
+//! deg in the swing and in the maximum (12.8701 vs 12.8565, 20.3701 vs 20.3565), bound 0.15
+//! deg (11x).
 //! Point c sits on Cassini state 2, where 0.5% in the precession constant moves the swing by
 //! ~1 deg; 1e-3 in the frequencies is ~0.04 deg there: within 0.05 deg. With the paper's
 //! constants instead (milank's default), point c swings 2.3 deg: the 0.55% matters, as the
@@ -62,11 +64,11 @@ fn point_b_matches_vplanet() {
     );
     eprintln!("point b: milank {lo:.4}-{hi:.4} deg, VPLanet {wlo}-{whi}");
     assert!(
-        (amp - (whi - wlo)).abs() < 0.3,
+        (amp - (whi - wlo)).abs() < 0.15,
         "amplitude {amp} vs {}",
         whi - wlo
     );
-    assert!((hi - whi).abs() < 0.3, "max {hi} vs {whi}");
+    assert!((hi - whi).abs() < 0.15, "max {hi} vs {whi}");
 }
 
 #[test]

@@ -53,7 +53,10 @@ class Ctx:
         return os.path.join(self.out, *parts)
 
     def record(self, item, statement, measured, verdict, command):
-        self.rows.append((item, statement, measured, verdict, command))
+        fails = FAILS.get(item, FAILS.get(item.split(" (")[0]))
+        if fails is None:
+            raise KeyError(f"no FAILS entry for {item!r}: every row says what would fail it")
+        self.rows.append((item, statement, measured, verdict, command, fails))
         print(f"[{verdict:>12}] {item}: {measured}", flush=True)
 
     def figure(self, src_dir, name, new_name):
@@ -162,6 +165,49 @@ def f3(x):
 
 
 # --- items -----------------------------------------------------------------------------
+
+# What result would fail each row: its criterion turned round (the code of the item is the
+# definition; this is its statement, kept beside it). An item without an entry cannot be
+# recorded.
+FAILS = {
+    "Table 3": "any g_i or s_i more than 0.5% from the printed value, or the zero mode above 1e-3\"/yr",
+    "Table 5": "I4 or I5 more than 0.5% off, or the three small amplitudes more than 5% off (partly)",
+    "Fig. 2 (Earth, Moon)": "the obliquity leaving 22.0-24.6 deg or swinging outside 1.5-2.8 deg",
+    "Fig. 2 (Earth, no Moon)": "a swing outside 13-25 deg over the Myr",
+    "Fig. 2 (Mars, secular)": "the secular mean obliquity 5 deg or more higher before -6 Myr than after -4 Myr",
+    "Fig. 4": "states 1 and 4 vanishing more than 15% from 1.2 d (s4) or 0.35 d (s5), or not at all",
+    "Fig. 5": "a row whose two largest ridges are not both below 2 d, or the longer ridge's period "
+              "ratio eps0 45 / eps0 0 outside 0.6-0.85 (cos 45 = 0.71)",
+    "Fig. 6": "as Fig. 5, on the psi + Omega = 180 map",
+    "Fig. 6 (locations)": "fewer than 70% of eps0 rows with both ridges within one grid step of Fig. 5's",
+    "Figs. 5-6 (islands)": "no amplitude below 1.5 deg at 1.091 d with psi + Omega = 0, or the 180 map's "
+                           "minimum less than 3x it",
+    "Fig. 5 (N-body panel)": "fewer than 60% of eps0 rows with the RD4 and N-body ridges within one grid "
+                             "step (not measured if either map's largest swing is below 5 deg)",
+    "Fig. 7 (a)": "a swing of 2 deg or more, or psi + Omega librating",
+    "Fig. 8 (b)": "a maximum outside 17-23 deg, or psi + Omega not librating about 0",
+    "Fig. 8 (c)": "a swing of 1.5 deg or more, or a libration no tighter than b's",
+    "Fig. 8 (d)": "a swing of 5 deg or less, or psi + Omega librating",
+    "Fig. 9": "b's strongest q+ip line outside its precession-rate range (+-0.5\"/yr), or no line of "
+              "d's s5 cluster (within 10% of 63.27\"/yr) inside d's range (+-2\"/yr)",
+    "Fig. 10": "a set B ridge (eps0 0) less than 1.3x or more than 3x set A's period",
+    "Fig. 11": "the largest swing above 2.2 d in any eps0 row, or not moving to shorter periods with eps0",
+    "Fig. 13 left (arc)": "points above 70 deg spanning fewer than half the e0 columns",
+    "Fig. 13 left (point a)": "the i0 minimum in the e0 = 0.0417 column more than 1.5 steps from 10.71 deg, "
+                              "or not below the column's values at 5 and 16 deg",
+    "Fig. 13 right": "fewer than 20% of points above 60 deg",
+    "Fig. 14": "a swing outside 7-13 deg, or psi + Omega not librating about 0 (centre within 15 deg)",
+    "Fig. 16": "a strong q+ip line (>= 1% of the strongest) inside a's precession-rate range, or no "
+               "8-12\"/yr line within b's (+-1\"/yr)",
+    "Fig. 17": "either point's three leading obliquity lines missing 7-11\"/yr, or a swing of 60 deg or less",
+    "Fig. 18": "no twin diverging, or one diverging where the swing is 60 deg or less",
+    "Fig. 19 right": "a pole's peak insolation below the equator's at any time, or the polar range "
+                     "outside 25-60 W/m2 (partly if only the range misses)",
+    "Table 4": "more than one resolved mode missing the paper's value by over 1% (the row then says "
+               "whether milank agrees with REBOUND instead: 'paper not reproduced')",
+    "Table 4 (three models)": "any [compare] tolerance of validation/cases/kepler62_A_gr_all.toml exceeded "
+                              "(partly)",
+}
 
 def table3(ctx):
     paper = {"kepler62_A": ([4923.54, 659.46, 76.54, 53.24, 16.92], [-4932.41, -681.49, -21.71, -63.27]),
@@ -556,19 +602,69 @@ def fig19(ctx):
     ctx.figure(ins, "insolation", "fig19_right")
 
 
+# The paper's Table 4 (N-body eigenfrequencies, mass set A, arcsec/yr, L362-372) in its
+# mode order (1 = c, 2 = b, 3 = d, 4 = e, 5 = f for g; s3 is the invariable plane's zero).
+PAPER_TABLE4_A = {"g": [4877.92, 630.38, 75.07, 53.21, 16.90], "s": [-4886.79, -681.71, None, -21.70, -63.28]}
+# The same modes in the secular Table 3 (L344-348), to match the paper's modes to milank's.
+PAPER_TABLE3_A = {"g": [4923.54, 659.46, 76.54, 53.24, 16.92], "s": [-4932.41, -681.49, None, -21.71, -63.27]}
+
+
 def table4_fig3(ctx):
+    """Table 4 against the paper's printed numbers and against REBOUND. milank's N-body run of
+    Kepler-62 A with GR on every planet (the set-up of data/peers/rebound_kepler62_A_gr_all_freqs.json,
+    REBOUND WHFast over 3.3e5 yr); each paper mode matched to milank's by its secular (Table 3)
+    value; milank's N-body frequency of that mode held to the paper's printed N-body value and
+    to REBOUND's, each within 1% (REBOUND's own two half-spans differ by up to 0.7% in e's g).
+    Where milank agrees with REBOUND and both miss the paper, the paper's value is the one not
+    reproduced, and the row says so instead of counting it as agreement."""
+    d = ctx.path("table4_kepler62_A_gr_all")
+    years = 1.6e5 if ctx.quick else 3.3e5
+    argv = ["compare", os.path.join(CASES, "kepler62_A_gr_all.toml"), "--out", d, "--quiet"]
     if ctx.quick:
-        ctx.record("Table 4 / Fig. 3", "N-body eigenfrequencies and TSYS secular vs N-body (L355-373, L321)",
-                   "not run in --quick (N-body of Kepler-62 b over 3e5 yr: tens of minutes)", "not measured", "reproduce.py (full)")
-        return
-    d = ctx.path("table4_kepler62_A")
+        argv += ["--years", years, "--output-years", 50]
     try:
-        ctx.run("compare", os.path.join(CASES, "kepler62_A_gr_all.toml"), "--out", d, "--quiet")
+        ctx.run(*argv)
         status = "passed its [compare] tolerances"
     except RuntimeError as e:
+        if "exit 6" not in str(e):
+            raise
         status = f"did not pass: {str(e)[-160:]}"
-    ctx.record("Table 4", "N-body frequencies within a few % of the secular ones (L355-373)", status,
-               "agrees" if status.startswith("passed") else "partly", "milank compare validation/cases/kepler62_A_gr_all.toml")
+    with open(os.path.join(d, "report.json")) as fh:
+        rep = json.load(fh)
+    with open(os.path.join(ROOT, "data", "peers", "rebound_kepler62_A_gr_all_freqs.json")) as fh:
+        rebound = dict(json.load(fh)["values"])
+    paper_ok, rebound_ok, resolved, total, notes = 0, 0, 0, 0, []
+    for kind in ("g", "s"):
+        for k, (p4, p3) in enumerate(zip(PAPER_TABLE4_A[kind], PAPER_TABLE3_A[kind])):
+            if p4 is None:
+                continue
+            total += 1
+            cand = [r for r in rep["frequencies"] if r["kind"] == kind and r.get("ll2_arcsec_yr") is not None]
+            m = min(cand, key=lambda r: abs(r["ll2_arcsec_yr"] / p3 - 1))
+            nb = m.get("nbody_arcsec_yr") if m.get("identified") else None
+            if nb is None:
+                notes.append(f"{kind}{k + 1} ({m['body']}) not resolved")
+                continue
+            resolved += 1
+            dp = nb / p4 - 1
+            rb = rebound.get(m["mode"])
+            dr = nb / rb - 1 if rb else None
+            paper_ok += abs(dp) <= 0.01
+            rebound_ok += dr is not None and abs(dr) <= 0.01
+            notes.append(f"{kind}{k + 1} ({m['body']}) {nb:.2f}: paper {p4} ({100 * dp:+.1f}%), REBOUND "
+                         + (f"{rb} ({100 * dr:+.2f}%)" if rb else "n/a"))
+    if paper_ok >= resolved - 1:
+        v = "agrees"
+    elif rebound_ok >= resolved - 1:
+        v = "paper not reproduced"
+    else:
+        v = "disagrees"
+    ctx.record("Table 4", "N-body eigenfrequencies of set A, printed to 0.01\"/yr (L362-372)",
+               f"{paper_ok} of {resolved} resolved modes (of {total}) within 1% of the paper, {rebound_ok} within 1% "
+               f"of REBOUND ({years:.0e} yr, GR on every planet): " + "; ".join(notes),
+               v, f"milank compare validation/cases/kepler62_A_gr_all.toml" + (f" --years {years:.0e}" if ctx.quick else ""))
+    ctx.record("Table 4 (three models)", "N-body frequencies within a few % of the secular ones (L355-373)", status,
+               "agrees" if status.startswith("passed") else "partly", "the compare above")
 
 
 ITEMS = [table3, table5, fig2, fig4, fig5_6, fig5_nbody, fig7_9, fig10, fig11, fig13, fig14_17, fig18, fig19, table4_fig3]
@@ -577,9 +673,10 @@ ITEMS = [table3, table5, fig2, fig4, fig5_6, fig5_nbody, fig7_9, fig10, fig11, f
 def write_results(ctx, total_s):
     lines = [f"Run: `validation/paper/reproduce.sh{' --quick' if ctx.quick else ''}`, "
              f"{time.strftime('%Y-%m-%d')}, {total_s / 60:.1f} min wall on {os.cpu_count()} cores.", "",
-             "| item | the paper states | milank measures | verdict | command |", "| --- | --- | --- | --- | --- |"]
-    for item, st, me, ve, cmd in ctx.rows:
-        lines.append(f"| {item} | {st} | {me} | **{ve}** | `{cmd}` |")
+             "| item | the paper states | milank measures | verdict | would fail if | command |",
+             "| --- | --- | --- | --- | --- | --- |"]
+    for item, st, me, ve, cmd, fails in ctx.rows:
+        lines.append(f"| {item} | {st} | {me} | **{ve}** | {fails} | `{cmd}` |")
     counts = {}
     for r in ctx.rows:
         counts[r[3]] = counts.get(r[3], 0) + 1
@@ -608,7 +705,8 @@ def main():
             item(ctx)
         except Exception as e:  # a failed command is reported, never a pass
             failed.append(item.__name__)
-            ctx.record(item.__name__, "(see FIGURES.md)", f"could not be computed: {e}"[:300], "not measured", "-")
+            ctx.rows.append((item.__name__, "(see FIGURES.md)", f"could not be computed: {e}"[:300], "not measured", "-",
+                             "(the item's commands did not run)"))
     total = time.time() - t0
     text = write_results(ctx, total)
     if args.update_readme:
