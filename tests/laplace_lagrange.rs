@@ -72,13 +72,38 @@ fn kepler62_set_b_matches_table3_within_0p3_percent() {
 fn table3_needs_gr_on_b_alone() {
     // With GR on every planet g3 moves by about +5% (the independent check quoted in the
     // issue): Table 3 is not reproduced, which is why the shipped case sets gr on b only.
-    let mut sys = system("kepler62_A.toml");
+    // GR adds to the diagonal of A only, the apsidal rate 3 (G M)^(3/2) / (c^2 a^(5/2)
+    // (1 - e^2)) of each planet (seed paper Eqs. 9-10), all >= 0; A is symmetric in the
+    // weighted basis, so by Weyl's inequality every g moves up, by at most the largest of
+    // the added rates (c's, 7.9"/yr): a GR term of the wrong sign or size fails.
+    let base = system("kepler62_A.toml");
+    let g0 = LaplaceLagrange::from_system(&base).unwrap().g_arcsec_yr();
+    let mut sys = base.clone();
+    let mut added_max: f64 = 0.0;
     for b in &mut sys.bodies {
+        if !b.gr {
+            let gm = milank::constants::G_AU3_MSUN_YR2 * sys.star_mass_msun;
+            let (a, e) = (b.elements.a_au, b.elements.e);
+            let c = milank::constants::C_AU_YR;
+            let rate = 3.0 * gm.powf(1.5) / (c * c * a.powf(2.5) * (1.0 - e * e));
+            added_max = added_max.max(rate * milank::constants::ARCSEC_PER_RAD);
+        }
         b.gr = true;
     }
     let g = LaplaceLagrange::from_system(&sys).unwrap().g_arcsec_yr();
     let (_, g3) = nearest(&g, 76.54);
     assert!(rel(g3, 76.54) > 0.03, "g3 with GR everywhere: {g3}");
+    let mut up0 = g0.clone();
+    let mut up = g.clone();
+    up0.sort_by(f64::total_cmp);
+    up.sort_by(f64::total_cmp);
+    for (a, b) in up0.iter().zip(&up) {
+        let d = b - a;
+        assert!(
+            d > 0.0 && d <= added_max * (1.0 + 1e-6),
+            "g {a} -> {b}: shift {d} outside (0, {added_max}]"
+        );
+    }
 }
 
 #[test]
