@@ -192,7 +192,9 @@ FAILS = {
               "d's s5 cluster (within 10% of 63.27\"/yr) inside d's range (+-2\"/yr)",
     "Fig. 10": "a set B ridge (eps0 0) less than 1.3x or more than 3x set A's period",
     "Fig. 11": "the largest swing above 2.2 d in any eps0 row, or not moving to shorter periods with eps0",
-    "Fig. 13 left (arc)": "points above 70 deg spanning fewer than half the e0 columns",
+    "Fig. 13 left (arc)": "fewer than 3 points >= 70 deg with i0 <= 25 deg (the i0 = 35 edge, where RD4 "
+                          "is not trusted, does not count), or all in one i0 row, in fewer than 3 e0 "
+                          "columns, or with i0 not falling as e0 grows",
     "Fig. 13 left (point a)": "the i0 minimum in the e0 = 0.0417 column more than 1.5 steps from 10.71 deg, "
                               "or not below the column's values at 5 and 16 deg",
     "Fig. 13 right": "fewer than 20% of points above 60 deg",
@@ -492,12 +494,20 @@ def fig13(ctx):
     ctx.figure(out, None, "fig13_left")
     g = pts.grid(col)
     es, is_ = pts.axis(0), pts.axis(1)
-    arc = [(e, i) for (e, i), v in g.items() if v >= 70]
+    # The arc is judged below i0 = 25 deg: the i0 = 35 edge is where RD4 is not trusted
+    # (validation/cases/tsys_i35.toml is the shipped must-fail comparison), so points there
+    # do not count. An arc: >= 3 points >= 70 deg in >= 2 i0 rows and >= 3 e0 columns, its i0
+    # falling as e0 grows (curved across the plane, not one row).
+    arc = sorted((e, i) for (e, i), v in g.items() if v >= 70 and i <= 25.0)
     arc_es = sorted({e for e, _ in arc})
+    arc_is = sorted({i for _, i in arc})
+    curved = bool(arc) and arc[0][1] > arc[-1][1]
+    ok = len(arc) >= 3 and len(arc_is) >= 2 and len(arc_es) >= 3 and curved
     ctx.record("Fig. 13 left (arc)", "a curved arc across e0 x i0 where the obliquity oscillates by ~70-110 deg (L474)",
-               f"{len(arc)} points >= 70 deg, spanning e0 {arc_es[0]:.2f}..{arc_es[-1]:.2f} (max {max(g.values()):.0f} deg)"
-               if arc else f"no point >= 70 deg (max {max(g.values()):.0f})",
-               verdict(len(arc_es) >= len(es) // 2), f"milank sweep (e0 x i0 {n}x{n}, RD4 {years:.0e} yr)")
+               (f"{len(arc)} points >= 70 deg with i0 <= 25: " + ", ".join(f"({e:.2f}, {i:.1f})" for e, i in arc)
+                + f"; i0 {'falls' if curved else 'does not fall'} as e0 grows (max {max(g.values()):.0f} deg)")
+               if arc else f"no point >= 70 deg with i0 <= 25 (max {max(g.values()):.0f})",
+               verdict(ok), f"milank sweep (e0 x i0 {n}x{n}, RD4 {years:.0e} yr)")
     # Point a: the valley below the arc is flat along e0 (its minimum there moves with the
     # grid), so the statement measured is the one about i0: in the e0 column nearest
     # 0.0417, the amplitude's minimum over i0 in 5-16 deg lies within 1.5 grid steps of
