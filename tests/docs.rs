@@ -9,7 +9,8 @@
 //!   docs/case-file.md, under its table's header, is accepted by the case reader in that
 //!   table, and every key the reader accepts is written there
 //!   ([`milank::case::case_tables`], the reader's own key lists); and the blocks read as
-//!   cases (the element case with the optional tables, and the state-vector case).
+//!   cases (the element case with the optional tables, the state-vector case, and the
+//!   tides case).
 //! - Resource bounds: every row of README.md's table names a constant and states its value.
 
 use std::collections::{BTreeMap, BTreeSet};
@@ -303,26 +304,30 @@ fn documented_keys(blocks: &[String]) -> BTreeMap<String, BTreeSet<String>> {
     doc.entry(String::new()).or_default();
     for block in blocks {
         let states_case = block.lines().any(|l| l.trim() == "[states]");
+        let tides_case = is_tides_block(block);
+        // A tides case's own tables (`[star]`, `[[body]]` and their `tides`) are named
+        // `tides.star`, ... as `case_tables` names them; `[tides]` itself is `tides`.
+        let rename = |p: &str| -> String {
+            if p == "body" && states_case {
+                "states.body".to_string()
+            } else if tides_case && !p.is_empty() && p != "tides" {
+                format!("tides.{p}")
+            } else {
+                p.to_string()
+            }
+        };
         let mut table = String::new();
         for line in block.lines() {
             let t = line.trim();
             if t.starts_with('[') {
                 let header = t.split('#').next().unwrap_or_default().trim();
                 let path = header.trim_matches(|c| c == '[' || c == ']').trim();
-                table = if path == "body" && states_case {
-                    "states.body".to_string()
-                } else {
-                    path.to_string()
-                };
+                table = rename(path);
                 let (parent, key) = match path.rsplit_once('.') {
                     Some((p, k)) => (p.to_string(), k.to_string()),
                     None => (String::new(), path.to_string()),
                 };
-                let parent = if parent == "body" && states_case {
-                    "states.body".to_string()
-                } else {
-                    parent
-                };
+                let parent = rename(&parent);
                 doc.entry(parent).or_default().insert(key);
                 doc.entry(table.clone()).or_default();
                 continue;
@@ -352,6 +357,11 @@ fn documented_keys(blocks: &[String]) -> BTreeMap<String, BTreeSet<String>> {
         }
     }
     doc
+}
+
+/// Whether a TOML block of docs/case-file.md is a tides case (it has `[tides]`).
+fn is_tides_block(block: &str) -> bool {
+    block.lines().any(|l| l.trim().starts_with("[tides]"))
 }
 
 fn is_mode_label(k: &str) -> bool {
@@ -421,6 +431,19 @@ fn case_file_doc_names_exactly_the_keys_the_reader_accepts() {
 fn case_file_doc_blocks_read_as_cases() {
     let blocks = code_blocks(&read("docs/case-file.md"), "toml");
     let has = |b: &String, h: &str| b.lines().any(|l| l.trim().starts_with(h));
+    // The tides case reads as one on its own.
+    let tides = blocks
+        .iter()
+        .find(|b| is_tides_block(b))
+        .expect("a block with [tides]");
+    let tides_case = milank::case::tides::TideCase::from_str(
+        tides,
+        &root().join("validation/cases/docs_tides_case.toml"),
+        &Default::default(),
+    )
+    .unwrap_or_else(|e| panic!("docs/case-file.md, the tides case:\n{tides}\n{e}"));
+    assert_eq!(tides_case.planet_name, "d");
+    let blocks: Vec<String> = blocks.into_iter().filter(|b| !is_tides_block(b)).collect();
     let element = blocks
         .iter()
         .find(|b| has(b, "[star]"))

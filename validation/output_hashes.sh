@@ -46,8 +46,16 @@ nbody_years() {
     *) echo 5000 ;;
   esac
 }
+is_tides() { grep -q '^\[tides\]' "$1"; }
 for c in validation/cases/*.toml; do
   stem=$(basename "$c" .toml)
+  if is_tides "$c"; then
+    rc=0
+    "$bin" tides "$c" --out "$work/$stem.tides" --quiet 2> "$work/stderr" || rc=$?
+    echo "tides/$stem exit $rc" >> "$out_file"
+    [ ! -d "$work/$stem.tides" ] || hash_dir "tides/$stem" "$work/$stem.tides" >> "$out_file"
+    continue
+  fi
   for m in ll2 rd4 nbody; do
     args=(run "$c" --out "$work/$stem.$m" --model "$m" --quiet)
     if [ "$m" = nbody ]; then
@@ -77,6 +85,7 @@ echo "compare exit $rc" >> "$out_file"
 hash_dir compare "$work/cmp" >> "$out_file"
 for c in validation/cases/*.toml; do
   stem=$(basename "$c" .toml)
+  ! is_tides "$c" || continue
   echo "eigen/$stem $("$bin" eigen "$c" 2>/dev/null | sha256sum | cut -c1-16)" >> "$out_file"
 done
 "$bin" cassini validation/cases/kepler62_A.toml --body f --approx | sha256sum | sed 's|^|cassini |' | cut -c1-30 >> "$out_file"

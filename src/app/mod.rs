@@ -16,6 +16,7 @@ pub mod run;
 pub mod spectrum;
 pub mod spelled;
 pub mod sweep;
+pub mod tides;
 
 use std::path::{Path, PathBuf};
 
@@ -57,6 +58,9 @@ pub enum Command {
     Merge(merge::Args),
     /// Reads a VPLanet run's input files (vpl.in and its body files) into a milank case file.
     Import(import::Args),
+    /// A star and one planet under equilibrium tides alone (a case with [tides]): the
+    /// orbit, spins and lock times.
+    Tides(tides::Args),
 }
 
 impl Command {
@@ -73,6 +77,7 @@ impl Command {
             Command::Sweep(a) => sweep::execute(a),
             Command::Merge(a) => merge::execute(a),
             Command::Import(a) => import::execute(a),
+            Command::Tides(a) => tides::execute(a),
         }
     }
 }

@@ -132,7 +132,7 @@ fn parse_physics(s: &mut Table, constants: Constants) -> Result<SpinPhysics> {
     })
 }
 
-fn parse_mass(t: &mut Table, constants: Constants) -> Result<f64> {
+pub(crate) fn parse_mass(t: &mut Table, constants: Constants) -> Result<f64> {
     let opts = [
         ("mass_mearth", constants.mearth_msun()),
         ("mass_mjup", constants.mjup_msun()),

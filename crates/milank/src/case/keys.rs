@@ -35,7 +35,10 @@ pub(super) const STAR_KEYS: &str = "mass_msun, luminosity_lsun";
 /// `"body.spin"` their `[body.spin]`. A sub-table is among its parent's keys (`star` at the
 /// top level, `spin` in `body`). Two tables take keys of the user's choosing and are listed
 /// with none: `compare.mode_frequency_rel_tol` (mode labels `g1`, `s2`, ...) and
-/// `vplanet.output_order` (body names).
+/// `vplanet.output_order` (body names). A tides case (a top-level `[tides]`,
+/// [`super::tides`]) has its own `[star]`, `[[body]]` and their `tides` sub-tables, named
+/// here `tides.star`, `tides.body`, `tides.star.tides` and `tides.body.tides` (its top-level
+/// keys are among the top level's); `tides` is its `[tides]` table.
 pub fn case_tables() -> Vec<(&'static str, Vec<&'static str>)> {
     vec![
         ("", keys_of(super::ROOT_KEYS)),
@@ -52,6 +55,11 @@ pub fn case_tables() -> Vec<(&'static str, Vec<&'static str>)> {
         ("compare.rd4", keys_of(super::compare::MODEL_KEYS)),
         ("vplanet", keys_of(super::vplanet::LAYOUT_KEYS)),
         ("vplanet.output_order", Vec::new()),
+        ("tides", keys_of(super::tides::TIDES_KEYS)),
+        ("tides.star", keys_of(super::tides::STAR_KEYS)),
+        ("tides.body", keys_of(super::tides::BODY_KEYS)),
+        ("tides.star.tides", keys_of(super::tides::BODY_TIDE_KEYS)),
+        ("tides.body.tides", keys_of(super::tides::BODY_TIDE_KEYS)),
     ]
 }
 

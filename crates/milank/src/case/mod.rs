@@ -20,6 +20,7 @@ mod reader;
 pub mod run;
 pub mod states;
 pub mod sweep;
+pub mod tides;
 pub mod vplanet;
 
 use std::path::{Path, PathBuf};
@@ -86,7 +87,9 @@ fn blame_set(e: Error, sets: &[(String, String)]) -> Error {
 }
 
 /// The top-level keys of a case.
-const ROOT_KEYS: &str = "name, star, body, states, run, compare, insolation, vplanet";
+///
+/// `tides` makes the file a tides case, read by [`tides::TideCase`] and refused here.
+const ROOT_KEYS: &str = "name, star, body, states, run, compare, insolation, vplanet, tides";
 
 impl Case {
     /// Reads and checks a case file.
@@ -137,6 +140,13 @@ impl Case {
         let ctx = Ctx { file: path };
         let mut r = Table::new(&ctx, "", root);
         check_top_level_case(&ctx, root)?;
+        if tides::is_tides_case(root) {
+            return Err(ctx.err(
+                "tides",
+                "this is a tides case (a star and one planet under tides alone): run it with \
+                 `milank tides`, which reads [tides]; the orbit models read cases without it",
+            ));
+        }
         let name = r.req_str("name")?.to_string();
         let (run, constants) = run::parse_run(&ctx, &mut r, overrides)?;
         let states = r.opt_table("states")?;
@@ -270,18 +280,7 @@ impl Case {
     /// and its SHA-256, the process's command line, and the name of the case's copy
     /// ([`crate::io::provenance::CASE_COPY`]).
     pub fn provenance_json(&self) -> serde_json::Value {
-        use crate::io::provenance::{file_sha256, git_commit, CASE_COPY, VERSION};
-        serde_json::json!({
-            "milank_version": VERSION,
-            "git_commit": git_commit(),
-            "case_file": self.path.display().to_string(),
-            "case_sha256": file_sha256(&self.path),
-            "command_line": std::env::args().collect::<Vec<_>>(),
-            "copied_case": CASE_COPY,
-            "sets": self.sets.iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>(),
-            "note": "the copied case is the file as given; the `sets` (--set KEY=VALUE) were \
-                     applied on top of it",
-        })
+        provenance_json(&self.path, &self.sets)
     }
 
     /// The `summary.json` of a run of this case: the run's summary
@@ -299,11 +298,7 @@ impl Case {
     /// The case file's bytes under the name of its copy beside the outputs
     /// ([`crate::io::provenance::CASE_COPY`]).
     pub fn copy_file(&self) -> Result<(String, Vec<u8>)> {
-        let bytes = std::fs::read(&self.path).map_err(|e| Error::Io {
-            path: self.path.clone(),
-            source: e,
-        })?;
-        Ok((crate::io::provenance::CASE_COPY.to_string(), bytes))
+        copy_case_file(&self.path)
     }
 
     /// The warnings of a run of this case known before it starts: the case's own, then
@@ -324,7 +319,7 @@ impl Case {
 
 /// `[Run]` for `[run]`: names the fix, not a missing table.
 fn check_top_level_case(ctx: &Ctx, root: &toml::Table) -> Result<()> {
-    const TOP: [&str; 8] = [
+    const TOP: [&str; 9] = [
         "name",
         "star",
         "body",
@@ -333,6 +328,7 @@ fn check_top_level_case(ctx: &Ctx, root: &toml::Table) -> Result<()> {
         "compare",
         "insolation",
         "vplanet",
+        "tides",
     ];
     for k in root.keys() {
         if let Some(want) = TOP.iter().find(|t| **t != k && t.eq_ignore_ascii_case(k)) {
@@ -379,4 +375,32 @@ fn read_element_system(
         star_luminosity_lsun: lum,
         bodies,
     })
+}
+
+/// The provenance of an output of the case file `path` with `sets` applied: milank's
+/// version and commit, the case file and its SHA-256, the process's command line, and the
+/// name of the case's copy ([`crate::io::provenance::CASE_COPY`]).
+pub(crate) fn provenance_json(path: &Path, sets: &[(String, String)]) -> serde_json::Value {
+    use crate::io::provenance::{file_sha256, git_commit, CASE_COPY, VERSION};
+    serde_json::json!({
+        "milank_version": VERSION,
+        "git_commit": git_commit(),
+        "case_file": path.display().to_string(),
+        "case_sha256": file_sha256(path),
+        "command_line": std::env::args().collect::<Vec<_>>(),
+        "copied_case": CASE_COPY,
+        "sets": sets.iter().map(|(k, v)| format!("{k}={v}")).collect::<Vec<_>>(),
+        "note": "the copied case is the file as given; the `sets` (--set KEY=VALUE) were \
+                 applied on top of it",
+    })
+}
+
+/// The bytes of the case file `path` under the name of its copy beside the outputs
+/// ([`crate::io::provenance::CASE_COPY`]).
+pub(crate) fn copy_case_file(path: &Path) -> Result<(String, Vec<u8>)> {
+    let bytes = std::fs::read(path).map_err(|e| Error::Io {
+        path: path.to_path_buf(),
+        source: e,
+    })?;
+    Ok((crate::io::provenance::CASE_COPY.to_string(), bytes))
 }

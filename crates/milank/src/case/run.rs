@@ -19,7 +19,7 @@ pub struct RunOverrides {
 }
 
 /// The one of `options` that `spell` spells `s`, or an error listing every spelling.
-fn choice<T: Copy>(
+pub(crate) fn choice<T: Copy>(
     t: &Table,
     key: &str,
     s: &str,

@@ -1,6 +1,6 @@
 //! Input and output files: the CSV of the analysis tables ([`analysis_tables`]), run directories written atomically ([`OutputDir`]), the number
 //! format of every CSV ([`fmt_f64`]), a run's tables and summary ([`run_output`]), a map's
-//! files ([`map_output`]), reading a run's tables back ([`run_table`]), peers files
+//! files ([`map_output`]), a tides run's ([`tides_output`]), reading a run's tables back ([`run_table`]), peers files
 //! ([`peers`]) and provenance ([`provenance`]).
 //!
 //! A run writes into a temporary sibling directory and renames it onto `DIR` only when
@@ -17,6 +17,7 @@ pub mod provenance;
 pub mod run_output;
 pub mod run_table;
 pub mod sweep_output;
+pub mod tides_output;
 pub mod vplanet_forward;
 
 use std::path::Path;

@@ -33,6 +33,9 @@ use crate::constants::{J2_EARTH, J2_VENUS, MEARTH_MSUN, MJUP_MSUN, NU_EARTH_RAD_
 
 /// VPLanet's solar mass, kg (`MSUN` of its `src/vplanet.h`; Prsa et al. 2016).
 pub const VPLANET_MSUN_KG: f64 = 1.988_416e30;
+/// VPLanet's gravitational constant, m^3 kg^-1 s^-2 (`BIGG` of its `src/vplanet.h`): its
+/// EqTide computes `G M` from it and masses in kg, where DistOrb uses the Gaussian `k`.
+pub const VPLANET_BIGG: f64 = 6.67428e-11;
 /// VPLanet's Earth mass, kg (`MEARTH`; Prsa et al. 2016).
 pub const VPLANET_MEARTH_KG: f64 = 5.972_186e24;
 /// VPLanet's Jupiter mass, kg (`MJUP`; Prsa et al. 2016).
@@ -99,6 +102,23 @@ impl Constants {
         match self {
             Constants::Paper => MJUP_MSUN,
             Constants::Vplanet => VPLANET_MJUP_KG / VPLANET_MSUN_KG,
+        }
+    }
+
+    /// The factor on a mass in solar masses (read with [`Constants::mearth_msun`] or
+    /// [`Constants::mjup_msun`] when given in Earth or Jupiter masses) that gives the mass
+    /// the tidal equations ([`crate::tides`]) see: 1 for [`Constants::Paper`]; for
+    /// [`Constants::Vplanet`], VPLanet's `G M` for EqTide, `BIGG x MSUN` (6.67428e-11 x
+    /// 1.988416e30 kg), over milank's `k^2 au^3 / day^2`: 1 + 8.6e-8. DistOrb and DistRot
+    /// use the Gaussian `k` as milank does, so only the tides see it.
+    pub fn eqtide_mass_scale(self) -> f64 {
+        match self {
+            Constants::Paper => 1.0,
+            Constants::Vplanet => {
+                let gm_k = crate::constants::G_AU3_MSUN_YR2 * crate::constants::AU_M.powi(3)
+                    / (crate::constants::SECONDS_PER_YEAR * crate::constants::SECONDS_PER_YEAR);
+                VPLANET_BIGG * VPLANET_MSUN_KG / gm_k
+            }
         }
     }
 

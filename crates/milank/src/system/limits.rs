@@ -156,3 +156,32 @@ limit!(
 limit!(
     /// A sweep's chaos twin: separation counted as divergence, deg.
     SWEEP_THRESHOLD_DEG, "(0, 180] deg", |x| x > 0.0 && x <= 180.0);
+
+// Tides ([`crate::tides::spec::TideSpec`], a case's `[tides]`, `[star.tides]`,
+// `[body.tides]`).
+limit!(
+    /// Love number of degree 2: a homogeneous fluid body has 3/2, the most a body can have.
+    K2, "[0, 1.5] (0: no tide on this body; 1.5, a homogeneous fluid body, is the most)",
+    |x| (0.0..=1.5).contains(&x));
+limit!(
+    /// Tidal quality factor (CPL).
+    TIDAL_Q, "> 0", |x| x > 0.0);
+limit!(
+    /// Tidal time lag (CTL), seconds.
+    TIDAL_TAU_S, ">= 0 s", |x| x >= 0.0);
+limit!(
+    /// Radius of gyration (`C = rg^2 M R^2`).
+    RAD_GYRA, "(0, 1]", |x| x > 0.0 && x <= 1.0);
+limit!(
+    /// Lock threshold: locked when `|Omega - Omega_eq| / Omega_eq` is below it (0: never
+    /// locks by itself; 1 or more would lock any prograde spin below twice the equilibrium).
+    MAX_LOCK_DIFF, "[0, 1)", |x| (0.0..1.0).contains(&x));
+limit!(
+    /// Star radius, solar radii (the largest stars are ~1500).
+    STAR_RADIUS_RSUN, "(0, 2000] solar radii", |x| x > 0.0 && x <= 2000.0);
+limit!(
+    /// Star radius, au (2000 solar radii is 9.3 au).
+    STAR_RADIUS_AU, "(0, 9.3] au", |x| x > 0.0 && x <= 9.3);
+limit!(
+    /// Length of a tides run, years (forward from t = 0).
+    TIDE_YEARS, "> 0 years (tides run forward from t = 0)", |x| x > 0.0);

@@ -39,11 +39,15 @@
 //! (its `dMaxLockDiff` and `bForceEqSpin`: the rotation held at the equilibrium rate, with
 //! the CPL `da/dt` of a locked body of Fleming et al. 2018).
 //!
-//! Not here (by design, for later layers): the coupling to the orbit models, case keys.
+//! [`spec::TideSpec`] is a pair with its model, locking and span, as a `[tides]` case gives
+//! it (the case reader, `crate::case::tides`, builds one).
+//!
+//! Not here (by design, for later layers): the coupling to the orbit models.
 
 pub mod cpl;
 pub mod ctl;
 pub mod evolve;
+pub mod spec;
 
 #[cfg(test)]
 mod evolve_tests;

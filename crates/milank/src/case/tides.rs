@@ -1,0 +1,404 @@
+//! Tides cases: a top-level `[tides]` table makes a case a star and one planet under
+//! equilibrium tides alone ([`crate::tides`]), read into a [`TideCase`] (its
+//! [`TideSpec`]). The keys are in docs/case-file.md ("Tides cases"); each is checked as it
+//! is read against its range in [`crate::system::limits`].
+//!
+//! `[tides]` holds the model (`"cpl"` or `"ctl"`), the span (`years`, `output_years`:
+//! a tides case has no `[run]`), the tolerance and the constants profile; `[star]` the
+//! star's mass and radius; the one `[[body]]` the planet's mass, radius, `a` and `e`;
+//! `[star.tides]` and `[body.tides]` each body's tidal parameters and spin.
+
+use std::path::{Path, PathBuf};
+
+use super::reader::{self, type_name, Ctx, Table};
+use crate::constants::{AU_M, DAYS_PER_YEAR, REARTH_AU, SECONDS_PER_YEAR};
+use crate::error::{Error, Result};
+use crate::system::conventions::VPLANET_RSUN_M;
+use crate::system::{limits, validate_name, Constants};
+use crate::tides::cpl::CplEquilibrium;
+use crate::tides::evolve::{LockRule, TideModel};
+use crate::tides::spec::{TideSpec, DEFAULT_TOLERANCE};
+use crate::tides::{PairState, PerBody, TidalBody};
+
+/// The top-level keys of a tides case.
+pub(crate) const ROOT_KEYS: &str = "name, star, body, tides";
+/// Keys of `[tides]`.
+pub(crate) const TIDES_KEYS: &str = "model, years, output_years, tolerance, constants";
+/// Keys of `[star]` in a tides case.
+pub(crate) const STAR_KEYS: &str = "mass_msun, radius_rsun | radius_au, tides";
+/// Keys of the `[[body]]` of a tides case.
+pub(crate) const BODY_KEYS: &str =
+    "name, mass_mearth | mass_mjup | mass_msun, a_au, e, radius_rearth, tides";
+/// Keys of `[star.tides]` and `[body.tides]`.
+pub(crate) const BODY_TIDE_KEYS: &str = "k2, tidal_q | tidal_tau_s, rad_gyra, rot_period_days, \
+obliquity_deg, max_lock_diff, force_eq_spin";
+
+/// Overrides of `[tides]` values (the command line's `--years`, `--output-years`).
+#[derive(Debug, Clone, Default)]
+pub struct TideOverrides {
+    /// Replaces `[tides] years`.
+    pub years: Option<f64>,
+    /// Replaces `[tides] output_years`.
+    pub output_years: Option<f64>,
+}
+
+/// A parsed tides case.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TideCase {
+    /// `name`.
+    pub name: String,
+    /// The file it came from.
+    pub path: PathBuf,
+    /// The planet's `name`.
+    pub planet_name: String,
+    /// `[tides] model`: `"cpl"` or `"ctl"`.
+    pub model_name: &'static str,
+    /// `[tides] constants`: the profile the masses were read with.
+    pub constants: Constants,
+    /// The pair, model, locking and span.
+    pub spec: TideSpec,
+}
+
+/// Whether a parsed case table is a tides case (it has `[tides]`).
+pub fn is_tides_case(root: &toml::Table) -> bool {
+    root.contains_key("tides")
+}
+
+impl TideCase {
+    /// Reads and checks a tides case file.
+    pub fn from_file(path: &Path, overrides: &TideOverrides) -> Result<TideCase> {
+        let text = reader::read_text(path, "case file", reader::MAX_CASE_BYTES)?;
+        TideCase::from_str(&text, path, overrides)
+    }
+
+    /// Parses tides case text; `path` names the file in messages.
+    pub fn from_str(text: &str, path: &Path, overrides: &TideOverrides) -> Result<TideCase> {
+        let root = super::parse_toml(text, path)?;
+        TideCase::from_table(&root, path, overrides)
+    }
+
+    /// Reads a tides case from its parsed TOML table.
+    pub fn from_table(
+        root: &toml::Table,
+        path: &Path,
+        overrides: &TideOverrides,
+    ) -> Result<TideCase> {
+        let ctx = Ctx { file: path };
+        if !is_tides_case(root) {
+            return Err(ctx.err(
+                "tides",
+                "missing table [tides] (model, years, output_years): not a tides case",
+            ));
+        }
+        if root.contains_key("run") {
+            return Err(ctx.err(
+                "run",
+                "a tides case takes years, output_years and tolerance in [tides]; remove [run]",
+            ));
+        }
+        let mut r = Table::new(&ctx, "", root);
+        let name = r.req_str("name")?.to_string();
+        let Some(tt) = r.opt_table("tides")? else {
+            unreachable!("checked above")
+        };
+        let st = r.opt_table("star")?;
+        let body_arr = match r.get("body") {
+            None => None,
+            Some(toml::Value::Array(a)) => Some(a),
+            Some(v) => {
+                return Err(ctx.err(
+                    "body",
+                    format!("expected one [[body]] table, found {}", type_name(v)),
+                ))
+            }
+        };
+        r.finish(ROOT_KEYS)?;
+
+        let mut t = Table::new(&ctx, "tides", tt);
+        let model_name = match t.req_str("model")? {
+            "cpl" => "cpl",
+            "ctl" => "ctl",
+            s => {
+                return Err(t.err(
+                    "model",
+                    format!("\"{s}\" is not one of \"cpl\" (constant phase lag), \"ctl\" (constant time lag)"),
+                ))
+            }
+        };
+        let cpl = model_name == "cpl";
+        let years = t.req_f64("years", "years, > 0")?;
+        let output_years = t.req_f64("output_years", "years, > 0")?;
+        let rel_tol = match t.opt_f64("tolerance")? {
+            Some(x) => t.check("tolerance", x, &limits::TOLERANCE)?,
+            None => DEFAULT_TOLERANCE,
+        };
+        let constants = match t.opt_str("constants")? {
+            Some(s) => super::run::choice(&t, "constants", s, &Constants::ALL, Constants::name)?,
+            None => Constants::default(),
+        };
+        t.finish(TIDES_KEYS)?;
+        let years = span_value(&ctx, "years", years, overrides.years, &limits::TIDE_YEARS)?;
+        let output_years = span_value(
+            &ctx,
+            "output_years",
+            output_years,
+            overrides.output_years,
+            &limits::OUTPUT_YEARS,
+        )?;
+        let scale = constants.eqtide_mass_scale();
+
+        // The star.
+        let Some(st) = st else {
+            return Err(ctx.err(
+                "star",
+                "missing table [star] with mass_msun, radius_rsun or radius_au, and [star.tides]",
+            ));
+        };
+        let mut s = Table::new(&ctx, "star", st);
+        let m_star = s.req_f64("mass_msun", "> 0, solar masses")?;
+        s.check("mass_msun", m_star, &limits::STAR_MASS_MSUN)?;
+        let r_star_au = match (s.opt_f64("radius_rsun")?, s.opt_f64("radius_au")?) {
+            (Some(r), None) => {
+                s.check("radius_rsun", r, &limits::STAR_RADIUS_RSUN)? * VPLANET_RSUN_M / AU_M
+            }
+            (None, Some(r)) => s.check("radius_au", r, &limits::STAR_RADIUS_AU)?,
+            (Some(_), Some(_)) => {
+                return Err(s.err(
+                    "radius_au",
+                    "give one of radius_rsun and radius_au, not both",
+                ))
+            }
+            (None, None) => {
+                return Err(s.err(
+                    "radius_rsun",
+                    "missing: give radius_rsun (solar radii) or radius_au (the radius of the \
+                     star's tidal bulge)",
+                ))
+            }
+        };
+        let star_t = body_tides(&mut s, cpl)?;
+        s.finish(STAR_KEYS)?;
+
+        // The planet.
+        let Some(arr) = body_arr else {
+            return Err(ctx.err("body", "missing: give the planet as one [[body]] table"));
+        };
+        if arr.len() != 1 {
+            return Err(ctx.err(
+                "body",
+                format!(
+                    "{} [[body]] tables: tides act between the star and one planet; N-planet \
+                     tidal systems are not modelled",
+                    arr.len()
+                ),
+            ));
+        }
+        let toml::Value::Table(bt) = &arr[0] else {
+            return Err(ctx.err("body[0]", "expected a table"));
+        };
+        let label = match bt.get("name") {
+            Some(toml::Value::String(n)) => format!("body \"{n}\""),
+            _ => "body[0]".to_string(),
+        };
+        let mut b = Table::new(&ctx, label, bt);
+        let planet_name = b.req_str("name")?.to_string();
+        validate_name(&b.key("name"), &planet_name).map_err(|e| e.in_file(path))?;
+        let m_planet = super::body::parse_mass(&mut b, constants)?;
+        let a = b.req_f64("a_au", "au, > 0")?;
+        b.check("a_au", a, &limits::A_AU)?;
+        let e = b.req_f64("e", "[0, 1)")?;
+        b.check("e", e, &limits::E)?;
+        let r_planet = b.req_f64("radius_rearth", "Earth radii, > 0")?;
+        b.check("radius_rearth", r_planet, &limits::RADIUS_REARTH)?;
+        let planet_t = body_tides(&mut b, cpl)?;
+        b.finish(BODY_KEYS)?;
+
+        let body = |m: f64, r_au: f64, p: &Parsed| TidalBody {
+            mass_msun: m * scale,
+            radius_au: r_au,
+            k2: p.k2,
+            rad_gyra: p.rad_gyra,
+            rot_rate_rad_yr: std::f64::consts::TAU / p.rot_period_days * DAYS_PER_YEAR,
+            obliquity_rad: p.obliquity_deg.to_radians(),
+        };
+        let state = PairState {
+            star: body(m_star, r_star_au, &star_t),
+            planet: body(m_planet, r_planet * REARTH_AU, &planet_t),
+            a_au: a,
+            e,
+        };
+        let model = if cpl {
+            TideModel::Cpl {
+                q: PerBody {
+                    star: star_t.lag,
+                    planet: planet_t.lag,
+                },
+                equilibrium: CplEquilibrium::Discrete,
+            }
+        } else {
+            TideModel::Ctl {
+                tau_yr: PerBody {
+                    star: star_t.lag / SECONDS_PER_YEAR,
+                    planet: planet_t.lag / SECONDS_PER_YEAR,
+                },
+            }
+        };
+        let lock = LockRule {
+            max_lock_diff: PerBody {
+                star: star_t.max_lock_diff,
+                planet: planet_t.max_lock_diff,
+            },
+            force_eq_spin: PerBody {
+                star: star_t.force_eq_spin,
+                planet: planet_t.force_eq_spin,
+            },
+        };
+        let spec = TideSpec {
+            state,
+            model,
+            lock,
+            years,
+            output_years,
+            rel_tol,
+        };
+        spec.validate().map_err(|e| match e {
+            Error::Invalid { key, message } if key == "tides.a_au" => Error::Config {
+                file: path.to_path_buf(),
+                key: format!("body \"{planet_name}\".a_au"),
+                message,
+            },
+            other => other.in_file(path),
+        })?;
+        Ok(TideCase {
+            name,
+            path: path.to_path_buf(),
+            planet_name,
+            model_name,
+            constants,
+            spec,
+        })
+    }
+
+    /// Where an output of this case came from (as [`super::Case::provenance_json`]).
+    pub fn provenance_json(&self) -> serde_json::Value {
+        super::provenance_json(&self.path, &[])
+    }
+
+    /// The `summary.json` of a run of this case: the run's summary
+    /// ([`crate::io::tides_output::summary_json`]) with the case, its model, span and
+    /// tolerance, and its `provenance` ([`TideCase::provenance_json`]).
+    pub fn summary_json(
+        &self,
+        h: &crate::tides::evolve::TideHistory,
+        run_time_s: f64,
+    ) -> serde_json::Value {
+        let mut v = crate::io::tides_output::summary_json(h, run_time_s);
+        v["case"] = self.name.clone().into();
+        v["case_file"] = self.path.display().to_string().into();
+        v["planet"] = self.planet_name.clone().into();
+        v["model"] = self.model_name.into();
+        v["constants"] = self.constants.name().into();
+        v["years"] = self.spec.years.into();
+        v["output_years"] = self.spec.output_years.into();
+        v["tolerance"] = self.spec.rel_tol.into();
+        v["provenance"] = self.provenance_json();
+        v
+    }
+
+    /// The case file's bytes under the name of its copy beside the outputs.
+    pub fn copy_file(&self) -> Result<(String, Vec<u8>)> {
+        super::copy_case_file(&self.path)
+    }
+}
+
+/// A span value of `[tides]` with its override: the error names the key, with
+/// "(override)" when the value came from the caller.
+fn span_value(
+    ctx: &Ctx,
+    k: &str,
+    file: f64,
+    over: Option<f64>,
+    limit: &limits::Limit,
+) -> Result<f64> {
+    let x = over.unwrap_or(file);
+    if limit.contains(x) {
+        Ok(x)
+    } else {
+        let key = if over.is_some() {
+            format!("tides.{k} (override)")
+        } else {
+            format!("tides.{k}")
+        };
+        Err(ctx.err(&key, limit.message(x)))
+    }
+}
+
+/// One body's `[... .tides]`.
+struct Parsed {
+    k2: f64,
+    /// Q (CPL) or tau in seconds (CTL).
+    lag: f64,
+    rad_gyra: f64,
+    rot_period_days: f64,
+    obliquity_deg: f64,
+    max_lock_diff: Option<f64>,
+    force_eq_spin: bool,
+}
+
+/// The `tides` sub-table of `parent` (`[star.tides]`, `[body.tides]`; required).
+fn body_tides(parent: &mut Table, cpl: bool) -> Result<Parsed> {
+    let Some(tt) = parent.opt_table("tides")? else {
+        return Err(parent.err(
+            "tides",
+            format!(
+                "missing table (required: k2, {}, rad_gyra, rot_period_days)",
+                if cpl { "tidal_q" } else { "tidal_tau_s" }
+            ),
+        ));
+    };
+    let mut t = Table::new(parent.ctx, parent.key("tides"), tt);
+    let k2 = t.req_f64("k2", limits::K2.allowed)?;
+    t.check("k2", k2, &limits::K2)?;
+    let (want, other, limit) = if cpl {
+        ("tidal_q", "tidal_tau_s", &limits::TIDAL_Q)
+    } else {
+        ("tidal_tau_s", "tidal_q", &limits::TIDAL_TAU_S)
+    };
+    if t.has(other) {
+        return Err(t.err(
+            other,
+            format!(
+                "belongs to the {} model; [tides] model = \"{}\" takes {want}",
+                if cpl {
+                    "CTL (time lag)"
+                } else {
+                    "CPL (phase lag)"
+                },
+                if cpl { "cpl" } else { "ctl" }
+            ),
+        ));
+    }
+    let lag = t.req_f64(want, limit.allowed)?;
+    t.check(want, lag, limit)?;
+    let rad_gyra = t.req_f64("rad_gyra", limits::RAD_GYRA.allowed)?;
+    t.check("rad_gyra", rad_gyra, &limits::RAD_GYRA)?;
+    let rot = t.req_f64("rot_period_days", "days, > 0")?;
+    t.check("rot_period_days", rot, &limits::ROT_PERIOD_DAYS)?;
+    let obl = t.opt_f64("obliquity_deg")?.unwrap_or(0.0);
+    t.check("obliquity_deg", obl, &limits::OBLIQUITY_DEG)?;
+    let max_lock_diff = match t.opt_f64("max_lock_diff")? {
+        Some(d) => Some(t.check("max_lock_diff", d, &limits::MAX_LOCK_DIFF)?),
+        None => None,
+    };
+    let force_eq_spin = t.opt_bool("force_eq_spin")?.unwrap_or(false);
+    t.finish(BODY_TIDE_KEYS)?;
+    Ok(Parsed {
+        k2,
+        lag,
+        rad_gyra,
+        rot_period_days: rot,
+        obliquity_deg: obl,
+        max_lock_diff,
+        force_eq_spin,
+    })
+}
