@@ -113,8 +113,7 @@ fn vplanet_step_yr(s: &PairState, r: &PairRates, eta: f64, dt_out: f64) -> f64 {
 /// (the difference to a run at a 100 times tighter tolerance) and the shift of `t*` that
 /// VPLanet's rotation-rate error causes (its dEta 1e-4 vs 1e-5 difference at the last row
 /// before the lock, over the rate of change of the detuning).
-fn cli_matches_vplanet(model: &str) {
-    let case = repo(&format!("validation/cases/gj581d_{model}.toml"));
+fn cli_matches_vplanet(model: &str, case: &Path) {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("out");
     let o = milank(&[
@@ -155,7 +154,7 @@ fn cli_matches_vplanet(model: &str) {
     }
 
     // The case read by the library, run at a 100 times tighter tolerance: our error.
-    let c = TideCase::from_file(&case, &TideOverrides::default()).unwrap();
+    let c = TideCase::from_file(case, &TideOverrides::default()).unwrap();
     let mut fine = c.spec.clone();
     fine.rel_tol *= 1e-2;
     let t_fine = fine.run().unwrap().lock_time_yr.planet.unwrap();
@@ -202,12 +201,139 @@ fn cli_matches_vplanet(model: &str) {
 
 #[test]
 fn gj581d_cpl_case_locks_when_vplanet_does() {
-    cli_matches_vplanet("cpl");
+    cli_matches_vplanet("cpl", &repo("validation/cases/gj581d_cpl.toml"));
 }
 
 #[test]
 fn gj581d_ctl_case_locks_when_vplanet_does() {
-    cli_matches_vplanet("ctl");
+    cli_matches_vplanet("ctl", &repo("validation/cases/gj581d_ctl.toml"));
+}
+
+/// `milank import` of VPLanet's own TideLock inputs (`data/vplanet/examples/TideLock/`, as
+/// VPLanet ships them) gives a tides case that `milank tides` runs to VPLanet's lock time,
+/// the same case as the shipped one (the same pair, model, locking and span).
+fn imported_tidelock_locks_when_vplanet_does(model: &str) {
+    let tmp = tempfile::tempdir().unwrap();
+    let case = tmp.path().join("imported.toml");
+    let vpl_in = repo(&format!(
+        "data/vplanet/examples/TideLock/{}/vpl.in",
+        model.to_uppercase()
+    ));
+    let o = milank(&[
+        "import",
+        vpl_in.to_str().unwrap(),
+        "--out",
+        case.to_str().unwrap(),
+    ]);
+    assert_eq!(o.code, 0, "{}", o.stderr);
+    let text = std::fs::read_to_string(&case).unwrap();
+    assert!(
+        text.contains("[tides]") && !text.contains("DROPPED"),
+        "{text}"
+    );
+    assert!(text.contains("sMassRad sotin07"), "{text}");
+    let imported = TideCase::from_file(&case, &TideOverrides::default()).unwrap();
+    let shipped = TideCase::from_file(
+        &repo(&format!("validation/cases/gj581d_{model}.toml")),
+        &TideOverrides::default(),
+    )
+    .unwrap();
+    assert_eq!(imported.spec, shipped.spec);
+    cli_matches_vplanet(model, &case);
+}
+
+#[test]
+fn imported_tidelock_cpl_locks_when_vplanet_does() {
+    imported_tidelock_locks_when_vplanet_does("cpl");
+}
+
+#[test]
+fn imported_tidelock_ctl_locks_when_vplanet_does() {
+    imported_tidelock_locks_when_vplanet_does("ctl");
+}
+
+/// The TideLock CPL files with `edit` applied to `(file, from, to)` replacements, in a
+/// temporary directory; returns the directory and `vpl.in`.
+fn edited_tidelock(edits: &[(&str, &str, &str)]) -> (tempfile::TempDir, PathBuf) {
+    let tmp = tempfile::tempdir().unwrap();
+    for f in ["vpl.in", "gl581.in", "d.in"] {
+        let mut text =
+            std::fs::read_to_string(repo(&format!("data/vplanet/examples/TideLock/CPL/{f}")))
+                .unwrap();
+        for (file, from, to) in edits {
+            if *file == f {
+                assert!(text.contains(from), "{f}: {from}");
+                text = text.replace(from, to);
+            }
+        }
+        std::fs::write(tmp.path().join(f), text).unwrap();
+    }
+    let vpl = tmp.path().join("vpl.in");
+    (tmp, vpl)
+}
+
+#[test]
+fn eqtide_import_follows_vplanets_option_rules() {
+    use milank::case::vplanet::import;
+    let spec_of = |toml: &str| {
+        TideCase::from_str(toml, Path::new("x.toml"), &TideOverrides::default())
+            .unwrap()
+            .spec
+    };
+    // dTidalTau: negative = seconds, positive = the file's time unit (years here).
+    let (_t, vpl) = edited_tidelock(&[
+        ("gl581.in", "sTideModel	 p2", "sTideModel	 t8"),
+        ("gl581.in", "#dTidalTau	 -1", "dTidalTau	 -1"),
+        ("d.in", "dTidalQ       100", "dTidalTau 2e-5"),
+    ]);
+    let imp = import(&vpl, false).unwrap();
+    let s = spec_of(&imp.toml);
+    match s.model {
+        milank::tides::evolve::TideModel::Ctl { tau_yr } => {
+            // 2e-5 yr to seconds and back: two roundings.
+            assert!((tau_yr.planet - 2e-5).abs() <= 4.0 * f64::EPSILON * 2e-5);
+            assert_eq!(tau_yr.star, 1.0 / milank::constants::SECONDS_PER_YEAR);
+        }
+        other => panic!("{other:?}"),
+    }
+    // The star's dTidalQ is named as not used by CTL.
+    assert!(imp
+        .toml
+        .contains("# dTidalQ 1000000.0: not used by the CTL model"));
+    // dRadius instead of sMassRad; negative = Earth radii (the star's too).
+    let (_t, vpl) = edited_tidelock(&[
+        ("d.in", "sMassRad  sotin07", "dRadius -1.5"),
+        ("gl581.in", "dRadius     0.00131", "dRadius -30.0"),
+    ]);
+    let s = spec_of(&import(&vpl, false).unwrap().toml);
+    let re_au = milank::constants::REARTH_AU;
+    assert_eq!(s.state.planet.radius_au, 1.5 * re_au);
+    assert!((s.state.star.radius_au - 30.0 * re_au).abs() <= 1e-15 * s.state.star.radius_au);
+    // Refused: saTidePerts not naming the other body; a second planet; EqTide with
+    // DistOrb (the coupling is not modelled) unless dropped.
+    let (_t, vpl) = edited_tidelock(&[("d.in", "saTidePerts   gl581", "saTidePerts   e")]);
+    let e = import(&vpl, false).unwrap_err().to_string();
+    assert!(e.contains("saTidePerts") && e.contains("\"gl581\""), "{e}");
+    let (t, vpl) = edited_tidelock(&[("vpl.in", "d.in 	    # planet d", "d.in e.in")]);
+    let e_in = std::fs::read_to_string(t.path().join("d.in")).unwrap();
+    std::fs::write(
+        t.path().join("e.in"),
+        e_in.replace("sName		    d", "sName e"),
+    )
+    .unwrap();
+    let e = import(&vpl, false).unwrap_err().to_string();
+    assert!(e.contains("N-planet tidal systems are not modelled"), "{e}");
+    let (_t, vpl) =
+        edited_tidelock(&[("d.in", "saModules   eqtide", "saModules   eqtide distorb")]);
+    let e = import(&vpl, false).unwrap_err().to_string();
+    assert!(
+        e.contains("saModules eqtide") && e.contains("not yet modelled"),
+        "{e}"
+    );
+    // sMassRad other than sotin07.
+    let (_t, vpl) = edited_tidelock(&[("d.in", "sMassRad  sotin07", "sMassRad  gorda")]);
+    let e = import(&vpl, false).unwrap_err().to_string();
+    assert!(e.contains("sMassRad") && e.contains("sotin07"), "{e}");
 }
 
 /// Runs `milank tides` on `text` and asserts exit 2, the file and every needle named, and

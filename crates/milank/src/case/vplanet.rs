@@ -63,6 +63,35 @@
 //!   error control) are listed in the case's header as not needed.
 //! - Any other module in `saModules` (EqTide, POISE, stellar, ...) and any option this
 //!   reader does not know are [`Unsupported`]: [`import`] fails unless they are dropped.
+//!   EqTide with DistOrb or DistRot is such a case: their coupling is not yet modelled.
+//!
+//! # EqTide alone: a tides case
+//! A system whose body files use `eqtide` and neither `distorb` nor `distrot` (VPLanet's
+//! TideLock example) is a star and one planet under tides alone: it is read into a tides
+//! case (`[tides]`, [`super::tides`], for `milank tides`), with `constants = "vplanet"`
+//! (EqTide's `G M`: [`crate::system::Constants::eqtide_mass_scale`]). Exactly two body
+//! files, both with `eqtide`, each naming the other in `saTidePerts`; forward runs only.
+//!
+//! | option | case key | rule (VPLanet's `src/eqtide.c`, `src/body.c`) |
+//! | --- | --- | --- |
+//! | `sTideModel` (either body file, once; default `p2`) | `[tides] model` | `p2` -> `"cpl"`, `t8` -> `"ctl"`; `DB15` refused |
+//! | `dStopTime`, `dOutputTime` | `years`, `output_years` | as above |
+//! | star `dMass` | `[star] mass_msun` | negative = Earth masses |
+//! | star `dRadius` (required) | `[star] radius_au` | negative = Earth radii, else the file's length unit |
+//! | planet `dMass`, `dSemi`, `dEcc` | `mass_*`, `a_au`, `e` | as above |
+//! | planet `dRadius` or `sMassRad sotin07` | `radius_rearth` | negative = Earth radii; `sotin07`: `(M/M_E)^0.272` (Sotin et al. 2007, Icarus 191, 337; `fdMassToRad_Sotin07`); other relations refused |
+//! | `dK2` (default 1) | `k2` | non-negative |
+//! | `dTidalQ` (default 1e6) | `tidal_q` (CPL) | non-negative (milank: > 0) |
+//! | `dTidalTau` (default 1 s) | `tidal_tau_s` (CTL) | negative = seconds; positive = the file's time unit (`ReadTidalTau`) |
+//! | `dRadGyra` (required here) | `rad_gyra` | |
+//! | `dRotPeriod` / `dRotRate`, `dObliquity` | `rot_period_days`, `obliquity_deg` | as for DistRot; defaults 1 day, 0 |
+//! | `dMaxLockDiff` (default 0: never locks) | `max_lock_diff` | any body file, not `vpl.in` (`ReadMaxLockDiff`) |
+//! | `bForceEqSpin` | `force_eq_spin` | |
+//! | `saTidePerts` | (checked) | must name the other body alone |
+//!
+//! The lag of the other model (`dTidalTau` under CPL, `dTidalQ` under CTL) is named in the
+//! case as not used; other EqTide options (ocean and envelope tides, `bFixOrbit`, ...) are
+//! [`Unsupported`].
 
 use std::path::{Path, PathBuf};
 
@@ -126,7 +155,7 @@ pub struct Import {
 /// What each module that milank does not have would have done.
 fn module_loss(m: &str) -> String {
     let what = match m {
-        "eqtide" => "tidal evolution of rotation, semi-major axis and eccentricity (tidal locking, tidal heating)",
+        "eqtide" => "tidal evolution of rotation, semi-major axis and eccentricity (tidal locking, tidal heating): its coupling with DistOrb/DistRot is not yet modelled (an EqTide system of a star and one planet alone imports as a tides case, for `milank tides`)",
         "stellar" => "stellar evolution (radius, luminosity, rotation of the star)",
         "poise" => "the energy-balance climate and ice sheets",
         "atmesc" => "atmospheric escape",
@@ -776,6 +805,26 @@ pub fn import(vpl_in: &Path, drop_unsupported: bool) -> Result<Import> {
     let mut unsupported = Vec::new();
     let (years, output_years) = span(&primary, &units, &mut unsupported)?;
     let dir = vpl_in.parent().unwrap_or(Path::new("."));
+    let all = files
+        .iter()
+        .map(|f| InFile::read(&dir.join(f)))
+        .collect::<Result<Vec<_>>>()?;
+    // EqTide alone (no DistOrb/DistRot anywhere) is a tides case; mixed with them, the
+    // coupling is not modelled and EqTide is an unsupported module (`module_loss`).
+    let has = |m: &str| all.iter().any(|f| modules_of(f).iter().any(|x| x == m));
+    if has("eqtide") && !has("distorb") && !has("distrot") {
+        return import_eqtide(
+            vpl_in,
+            &primary,
+            units,
+            &name,
+            &files,
+            &all,
+            (years, output_years),
+            unsupported,
+            drop_unsupported,
+        );
+    }
     let star = read_star(&dir.join(&files[0]), units, &mut unsupported)?;
     let mut run = RunBits::default();
     let mut bodies = Vec::new();
@@ -1109,4 +1158,343 @@ pub(crate) fn parse_layout(ctx: &Ctx, t: &toml::Table) -> Result<ForwardLayout> 
     }
     r.finish(LAYOUT_KEYS)?;
     Ok(l)
+}
+
+/// The modules `saModules` of a file names, lower case (without marking it read).
+fn modules_of(f: &InFile) -> Vec<String> {
+    f.opts
+        .iter()
+        .filter(|o| o.name == "saModules")
+        .flat_map(|o| o.values.iter().map(|m| m.to_ascii_lowercase()))
+        .collect()
+}
+
+/// A refusal about an option of file `f` that may be absent (`key` names it).
+fn file_err(f: &InFile, key: &str, message: impl Into<String>) -> Error {
+    Error::Config {
+        file: f.path.clone(),
+        key: key.into(),
+        message: message.into(),
+    }
+}
+
+/// `[star.tides]` / `[body.tides]` of an EqTide body: `dK2` (VPLanet's default 1),
+/// `dTidalQ` (default 1e6) under CPL or `dTidalTau` (negative = seconds, positive = the
+/// file's time unit; default 1 s) under CTL (the other read and named as not used),
+/// `dRadGyra` (required here), `dRotPeriod` / `dRotRate`, `dObliquity`, `dMaxLockDiff`,
+/// `bForceEqSpin`; `saTidePerts` must name `other`, the other body.
+fn tide_lines(f: &InFile, u: &Units, cpl: bool, other: &str, table: &str) -> Result<Vec<String>> {
+    let mut l = vec![String::new(), format!("[{table}]")];
+    let k2 = match non_negative(f, "dK2")? {
+        Some(k) => format!("k2 = {}    # dK2", fv(k)),
+        None => "k2 = 1.0    # dK2 absent: VPLanet's default, 1".into(),
+    };
+    l.push(k2);
+    let q = non_negative(f, "dTidalQ")?;
+    let tau = match f.num("dTidalTau")? {
+        Some((t, _)) if t < 0.0 => Some((-t, format!("dTidalTau {}: negative = seconds", fv(t)))),
+        Some((t, _)) => Some((
+            t * u.time_s,
+            format!("dTidalTau {} in the file's time unit", fv(t)),
+        )),
+        None => None,
+    };
+    if cpl {
+        l.push(match q {
+            Some(q) => format!("tidal_q = {}    # dTidalQ", fv(q)),
+            None => "tidal_q = 1e6    # dTidalQ absent: VPLanet's default, 1e6".into(),
+        });
+        if let Some((_, note)) = tau {
+            l.push(format!(
+                "# {note}: not used by the CPL model (sTideModel p2)"
+            ));
+        }
+    } else {
+        l.push(match &tau {
+            Some((t, note)) => format!("tidal_tau_s = {}    # {note}", fv(*t)),
+            None => "tidal_tau_s = 1.0    # dTidalTau absent: VPLanet's default, 1 s".into(),
+        });
+        if let Some(q) = q {
+            l.push(format!(
+                "# dTidalQ {}: not used by the CTL model (sTideModel t8)",
+                fv(q)
+            ));
+        }
+    }
+    let Some((rg, _)) = f.num("dRadGyra")? else {
+        return Err(file_err(
+            f,
+            "dRadGyra",
+            "missing: the radius of gyration of a tidal body (the import does not assume a \
+             default)",
+        ));
+    };
+    l.push(format!("rad_gyra = {}    # dRadGyra", fv(rg)));
+    let (period, note) = rot_period_days(f, u)?;
+    l.push(format!("rot_period_days = {}    # {note}", fv(period)));
+    let obl = angle_deg(f, u, "dObliquity", 180.0)?.unwrap_or(0.0);
+    l.push(format!("obliquity_deg = {}    # dObliquity", fv(obl)));
+    if let Some(d) = non_negative(f, "dMaxLockDiff")? {
+        l.push(format!("max_lock_diff = {}    # dMaxLockDiff", fv(d)));
+    }
+    if let Some(b) = f.flag("bForceEqSpin")? {
+        l.push(format!("force_eq_spin = {b}    # bForceEqSpin"));
+    }
+    match f.get("saTidePerts")? {
+        Some(o) if o.values.len() == 1 && o.values[0] == other => {}
+        Some(o) => {
+            return Err(f.err(
+                o,
+                format!(
+                    "{}: must name the other body, \"{other}\", alone (tides act between the \
+                     star and one planet)",
+                    o.values.join(" ")
+                ),
+            ))
+        }
+        None => {
+            return Err(file_err(
+                f,
+                "saTidePerts",
+                format!("missing: EqTide needs the tidal perturber (\"{other}\")"),
+            ))
+        }
+    }
+    Ok(l)
+}
+
+/// Reads an EqTide system (the star and one planet, every body with eqtide and neither
+/// with distorb nor distrot: VPLanet's TideLock) into a tides case (`[tides]`,
+/// [`super::tides`]). `sTideModel` (either body file, once; VPLanet's default p2): `p2` ->
+/// `model = "cpl"`, `t8` -> `"ctl"`; the star's `dRadius` (required; negative = Earth
+/// radii, else the file's length unit) -> `radius_au`; the planet's `dRadius` or `sMassRad
+/// sotin07` -> `radius_rearth` (Sotin et al. 2007, Icarus 191, 337, as VPLanet's
+/// `fdMassToRad_Sotin07`: `(M / M_E)^0.272` Earth radii); the tidal options per
+/// [`tide_lines`].
+#[allow(clippy::too_many_arguments)]
+fn import_eqtide(
+    vpl_in: &Path,
+    primary: &InFile,
+    units: Units,
+    name: &str,
+    files: &[String],
+    all: &[InFile],
+    (years, output_years): (f64, f64),
+    mut unsupported: Vec<Unsupported>,
+    drop_unsupported: bool,
+) -> Result<Import> {
+    if files.len() != 2 {
+        return Err(file_err(
+            primary,
+            "saBodyFiles",
+            format!(
+                "{} body files with eqtide: tides act between the star and one planet; \
+                 N-planet tidal systems are not modelled",
+                files.len()
+            ),
+        ));
+    }
+    if years < 0.0 {
+        return Err(file_err(
+            primary,
+            "bDoBackward",
+            "a tides run goes forward from t = 0: give bDoForward 1",
+        ));
+    }
+    let (sf, pf) = (&all[0], &all[1]);
+    let su = Units::read(sf, units)?;
+    let pu = Units::read(pf, units)?;
+    for f in [sf, pf] {
+        let mods = f
+            .get("saModules")?
+            .map(|o| o.values.clone())
+            .unwrap_or_default();
+        if !mods.iter().any(|m| m.eq_ignore_ascii_case("eqtide")) {
+            return Err(file_err(
+                f,
+                "saModules",
+                "no eqtide: in an EqTide system both the star and the planet carry it",
+            ));
+        }
+        for m in mods.iter().filter(|m| !m.eq_ignore_ascii_case("eqtide")) {
+            out_module(f, &m.to_ascii_lowercase(), &mut unsupported);
+        }
+    }
+    let star_name = sf
+        .string("sName")?
+        .map(|(s, _)| s)
+        .unwrap_or_else(|| "star".into());
+    let Some((planet, _)) = pf.string("sName")? else {
+        return Err(file_err(
+            pf,
+            "sName",
+            "missing: every body file needs a name",
+        ));
+    };
+    check_new_body(
+        vpl_in,
+        &[(star_name.clone(), files[0].clone())],
+        &files[1],
+        &planet,
+    )?;
+    // The model: once, in either body file.
+    let mut model: Option<(&str, &InFile)> = None;
+    for f in [sf, pf] {
+        if let Some((m, o)) = f.string("sTideModel")? {
+            if let Some((_, prev)) = model {
+                return Err(f.err(
+                    o,
+                    format!("also in {}: give sTideModel once", file_name(&prev.path)),
+                ));
+            }
+            let m = m.to_ascii_lowercase();
+            let m = if m.starts_with("p2") {
+                "cpl"
+            } else if m.starts_with("t8") {
+                "ctl"
+            } else {
+                return Err(f.err(
+                    o,
+                    format!("\"{m}\": milank has p2 (CPL) and t8 (CTL), not DB15 or others"),
+                ));
+            };
+            model = Some((m, f));
+        }
+    }
+    let model = model.map(|(m, _)| m).unwrap_or("cpl");
+    let cpl = model == "cpl";
+
+    // The star.
+    let star_mass = match sf.num("dMass")? {
+        Some((m, _)) if m < 0.0 => -m * VPLANET_MEARTH_KG / VPLANET_MSUN_KG,
+        Some((m, _)) if m > 0.0 => m * su.mass.0 / VPLANET_MSUN_KG,
+        _ => {
+            return Err(file_err(
+                sf,
+                "dMass",
+                "the central body needs a mass > 0 (negative = Earth masses)",
+            ))
+        }
+    };
+    let Some(r_star_au) = length(sf, &su, "dRadius", REARTH_M, AU_M)? else {
+        return Err(file_err(
+            sf,
+            "dRadius",
+            "missing: the star's radius (its tidal bulge); negative = Earth radii",
+        ));
+    };
+    let mut t = header_lines(vpl_in, &[], &[]);
+    t.truncate(1);
+    t.push(format!(
+        "# from {} (VPLanet EqTide: a star and one planet under tides alone, run with \
+         `milank tides`); edit freely.",
+        vpl_in.display()
+    ));
+    t.push(
+        "# Option rules: crates/milank/src/case/vplanet.rs (negative dMass = Earth masses, \
+         dRadius = Earth radii, dSemi = au,"
+            .into(),
+    );
+    t.push("# dRotPeriod = days, dTidalTau = seconds).".into());
+    let mut body = vec![
+        String::new(),
+        format!("name = {name:?}"),
+        String::new(),
+        "[tides]".into(),
+        format!("model = {model:?}    # sTideModel"),
+        format!("years = {}    # dStopTime", fv(years)),
+        format!("output_years = {}    # dOutputTime", fv(output_years)),
+        "constants = \"vplanet\"    # VPLanet's masses and G, as EqTide sees them".into(),
+        String::new(),
+        format!("[star]    # {star_name}"),
+        format!("mass_msun = {}    # dMass", fv(star_mass)),
+        format!("radius_au = {}    # dRadius", fv(r_star_au)),
+    ];
+    body.extend(tide_lines(sf, &su, cpl, &planet, "star.tides")?);
+
+    // The planet.
+    body.extend([
+        String::new(),
+        "[[body]]".into(),
+        format!("name = {planet:?}"),
+    ]);
+    let (mk, mv, mnote) = mass_key(pf, &pu)?;
+    body.push(format!("{mk} = {}    # {mnote}", fv(mv)));
+    let m_earths = mv
+        * match mk {
+            "mass_mearth" => 1.0,
+            "mass_mjup" => VPLANET_MJUP_KG / VPLANET_MEARTH_KG,
+            _ => VPLANET_MSUN_KG / VPLANET_MEARTH_KG,
+        };
+    let radius = length(pf, &pu, "dRadius", REARTH_M, REARTH_M)?;
+    let mass_rad = pf.string("sMassRad")?;
+    let radius_line = match (radius, mass_rad) {
+        (Some(_), Some((_, o))) => {
+            return Err(pf.err(o, "give dRadius or sMassRad, not both"));
+        }
+        (Some(r), None) => format!("radius_rearth = {}    # dRadius", fv(r)),
+        (None, Some((rel, o))) => {
+            if !rel.eq_ignore_ascii_case("sotin07") {
+                return Err(pf.err(
+                    o,
+                    format!("\"{rel}\": the import has sotin07 (give dRadius for any other)"),
+                ));
+            }
+            format!(
+                "radius_rearth = {}    # sMassRad sotin07: (M/M_E)^0.272 (Sotin et al. 2007)",
+                fv(m_earths.powf(0.272))
+            )
+        }
+        (None, None) => {
+            return Err(file_err(
+                pf,
+                "dRadius",
+                "missing: the planet's radius (dRadius, negative = Earth radii, or sMassRad \
+                 sotin07)",
+            ))
+        }
+    };
+    body.push(radius_line);
+    let Some(a) = length(pf, &pu, "dSemi", AU_M, AU_M)? else {
+        return Err(file_err(
+            pf,
+            "dSemi",
+            "missing: the semi-major axis (negative = au)",
+        ));
+    };
+    body.push(format!("a_au = {}    # dSemi", fv(a)));
+    let e = match pf.num("dEcc")? {
+        Some((e, o)) if !(0.0..1.0).contains(&e) => {
+            return Err(pf.err(o, format!("{e} is outside [0, 1)")))
+        }
+        Some((e, _)) => e,
+        None => 0.0,
+    };
+    body.push(format!("e = {}    # dEcc", fv(e)));
+    body.extend(tide_lines(pf, &pu, cpl, &star_name, "body.tides")?);
+
+    let inert = sort_unread(primary, sf, std::slice::from_ref(pf), &mut unsupported);
+    if !unsupported.is_empty() && !drop_unsupported {
+        return Err(unsupported_error(vpl_in, &unsupported));
+    }
+    let header = header_lines(vpl_in, &inert, &unsupported);
+    t.extend(header.into_iter().skip(4).map(|l| {
+        l.replace(
+            "quantities DistOrb/DistRot do not use",
+            "quantities EqTide does not use",
+        )
+    }));
+    t.extend(body);
+    let toml = t.join("\n") + "\n";
+    // The text must be a valid tides case: read it back before anyone writes it.
+    super::tides::TideCase::from_str(&toml, Path::new("imported case"), &Default::default())?;
+    let mut inputs = vec![vpl_in.to_path_buf()];
+    let dir = vpl_in.parent().unwrap_or(Path::new("."));
+    inputs.extend(files.iter().map(|f| dir.join(f)));
+    Ok(Import {
+        toml,
+        dropped: unsupported,
+        system_name: name.to_string(),
+        inputs,
+    })
 }
