@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """VPLanet's TideLock example (GJ 581 d, EqTide alone), CPL and CTL, as peer data for milank.
 
-    python3 validation/peers/vplanet_tidelock.py [--examples /work/shared/vplanet/examples/TideLock]
+    python3 validation/peers/vplanet_tidelock.py [--examples data/vplanet/examples/TideLock]
         [--vplanet vplanet] [--out-dir data/peers] [--etas 0.01,0.001,0.0001,0.00001]
 
 For each model (CPL, CTL) and each dEta of --etas, the example's three input files are copied
@@ -96,7 +96,14 @@ def version(vplanet):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--examples", default="/work/shared/vplanet/examples/TideLock")
+    ap.add_argument(
+        "--examples",
+        default=os.path.join(
+            os.path.dirname(os.path.abspath(__file__)),
+            "..", "..", "data", "vplanet", "examples", "TideLock",
+        ),
+        help="VPLanet's TideLock example (default: the copy in data/vplanet/examples/TideLock)",
+    )
     ap.add_argument("--vplanet", default=shutil.which("vplanet") or "vplanet")
     ap.add_argument("--out-dir", default="data/peers")
     ap.add_argument("--etas", default="0.01,0.001,0.0001,0.00001")

@@ -62,7 +62,7 @@ fn read_vpl(model: &str) -> VplRun {
 }
 
 /// EqTide's settings of the TideLock example: the planet locks at 1 %, the star (whose
-/// file cannot hold `dMaxLockDiff`) never.
+/// file sets no `dMaxLockDiff`: EqTide's default 0, never) never.
 fn gj_lock() -> LockRule {
     LockRule {
         max_lock_diff: PerBody {
