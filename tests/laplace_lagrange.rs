@@ -68,6 +68,17 @@ fn kepler62_set_b_matches_table3_within_0p3_percent() {
     check_table("kepler62_B.toml", &TABLE3_B, 3e-3);
 }
 
+/// The fastest secular rate (it sets the N-body averaging block and the stored orbit's node
+/// spacing) is Kepler-62 A's |s1| of the seed paper's Table 3, 4932.41"/yr, within the
+/// table's 0.05% (a mutant returning 0 or one kind only was not caught before).
+#[test]
+fn fastest_rate_is_table3s_largest_frequency() {
+    let sys = system("kepler62_A.toml");
+    let ll = LaplaceLagrange::from_system(&sys).unwrap();
+    let fastest = ll.fastest_rate_rad_yr() * milank::constants::ARCSEC_PER_RAD;
+    assert!(rel(fastest, 4932.41) < 5e-4, "fastest {fastest}\"/yr");
+}
+
 #[test]
 fn table3_needs_gr_on_b_alone() {
     // With GR on every planet g3 moves by about +5% (the independent check quoted in the
