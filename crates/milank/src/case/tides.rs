@@ -114,157 +114,14 @@ impl TideCase {
         };
         r.finish(ROOT_KEYS)?;
 
-        let mut t = Table::new(&ctx, "tides", tt);
-        let model_name = match t.req_str("model")? {
-            "cpl" => "cpl",
-            "ctl" => "ctl",
-            s => {
-                return Err(t.err(
-                    "model",
-                    format!("\"{s}\" is not one of \"cpl\" (constant phase lag), \"ctl\" (constant time lag)"),
-                ))
-            }
-        };
-        let cpl = model_name == "cpl";
-        let years = t.req_f64("years", "years, > 0")?;
-        let output_years = t.req_f64("output_years", "years, > 0")?;
-        let rel_tol = match t.opt_f64("tolerance")? {
-            Some(x) => t.check("tolerance", x, &limits::TOLERANCE)?,
-            None => DEFAULT_TOLERANCE,
-        };
-        let constants = match t.opt_str("constants")? {
-            Some(s) => super::run::choice(&t, "constants", s, &Constants::ALL, Constants::name)?,
-            None => Constants::default(),
-        };
-        t.finish(TIDES_KEYS)?;
-        let years = span_value(&ctx, "years", years, overrides.years, &limits::TIDE_YEARS)?;
-        let output_years = span_value(
-            &ctx,
-            "output_years",
-            output_years,
-            overrides.output_years,
-            &limits::OUTPUT_YEARS,
-        )?;
-        let scale = constants.eqtide_mass_scale();
-
-        // The star.
-        let Some(st) = st else {
-            return Err(ctx.err(
-                "star",
-                "missing table [star] with mass_msun, radius_rsun or radius_au, and [star.tides]",
-            ));
-        };
-        let mut s = Table::new(&ctx, "star", st);
-        let m_star = s.req_f64("mass_msun", "> 0, solar masses")?;
-        s.check("mass_msun", m_star, &limits::STAR_MASS_MSUN)?;
-        let r_star_au = match (s.opt_f64("radius_rsun")?, s.opt_f64("radius_au")?) {
-            (Some(r), None) => {
-                s.check("radius_rsun", r, &limits::STAR_RADIUS_RSUN)? * VPLANET_RSUN_M / AU_M
-            }
-            (None, Some(r)) => s.check("radius_au", r, &limits::STAR_RADIUS_AU)?,
-            (Some(_), Some(_)) => {
-                return Err(s.err(
-                    "radius_au",
-                    "give one of radius_rsun and radius_au, not both",
-                ))
-            }
-            (None, None) => {
-                return Err(s.err(
-                    "radius_rsun",
-                    "missing: give radius_rsun (solar radii) or radius_au (the radius of the \
-                     star's tidal bulge)",
-                ))
-            }
-        };
-        let star_t = body_tides(&mut s, cpl)?;
-        s.finish(STAR_KEYS)?;
-
-        // The planet.
-        let Some(arr) = body_arr else {
-            return Err(ctx.err("body", "missing: give the planet as one [[body]] table"));
-        };
-        if arr.len() != 1 {
-            return Err(ctx.err(
-                "body",
-                format!(
-                    "{} [[body]] tables: tides act between the star and one planet; N-planet \
-                     tidal systems are not modelled",
-                    arr.len()
-                ),
-            ));
-        }
-        let toml::Value::Table(bt) = &arr[0] else {
-            return Err(ctx.err("body[0]", "expected a table"));
-        };
-        let label = match bt.get("name") {
-            Some(toml::Value::String(n)) => format!("body \"{n}\""),
-            _ => "body[0]".to_string(),
-        };
-        let mut b = Table::new(&ctx, label, bt);
-        let planet_name = b.req_str("name")?.to_string();
-        validate_name(&b.key("name"), &planet_name).map_err(|e| e.in_file(path))?;
-        let m_planet = super::body::parse_mass(&mut b, constants)?;
-        let a = b.req_f64("a_au", "au, > 0")?;
-        b.check("a_au", a, &limits::A_AU)?;
-        let e = b.req_f64("e", "[0, 1)")?;
-        b.check("e", e, &limits::E)?;
-        let r_planet = b.req_f64("radius_rearth", "Earth radii, > 0")?;
-        b.check("radius_rearth", r_planet, &limits::RADIUS_REARTH)?;
-        let planet_t = body_tides(&mut b, cpl)?;
-        b.finish(BODY_KEYS)?;
-
-        let body = |m: f64, r_au: f64, p: &Parsed| TidalBody {
-            mass_msun: m * scale,
-            radius_au: r_au,
-            k2: p.k2,
-            rad_gyra: p.rad_gyra,
-            rot_rate_rad_yr: std::f64::consts::TAU / p.rot_period_days * DAYS_PER_YEAR,
-            obliquity_rad: p.obliquity_deg.to_radians(),
-        };
-        let state = PairState {
-            star: body(m_star, r_star_au, &star_t),
-            planet: body(m_planet, r_planet * REARTH_AU, &planet_t),
-            a_au: a,
-            e,
-        };
-        let model = if cpl {
-            TideModel::Cpl {
-                q: PerBody {
-                    star: star_t.lag,
-                    planet: planet_t.lag,
-                },
-                equilibrium: CplEquilibrium::Discrete,
-            }
-        } else {
-            TideModel::Ctl {
-                tau_yr: PerBody {
-                    star: star_t.lag / SECONDS_PER_YEAR,
-                    planet: planet_t.lag / SECONDS_PER_YEAR,
-                },
-            }
-        };
-        let lock = LockRule {
-            max_lock_diff: PerBody {
-                star: star_t.max_lock_diff,
-                planet: planet_t.max_lock_diff,
-            },
-            force_eq_spin: PerBody {
-                star: star_t.force_eq_spin,
-                planet: planet_t.force_eq_spin,
-            },
-        };
-        let spec = TideSpec {
-            state,
-            model,
-            lock,
-            years,
-            output_years,
-            rel_tol,
-        };
+        let run = read_tides_table(&ctx, tt, overrides)?;
+        let (m_star, r_star_au, star_t) = read_star(&ctx, st, run.cpl)?;
+        let planet = read_planet(&ctx, body_arr, run.cpl, run.constants)?;
+        let spec = build_spec(&run, (m_star, r_star_au, &star_t), &planet);
         spec.validate().map_err(|e| match e {
             Error::Invalid { key, message } if key == "tides.a_au" => Error::Config {
                 file: path.to_path_buf(),
-                key: format!("body \"{planet_name}\".a_au"),
+                key: format!("body \"{}\".a_au", planet.name),
                 message,
             },
             other => other.in_file(path),
@@ -272,9 +129,9 @@ impl TideCase {
         Ok(TideCase {
             name,
             path: path.to_path_buf(),
-            planet_name,
-            model_name,
-            constants,
+            planet_name: planet.name,
+            model_name: if run.cpl { "cpl" } else { "ctl" },
+            constants: run.constants,
             spec,
         })
     }
@@ -330,6 +187,209 @@ fn span_value(
             format!("tides.{k}")
         };
         Err(ctx.err(&key, limit.message(x)))
+    }
+}
+
+/// `[tides]`: the model, the span (with the overrides), the tolerance, the constants.
+struct TidesRun {
+    cpl: bool,
+    years: f64,
+    output_years: f64,
+    rel_tol: f64,
+    constants: Constants,
+}
+
+fn read_tides_table(ctx: &Ctx, tt: &toml::Table, overrides: &TideOverrides) -> Result<TidesRun> {
+    let mut t = Table::new(ctx, "tides", tt);
+    let cpl = match t.req_str("model")? {
+        "cpl" => true,
+        "ctl" => false,
+        s => {
+            return Err(t.err(
+                "model",
+                format!(
+                "\"{s}\" is not one of \"cpl\" (constant phase lag), \"ctl\" (constant time lag)"
+            ),
+            ))
+        }
+    };
+    let years = t.req_f64("years", "years, > 0")?;
+    let output_years = t.req_f64("output_years", "years, > 0")?;
+    let rel_tol = match t.opt_f64("tolerance")? {
+        Some(x) => t.check("tolerance", x, &limits::TOLERANCE)?,
+        None => DEFAULT_TOLERANCE,
+    };
+    let constants = match t.opt_str("constants")? {
+        Some(s) => super::run::choice(&t, "constants", s, &Constants::ALL, Constants::name)?,
+        None => Constants::default(),
+    };
+    t.finish(TIDES_KEYS)?;
+    let years = span_value(ctx, "years", years, overrides.years, &limits::TIDE_YEARS)?;
+    let output_years = span_value(
+        ctx,
+        "output_years",
+        output_years,
+        overrides.output_years,
+        &limits::OUTPUT_YEARS,
+    )?;
+    Ok(TidesRun {
+        cpl,
+        years,
+        output_years,
+        rel_tol,
+        constants,
+    })
+}
+
+/// `[star]` of a tides case: its mass (Msun), its radius (au) and its `[star.tides]`.
+fn read_star(ctx: &Ctx, st: Option<&toml::Table>, cpl: bool) -> Result<(f64, f64, Parsed)> {
+    let Some(st) = st else {
+        return Err(ctx.err(
+            "star",
+            "missing table [star] with mass_msun, radius_rsun or radius_au, and [star.tides]",
+        ));
+    };
+    let mut s = Table::new(ctx, "star", st);
+    let m_star = s.req_f64("mass_msun", "> 0, solar masses")?;
+    s.check("mass_msun", m_star, &limits::STAR_MASS_MSUN)?;
+    let r_star_au = match (s.opt_f64("radius_rsun")?, s.opt_f64("radius_au")?) {
+        (Some(r), None) => {
+            s.check("radius_rsun", r, &limits::STAR_RADIUS_RSUN)? * VPLANET_RSUN_M / AU_M
+        }
+        (None, Some(r)) => s.check("radius_au", r, &limits::STAR_RADIUS_AU)?,
+        (Some(_), Some(_)) => {
+            return Err(s.err(
+                "radius_au",
+                "give one of radius_rsun and radius_au, not both",
+            ))
+        }
+        (None, None) => {
+            return Err(s.err(
+                "radius_rsun",
+                "missing: give radius_rsun (solar radii) or radius_au (the radius of the \
+                 star's tidal bulge)",
+            ))
+        }
+    };
+    let star_t = body_tides(&mut s, cpl)?;
+    s.finish(STAR_KEYS)?;
+    Ok((m_star, r_star_au, star_t))
+}
+
+/// The one `[[body]]` of a tides case.
+struct Planet {
+    name: String,
+    mass_msun: f64,
+    a_au: f64,
+    e: f64,
+    radius_rearth: f64,
+    tides: Parsed,
+}
+
+fn read_planet(
+    ctx: &Ctx,
+    body_arr: Option<&Vec<toml::Value>>,
+    cpl: bool,
+    constants: Constants,
+) -> Result<Planet> {
+    let Some(arr) = body_arr else {
+        return Err(ctx.err("body", "missing: give the planet as one [[body]] table"));
+    };
+    if arr.len() != 1 {
+        return Err(ctx.err(
+            "body",
+            format!(
+                "{} [[body]] tables: tides act between the star and one planet; N-planet \
+                 tidal systems are not modelled",
+                arr.len()
+            ),
+        ));
+    }
+    let toml::Value::Table(bt) = &arr[0] else {
+        return Err(ctx.err("body[0]", "expected a table"));
+    };
+    let label = match bt.get("name") {
+        Some(toml::Value::String(n)) => format!("body \"{n}\""),
+        _ => "body[0]".to_string(),
+    };
+    let mut b = Table::new(ctx, label, bt);
+    let name = b.req_str("name")?.to_string();
+    validate_name(&b.key("name"), &name).map_err(|e| e.in_file(ctx.file))?;
+    let mass_msun = super::body::parse_mass(&mut b, constants)?;
+    let a_au = b.req_f64("a_au", "au, > 0")?;
+    b.check("a_au", a_au, &limits::A_AU)?;
+    let e = b.req_f64("e", "[0, 1)")?;
+    b.check("e", e, &limits::E)?;
+    let radius_rearth = b.req_f64("radius_rearth", "Earth radii, > 0")?;
+    b.check("radius_rearth", radius_rearth, &limits::RADIUS_REARTH)?;
+    let tides = body_tides(&mut b, cpl)?;
+    b.finish(BODY_KEYS)?;
+    Ok(Planet {
+        name,
+        mass_msun,
+        a_au,
+        e,
+        radius_rearth,
+        tides,
+    })
+}
+
+/// The spec of a read case: the pair (masses scaled to the constants profile's EqTide G M),
+/// the model with its lags, the lock rule, the span.
+fn build_spec(
+    run: &TidesRun,
+    (m_star, r_star_au, star_t): (f64, f64, &Parsed),
+    p: &Planet,
+) -> TideSpec {
+    let scale = run.constants.eqtide_mass_scale();
+    let body = |m: f64, r_au: f64, t: &Parsed| TidalBody {
+        mass_msun: m * scale,
+        radius_au: r_au,
+        k2: t.k2,
+        rad_gyra: t.rad_gyra,
+        rot_rate_rad_yr: std::f64::consts::TAU / t.rot_period_days * DAYS_PER_YEAR,
+        obliquity_rad: t.obliquity_deg.to_radians(),
+    };
+    let planet_t = &p.tides;
+    let state = PairState {
+        star: body(m_star, r_star_au, star_t),
+        planet: body(p.mass_msun, p.radius_rearth * REARTH_AU, planet_t),
+        a_au: p.a_au,
+        e: p.e,
+    };
+    let model = if run.cpl {
+        TideModel::Cpl {
+            q: PerBody {
+                star: star_t.lag,
+                planet: planet_t.lag,
+            },
+            equilibrium: CplEquilibrium::Discrete,
+        }
+    } else {
+        TideModel::Ctl {
+            tau_yr: PerBody {
+                star: star_t.lag / SECONDS_PER_YEAR,
+                planet: planet_t.lag / SECONDS_PER_YEAR,
+            },
+        }
+    };
+    let lock = LockRule {
+        max_lock_diff: PerBody {
+            star: star_t.max_lock_diff,
+            planet: planet_t.max_lock_diff,
+        },
+        force_eq_spin: PerBody {
+            star: star_t.force_eq_spin,
+            planet: planet_t.force_eq_spin,
+        },
+    };
+    TideSpec {
+        state,
+        model,
+        lock,
+        years: run.years,
+        output_years: run.output_years,
+        rel_tol: run.rel_tol,
     }
 }
 

@@ -1263,47 +1263,9 @@ fn tide_lines(f: &InFile, u: &Units, cpl: bool, other: &str, table: &str) -> Res
     Ok(l)
 }
 
-/// Reads an EqTide system (the star and one planet, every body with eqtide and neither
-/// with distorb nor distrot: VPLanet's TideLock) into a tides case (`[tides]`,
-/// [`super::tides`]). `sTideModel` (either body file, once; VPLanet's default p2): `p2` ->
-/// `model = "cpl"`, `t8` -> `"ctl"`; the star's `dRadius` (required; negative = Earth
-/// radii, else the file's length unit) -> `radius_au`; the planet's `dRadius` or `sMassRad
-/// sotin07` -> `radius_rearth` (Sotin et al. 2007, Icarus 191, 337, as VPLanet's
-/// `fdMassToRad_Sotin07`: `(M / M_E)^0.272` Earth radii); the tidal options per
-/// [`tide_lines`].
-#[allow(clippy::too_many_arguments)]
-fn import_eqtide(
-    vpl_in: &Path,
-    primary: &InFile,
-    units: Units,
-    name: &str,
-    files: &[String],
-    all: &[InFile],
-    (years, output_years): (f64, f64),
-    mut unsupported: Vec<Unsupported>,
-    drop_unsupported: bool,
-) -> Result<Import> {
-    if files.len() != 2 {
-        return Err(file_err(
-            primary,
-            "saBodyFiles",
-            format!(
-                "{} body files with eqtide: tides act between the star and one planet; \
-                 N-planet tidal systems are not modelled",
-                files.len()
-            ),
-        ));
-    }
-    if years < 0.0 {
-        return Err(file_err(
-            primary,
-            "bDoBackward",
-            "a tides run goes forward from t = 0: give bDoForward 1",
-        ));
-    }
-    let (sf, pf) = (&all[0], &all[1]);
-    let su = Units::read(sf, units)?;
-    let pu = Units::read(pf, units)?;
+/// Both files of an EqTide pair carry eqtide; their other modules are listed as not
+/// modelled.
+fn eqtide_modules(sf: &InFile, pf: &InFile, unsupported: &mut Vec<Unsupported>) -> Result<()> {
     for f in [sf, pf] {
         let mods = f
             .get("saModules")?
@@ -1317,28 +1279,15 @@ fn import_eqtide(
             ));
         }
         for m in mods.iter().filter(|m| !m.eq_ignore_ascii_case("eqtide")) {
-            out_module(f, &m.to_ascii_lowercase(), &mut unsupported);
+            out_module(f, &m.to_ascii_lowercase(), unsupported);
         }
     }
-    let star_name = sf
-        .string("sName")?
-        .map(|(s, _)| s)
-        .unwrap_or_else(|| "star".into());
-    let Some((planet, _)) = pf.string("sName")? else {
-        return Err(file_err(
-            pf,
-            "sName",
-            "missing: every body file needs a name",
-        ));
-    };
-    check_new_body(
-        vpl_in,
-        &[(star_name.clone(), files[0].clone())],
-        &files[1],
-        &planet,
-    )?;
-    // The model: once, in either body file.
-    let mut model: Option<(&str, &InFile)> = None;
+    Ok(())
+}
+
+/// `sTideModel` (once, in either body file): "cpl" (p2, VPLanet's default) or "ctl" (t8).
+fn tide_model(sf: &InFile, pf: &InFile) -> Result<&'static str> {
+    let mut model: Option<(&'static str, &InFile)> = None;
     for f in [sf, pf] {
         if let Some((m, o)) = f.string("sTideModel")? {
             if let Some((_, prev)) = model {
@@ -1361,10 +1310,12 @@ fn import_eqtide(
             model = Some((m, f));
         }
     }
-    let model = model.map(|(m, _)| m).unwrap_or("cpl");
-    let cpl = model == "cpl";
+    Ok(model.map(|(m, _)| m).unwrap_or("cpl"))
+}
 
-    // The star.
+/// The star's mass (Msun; negative dMass = Earth masses) and radius (au; negative dRadius =
+/// Earth radii) of an EqTide pair.
+fn eqtide_star(sf: &InFile, su: &Units) -> Result<(f64, f64)> {
     let star_mass = match sf.num("dMass")? {
         Some((m, _)) if m < 0.0 => -m * VPLANET_MEARTH_KG / VPLANET_MSUN_KG,
         Some((m, _)) if m > 0.0 => m * su.mass.0 / VPLANET_MSUN_KG,
@@ -1376,57 +1327,26 @@ fn import_eqtide(
             ))
         }
     };
-    let Some(r_star_au) = length(sf, &su, "dRadius", REARTH_M, AU_M)? else {
+    let Some(r_star_au) = length(sf, su, "dRadius", REARTH_M, AU_M)? else {
         return Err(file_err(
             sf,
             "dRadius",
             "missing: the star's radius (its tidal bulge); negative = Earth radii",
         ));
     };
-    let mut t = header_lines(vpl_in, &[], &[]);
-    t.truncate(1);
-    t.push(format!(
-        "# from {} (VPLanet EqTide: a star and one planet under tides alone, run with \
-         `milank tides`); edit freely.",
-        vpl_in.display()
-    ));
-    t.push(
-        "# Option rules: crates/milank/src/case/vplanet.rs (negative dMass = Earth masses, \
-         dRadius = Earth radii, dSemi = au,"
-            .into(),
-    );
-    t.push("# dRotPeriod = days, dTidalTau = seconds).".into());
-    let mut body = vec![
-        String::new(),
-        format!("name = {name:?}"),
-        String::new(),
-        "[tides]".into(),
-        format!("model = {model:?}    # sTideModel"),
-        format!("years = {}    # dStopTime", fv(years)),
-        format!("output_years = {}    # dOutputTime", fv(output_years)),
-        "constants = \"vplanet\"    # VPLanet's masses and G, as EqTide sees them".into(),
-        String::new(),
-        format!("[star]    # {star_name}"),
-        format!("mass_msun = {}    # dMass", fv(star_mass)),
-        format!("radius_au = {}    # dRadius", fv(r_star_au)),
-    ];
-    body.extend(tide_lines(sf, &su, cpl, &planet, "star.tides")?);
+    Ok((star_mass, r_star_au))
+}
 
-    // The planet.
-    body.extend([
-        String::new(),
-        "[[body]]".into(),
-        format!("name = {planet:?}"),
-    ]);
-    let (mk, mv, mnote) = mass_key(pf, &pu)?;
-    body.push(format!("{mk} = {}    # {mnote}", fv(mv)));
+/// The planet's `radius_rearth` line: dRadius, or sotin07's (M/M_E)^0.272 from its mass
+/// (`mk` = `mv`, the mass key and value the import writes).
+fn planet_radius_line(pf: &InFile, pu: &Units, mk: &str, mv: f64) -> Result<String> {
     let m_earths = mv
         * match mk {
             "mass_mearth" => 1.0,
             "mass_mjup" => VPLANET_MJUP_KG / VPLANET_MEARTH_KG,
             _ => VPLANET_MSUN_KG / VPLANET_MEARTH_KG,
         };
-    let radius = length(pf, &pu, "dRadius", REARTH_M, REARTH_M)?;
+    let radius = length(pf, pu, "dRadius", REARTH_M, REARTH_M)?;
     let mass_rad = pf.string("sMassRad")?;
     let radius_line = match (radius, mass_rad) {
         (Some(_), Some((_, o))) => {
@@ -1454,8 +1374,13 @@ fn import_eqtide(
             ))
         }
     };
-    body.push(radius_line);
-    let Some(a) = length(pf, &pu, "dSemi", AU_M, AU_M)? else {
+    Ok(radius_line)
+}
+
+/// The planet's `a_au` and `e` lines (dSemi, dEcc).
+fn planet_orbit_lines(pf: &InFile, pu: &Units) -> Result<Vec<String>> {
+    let mut body = Vec::new();
+    let Some(a) = length(pf, pu, "dSemi", AU_M, AU_M)? else {
         return Err(file_err(
             pf,
             "dSemi",
@@ -1471,7 +1396,140 @@ fn import_eqtide(
         None => 0.0,
     };
     body.push(format!("e = {}    # dEcc", fv(e)));
-    body.extend(tide_lines(pf, &pu, cpl, &star_name, "body.tides")?);
+    Ok(body)
+}
+
+/// An EqTide import is of a star and one planet, run forward.
+fn check_eqtide_run(primary: &InFile, files: &[String], years: f64) -> Result<()> {
+    if files.len() != 2 {
+        return Err(file_err(
+            primary,
+            "saBodyFiles",
+            format!(
+                "{} body files with eqtide: tides act between the star and one planet; \
+                 N-planet tidal systems are not modelled",
+                files.len()
+            ),
+        ));
+    }
+    if years < 0.0 {
+        return Err(file_err(
+            primary,
+            "bDoBackward",
+            "a tides run goes forward from t = 0: give bDoForward 1",
+        ));
+    }
+    Ok(())
+}
+
+/// The first lines of an imported tides case: where it came from and the option rules.
+fn eqtide_header(vpl_in: &Path) -> Vec<String> {
+    let mut t = header_lines(vpl_in, &[], &[]);
+    t.truncate(1);
+    t.push(format!(
+        "# from {} (VPLanet EqTide: a star and one planet under tides alone, run with \
+         `milank tides`); edit freely.",
+        vpl_in.display()
+    ));
+    t.push(
+        "# Option rules: crates/milank/src/case/vplanet.rs (negative dMass = Earth masses, \
+         dRadius = Earth radii, dSemi = au,"
+            .into(),
+    );
+    t.push("# dRotPeriod = days, dTidalTau = seconds).".into());
+    t
+}
+
+/// The `[[body]]` lines of the planet of an EqTide pair (`planet` its name, `star_name` its
+/// perturber's).
+fn eqtide_planet_lines(
+    pf: &InFile,
+    pu: &Units,
+    cpl: bool,
+    planet: &str,
+    star_name: &str,
+) -> Result<Vec<String>> {
+    let mut body = Vec::new();
+    body.extend([
+        String::new(),
+        "[[body]]".into(),
+        format!("name = {planet:?}"),
+    ]);
+    let (mk, mv, mnote) = mass_key(pf, pu)?;
+    body.push(format!("{mk} = {}    # {mnote}", fv(mv)));
+    let radius_line = planet_radius_line(pf, pu, mk, mv)?;
+    body.push(radius_line);
+    body.extend(planet_orbit_lines(pf, pu)?);
+    body.extend(tide_lines(pf, pu, cpl, star_name, "body.tides")?);
+
+    Ok(body)
+}
+
+/// Reads an EqTide system (the star and one planet, every body with eqtide and neither
+/// with distorb nor distrot: VPLanet's TideLock) into a tides case (`[tides]`,
+/// [`super::tides`]). `sTideModel` (either body file, once; VPLanet's default p2): `p2` ->
+/// `model = "cpl"`, `t8` -> `"ctl"`; the star's `dRadius` (required; negative = Earth
+/// radii, else the file's length unit) -> `radius_au`; the planet's `dRadius` or `sMassRad
+/// sotin07` -> `radius_rearth` (Sotin et al. 2007, Icarus 191, 337, as VPLanet's
+/// `fdMassToRad_Sotin07`: `(M / M_E)^0.272` Earth radii); the tidal options per
+/// [`tide_lines`].
+#[allow(clippy::too_many_arguments)]
+fn import_eqtide(
+    vpl_in: &Path,
+    primary: &InFile,
+    units: Units,
+    name: &str,
+    files: &[String],
+    all: &[InFile],
+    (years, output_years): (f64, f64),
+    mut unsupported: Vec<Unsupported>,
+    drop_unsupported: bool,
+) -> Result<Import> {
+    check_eqtide_run(primary, files, years)?;
+    let (sf, pf) = (&all[0], &all[1]);
+    let su = Units::read(sf, units)?;
+    let pu = Units::read(pf, units)?;
+    eqtide_modules(sf, pf, &mut unsupported)?;
+    let star_name = sf
+        .string("sName")?
+        .map(|(s, _)| s)
+        .unwrap_or_else(|| "star".into());
+    let Some((planet, _)) = pf.string("sName")? else {
+        return Err(file_err(
+            pf,
+            "sName",
+            "missing: every body file needs a name",
+        ));
+    };
+    check_new_body(
+        vpl_in,
+        &[(star_name.clone(), files[0].clone())],
+        &files[1],
+        &planet,
+    )?;
+    let model = tide_model(sf, pf)?;
+    let cpl = model == "cpl";
+
+    // The star.
+    let (star_mass, r_star_au) = eqtide_star(sf, &su)?;
+    let mut t = eqtide_header(vpl_in);
+    let mut body = vec![
+        String::new(),
+        format!("name = {name:?}"),
+        String::new(),
+        "[tides]".into(),
+        format!("model = {model:?}    # sTideModel"),
+        format!("years = {}    # dStopTime", fv(years)),
+        format!("output_years = {}    # dOutputTime", fv(output_years)),
+        "constants = \"vplanet\"    # VPLanet's masses and G, as EqTide sees them".into(),
+        String::new(),
+        format!("[star]    # {star_name}"),
+        format!("mass_msun = {}    # dMass", fv(star_mass)),
+        format!("radius_au = {}    # dRadius", fv(r_star_au)),
+    ];
+    body.extend(tide_lines(sf, &su, cpl, &planet, "star.tides")?);
+
+    body.extend(eqtide_planet_lines(pf, &pu, cpl, &planet, &star_name)?);
 
     let inert = sort_unread(primary, sf, std::slice::from_ref(pf), &mut unsupported);
     if !unsupported.is_empty() && !drop_unsupported {

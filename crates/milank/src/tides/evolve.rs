@@ -494,6 +494,127 @@ fn bisect_continues(lo: f64, hi: f64) -> bool {
     mid > lo && mid < hi
 }
 
+/// DOP853 at relative tolerance `rel_tol`, absolute [`ABS_TOL`], at most [`MAX_STEPS`].
+fn integrator_options(rel_tol: f64) -> Options {
+    Options {
+        rtol: rel_tol,
+        atol: ABS_TOL,
+        method: Method::Dop853,
+        max_steps: MAX_STEPS,
+        ..Options::default()
+    }
+}
+
+/// The integrated state at t = 0: a, e, and each body's rotation rate and obliquity.
+fn initial_y(state: &PairState) -> Vec<f64> {
+    let mut y = vec![0.0; DIM];
+    y[A] = state.a_au;
+    y[E] = state.e;
+    y[ROT.star] = state.star.rot_rate_rad_yr;
+    y[OBL.star] = state.star.obliquity_rad;
+    y[ROT.planet] = state.planet.rot_rate_rad_yr;
+    y[OBL.planet] = state.planet.obliquity_rad;
+    y
+}
+
+impl TideHistory {
+    /// No rows yet (room for `n`), with the lock times known at the start.
+    fn empty(n: usize, lock_time_yr: PerBody<Option<f64>>) -> Self {
+        let none = || PerBody {
+            star: Vec::new(),
+            planet: Vec::new(),
+        };
+        TideHistory {
+            t_yr: Vec::with_capacity(n),
+            a_au: Vec::new(),
+            e: Vec::new(),
+            rot_period_days: none(),
+            obliquity_rad: none(),
+            heating_msun_au2_yr3: none(),
+            locked: PerBody {
+                star: Vec::new(),
+                planet: Vec::new(),
+            },
+            lock_time_yr,
+            steps: 0,
+        }
+    }
+}
+
+/// An integration error with the cause the rates recorded (a failed rate evaluation puts
+/// NaN in the derivatives and its error in `sys.last_error`).
+fn with_cause(sys: &mut System, e: Error) -> Error {
+    match (e, sys.last_error.take()) {
+        (Error::Integration { t_yr, message }, Some(cause)) => Error::Integration {
+            t_yr,
+            message: format!("{message} (the tidal rates failed: {cause})"),
+        },
+        (e, _) => e,
+    }
+}
+
+/// One step toward `t_last` (the `steps`-th): its dense segment and end state, or an error
+/// past [`MAX_STEPS`] or on a non-finite state.
+fn checked_step(
+    ig: &mut Integrator,
+    sys: &mut System,
+    t_last: f64,
+    steps: u64,
+) -> Result<(DenseSegment, Vec<f64>)> {
+    ig.step(sys, t_last).map_err(|e| with_cause(sys, e))?;
+    if steps > MAX_STEPS {
+        return Err(Error::Integration {
+            t_yr: ig.t(),
+            message: format!("more than {MAX_STEPS} steps (tides::evolve::MAX_STEPS)"),
+        });
+    }
+    sys.last_error = None;
+    let seg = ig.last_segment().expect("a step was taken").clone();
+    let y_end = ig.y().to_vec();
+    if y_end.iter().any(|v| !v.is_finite()) {
+        return Err(Error::Integration {
+            t_yr: ig.t(),
+            message: "non-finite tidal state".into(),
+        });
+    }
+    Ok((seg, y_end))
+}
+
+/// A step's dense segment and the states at its ends.
+struct StepEnds<'a> {
+    seg: &'a DenseSegment,
+    y_prev: &'a [f64],
+    y_end: &'a [f64],
+}
+
+/// Records the outputs a step covers, up to a body's entry into its lock band if there is
+/// one and the spin is attracted there; then locks the body and returns where the
+/// integration restarts: (time, state, the step's size).
+fn record_step(
+    sys: &mut System,
+    lock: &LockRule,
+    lock_time: &mut PerBody<Option<f64>>,
+    rec: &mut Recorder,
+    step: StepEnds,
+) -> Result<Option<(f64, Vec<f64>, f64)>> {
+    let seg = step.seg;
+    let entry = band_entry(sys, lock, seg, step.y_prev, step.y_end)?;
+    let t_stop = entry.map_or(seg.t1(), |(te, _)| te);
+    rec.record_until(sys, t_stop, |tt, out| seg.eval(tt, out))?;
+    if let Some((te, on_planet)) = entry {
+        let mut ye = vec![0.0; DIM];
+        seg.eval(te, &mut ye);
+        let d = pick(&lock.max_lock_diff, on_planet).expect("a body with a threshold");
+        if sys.attracts(&ye, on_planet, d)? {
+            lock_body(sys, lock_time, on_planet, te, &mut ye)?;
+            return Ok(Some((te, ye, seg.t1() - seg.t0)));
+        }
+        // Inside but not attracted: no lock; the rest of the step is recorded.
+        rec.record_until(sys, seg.t1(), |tt, out| seg.eval(tt, out))?;
+    }
+    Ok(None)
+}
+
 /// Integrates `state` (at `t = 0`) under the tides of `model` with the locking of `lock`,
 /// and returns the pair at each of `t_out_yr` (years, finite, >= 0, non-decreasing),
 /// integrating with DOP853 at relative tolerance `rel_tol` (in (0, 1); the library's
@@ -518,13 +639,7 @@ pub fn evolve(
         locked: lock.force_eq_spin,
         last_error: None,
     };
-    let mut y = vec![0.0; DIM];
-    y[A] = state.a_au;
-    y[E] = state.e;
-    y[ROT.star] = state.star.rot_rate_rad_yr;
-    y[OBL.star] = state.star.obliquity_rad;
-    y[ROT.planet] = state.planet.rot_rate_rad_yr;
-    y[OBL.planet] = state.planet.obliquity_rad;
+    let mut y = initial_y(&state);
     let mut lock_time = PerBody {
         star: lock.force_eq_spin.star.then_some(0.0),
         planet: lock.force_eq_spin.planet.then_some(0.0),
@@ -537,39 +652,11 @@ pub fn evolve(
     // The model's parameters (Q, tau) are checked by one evaluation of the rates.
     let mut dy = vec![0.0; DIM];
     sys.derivatives(&y, &mut dy)?;
-    let opts = Options {
-        rtol: rel_tol,
-        atol: ABS_TOL,
-        method: Method::Dop853,
-        max_steps: MAX_STEPS,
-        ..Options::default()
-    };
+    let opts = integrator_options(rel_tol);
     let mut rec = Recorder {
         t_out: t_out_yr,
         next: 0,
-        hist: TideHistory {
-            t_yr: Vec::with_capacity(t_out_yr.len()),
-            a_au: Vec::new(),
-            e: Vec::new(),
-            rot_period_days: PerBody {
-                star: Vec::new(),
-                planet: Vec::new(),
-            },
-            obliquity_rad: PerBody {
-                star: Vec::new(),
-                planet: Vec::new(),
-            },
-            heating_msun_au2_yr3: PerBody {
-                star: Vec::new(),
-                planet: Vec::new(),
-            },
-            locked: PerBody {
-                star: Vec::new(),
-                planet: Vec::new(),
-            },
-            lock_time_yr: lock_time,
-            steps: 0,
-        },
+        hist: TideHistory::empty(t_out_yr.len(), lock_time),
     };
     let t_last = t_out_yr.last().copied().unwrap_or(0.0);
     let mut t = 0.0;
@@ -584,49 +671,20 @@ pub fn evolve(
         if t >= t_last {
             break;
         }
-        let fail = |sys: &mut System, e: Error| -> Error {
-            match (e, sys.last_error.take()) {
-                (Error::Integration { t_yr, message }, Some(cause)) => Error::Integration {
-                    t_yr,
-                    message: format!("{message} (the tidal rates failed: {cause})"),
-                },
-                (e, _) => e,
-            }
-        };
         let opts = Options { h_init, ..opts };
-        let mut ig = Integrator::new(&mut sys, t, &y, 1.0, opts).map_err(|e| fail(&mut sys, e))?;
+        let mut ig =
+            Integrator::new(&mut sys, t, &y, 1.0, opts).map_err(|e| with_cause(&mut sys, e))?;
         let mut y_prev = y.clone();
         let restart = loop {
-            ig.step(&mut sys, t_last).map_err(|e| fail(&mut sys, e))?;
             steps += 1;
-            if steps > MAX_STEPS {
-                return Err(Error::Integration {
-                    t_yr: ig.t(),
-                    message: format!("more than {MAX_STEPS} steps (tides::evolve::MAX_STEPS)"),
-                });
-            }
-            sys.last_error = None;
-            let seg = ig.last_segment().expect("a step was taken").clone();
-            let y_end = ig.y().to_vec();
-            if y_end.iter().any(|v| !v.is_finite()) {
-                return Err(Error::Integration {
-                    t_yr: ig.t(),
-                    message: "non-finite tidal state".into(),
-                });
-            }
-            let entry = band_entry(&sys, lock, &seg, &y_prev, &y_end)?;
-            let t_stop = entry.map_or(seg.t1(), |(te, _)| te);
-            rec.record_until(&sys, t_stop, |tt, out| seg.eval(tt, out))?;
-            if let Some((te, on_planet)) = entry {
-                let mut ye = vec![0.0; DIM];
-                seg.eval(te, &mut ye);
-                let d = pick(&lock.max_lock_diff, on_planet).expect("a body with a threshold");
-                if sys.attracts(&ye, on_planet, d)? {
-                    lock_body(&mut sys, &mut lock_time, on_planet, te, &mut ye)?;
-                    break Some((te, ye, seg.t1() - seg.t0));
-                }
-                // Inside but not attracted: no lock; the rest of the step is recorded.
-                rec.record_until(&sys, seg.t1(), |tt, out| seg.eval(tt, out))?;
+            let (seg, y_end) = checked_step(&mut ig, &mut sys, t_last, steps)?;
+            let step = StepEnds {
+                seg: &seg,
+                y_prev: &y_prev,
+                y_end: &y_end,
+            };
+            if let Some(lock_at) = record_step(&mut sys, lock, &mut lock_time, &mut rec, step)? {
+                break Some(lock_at);
             }
             if ig.t() >= t_last {
                 break None;
