@@ -634,3 +634,66 @@ fn insolation_argument_checks_at_their_edges() {
     assert!(check_field(&a, &f, &[90.0, 0.0, 0.0]).is_err());
     assert!(check_field(&a, &f, &[0.0, 0.0]).is_err());
 }
+
+/// `evaluate`, the one entry the command and the Python package use, gives each quantity's
+/// own function's value (bit for bit) and the solar longitude it refers to; and the
+/// climatic precession is e sin(varpi). (evaluate -> constant and climatic_precession -> 1.0
+/// survived the mutation sample, shard 14/26, before this test.)
+#[test]
+fn evaluate_gives_each_quantitys_value_and_longitude() {
+    use milank::analysis::insolation::{evaluate, Quantity};
+    let g = Geometry {
+        e: 0.1,
+        obliquity_rad: 0.5,
+        varpi_rad: 2.0,
+    };
+    assert_eq!(g.climatic_precession(), 0.1 * 2.0f64.sin());
+    let (s, lat) = (1361.0, 0.7);
+    let l = 1.2;
+    assert_eq!(
+        evaluate(Quantity::DailyAtLongitude(l), s, &g, lat),
+        (daily_mean_w_m2(s, &g, lat, l), Some(l))
+    );
+    let lf = solar_longitude_at(&g, 0.3);
+    assert_eq!(
+        evaluate(Quantity::DailyAtFraction(0.3), s, &g, lat),
+        (daily_mean_w_m2(s, &g, lat, lf), Some(lf.rem_euclid(TAU)))
+    );
+    let (pv, pl) = peak_daily_w_m2(s, &g, lat);
+    assert_eq!(evaluate(Quantity::Peak, s, &g, lat), (pv, Some(pl)));
+    assert_eq!(
+        evaluate(Quantity::Annual, s, &g, lat),
+        (annual_mean_w_m2(s, &g, lat), None)
+    );
+    assert_eq!(
+        evaluate(Quantity::CaloricSummer, s, &g, lat),
+        (caloric_half_year_w_m2(s, &g, lat, Season::Summer), None)
+    );
+    assert_eq!(
+        evaluate(Quantity::CaloricWinter, s, &g, lat),
+        (caloric_half_year_w_m2(s, &g, lat, Season::Winter), None)
+    );
+    let q = Quantity::SummerEnergy {
+        threshold_w_m2: 300.0,
+        year_s: 3.15576e7,
+    };
+    assert_eq!(
+        evaluate(q, s, &g, lat),
+        (summer_energy_gj_m2(s, &g, lat, 300.0, 3.15576e7), None)
+    );
+    // The values differ from each other (a dispatch to the wrong function fails).
+    let vals: Vec<f64> = [
+        Quantity::Annual,
+        Quantity::CaloricSummer,
+        Quantity::CaloricWinter,
+        Quantity::Peak,
+    ]
+    .into_iter()
+    .map(|q| evaluate(q, s, &g, lat).0)
+    .collect();
+    for i in 0..vals.len() {
+        for j in 0..i {
+            assert!(vals[i] != vals[j], "{vals:?}");
+        }
+    }
+}
