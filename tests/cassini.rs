@@ -354,3 +354,30 @@ mod with_solver {
         assert!(matches!(lib, Libration::Librates { center_rad, .. } if center_rad.abs() < 0.1));
     }
 }
+
+/// The modes that force Kepler-62 f (`forcing_modes`): at 10% of the largest amplitude, s4
+/// and s5 alone, with the seed paper's Table 5 amplitudes I4 = 0.1729 and I5 = 0.08692 deg
+/// (within 0.1%), largest first in amplitude; with no threshold, every mode but the
+/// invariable plane's (4 of 5). (A `>=` -> `<` on the threshold survived the mutation sample,
+/// shard 14/26, before this test.)
+#[test]
+fn kepler62f_is_forced_by_s4_and_s5() {
+    use milank::analysis::cassini::forcing_modes;
+    use milank::orbit::ll2::LaplaceLagrange;
+    let sys = common::system("kepler62_A.toml");
+    let ll = LaplaceLagrange::from_system(&sys).unwrap();
+    let f = sys.index_of("f").unwrap();
+    let mut strong = forcing_modes(&ll, f, 0.1);
+    strong.sort_by(|a, b| b.inc_rad.total_cmp(&a.inc_rad));
+    let got: Vec<(f64, f64)> = strong
+        .iter()
+        .map(|m| (m.s_rad_yr.to_degrees() * 3600.0, m.inc_rad.to_degrees()))
+        .collect();
+    assert_eq!(got.len(), 2, "{got:?}");
+    let want = [(-21.71, 0.1729), (-63.27, 0.08692)];
+    for ((s, i), (ws, wi)) in got.iter().zip(want) {
+        assert!((s / ws - 1.0).abs() < 1e-3, "s {s} vs {ws}");
+        assert!((i / wi - 1.0).abs() < 1e-3, "I {i} vs {wi}");
+    }
+    assert_eq!(forcing_modes(&ll, f, 0.0).len(), 4);
+}
