@@ -1016,3 +1016,21 @@ fn gr_spin_precession_is_de_sitters() {
     par.gr = false;
     assert_eq!(par.gr_precession_rad_yr(1.0, 0.0), 0.0);
 }
+
+/// A forced precession that scales as cos(eps) / cos(eps0) needs cos(eps0) away from zero:
+/// Earth-like eps0 = 23.44 deg is accepted, eps0 = 90 deg (cos = 6e-17) refused with the
+/// quantity named, and without the scaling 90 deg is fine. (A `>` -> `<` on that test
+/// survived the mutation sample, shard 14/26, before this test.)
+#[test]
+fn cos_scaled_forced_precession_needs_a_reference_obliquity_off_90_degrees() {
+    let mut p = common::k62f(1.0);
+    p.physics.forced_precession_arcsec_yr = Some(50.0);
+    p.physics.forced_precession_cos_scaling = true;
+    p.obliquity0_rad = 23.44f64.to_radians();
+    assert!(p.validate().is_ok());
+    p.obliquity0_rad = std::f64::consts::FRAC_PI_2;
+    let e = p.validate().unwrap_err().to_string();
+    assert!(e.contains("reference obliquity"), "{e}");
+    p.physics.forced_precession_cos_scaling = false;
+    assert!(p.validate().is_ok());
+}
