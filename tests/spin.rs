@@ -168,6 +168,13 @@ fn earth_hydrostatic_j2_and_geodetic_precession() {
         (pg - 1.9198).abs() < 0.01,
         "geodetic precession {pg} arcsec/cy"
     );
+    // And its law, (3/2) (G M)^(3/2) / (c^2 a^(5/2) (1 - e^2)): a^(-5/2) and 1/(1 - e^2)
+    // (at a = 1 au alone a mutant a^2 -> a^0 went unseen; mutation shard 14/26).
+    let law = earth.gr_precession_rad_yr(0.5, 0.3) / earth.gr_precession_rad_yr(2.0, 0.0);
+    assert!(
+        (law / (4f64.powf(2.5) / (1.0 - 0.09)) - 1.0).abs() < 1e-12,
+        "geodetic law {law}"
+    );
     // Solar part of Earth's precession constant, moi 0.33: 3 k^2/(a^3 nu) J2/C S0 is about
     // 17.4 arcsec/yr (Earth's lunisolar constant ~54.9"/yr has a solar share of ~ 0.32).
     let alpha = earth.precession_constant_rad_yr(1.000_001, 0.0167) * ARCSEC_PER_RAD;
