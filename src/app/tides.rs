@@ -11,7 +11,7 @@ use milank::error::{Error, Result};
 /// Arguments of `tides`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Tides case file (TOML, with a [tides] table).
+    /// Tides case file (TOML, with a `[tides]` table).
     pub case: PathBuf,
     #[command(flatten)]
     /// Output directory.
