@@ -6,12 +6,8 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use milank::case::tides::{TideCase, TideOverrides};
-use milank::constants::DAYS_PER_YEAR;
-use milank::tides::evolve::{
-    equilibrium_rotation_rate_rad_yr, evolve, locked_rates, LockRule, TideHistory,
-};
+use milank::tides::evolve::{equilibrium_rotation_rate_rad_yr, evolve, locked_rates, LockRule};
 use milank::tides::{PairRates, PairState, PerBody};
-use std::f64::consts::TAU;
 
 fn repo(rel: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)
@@ -69,18 +65,6 @@ fn read_vpl(model: &str) -> Vpl {
         }
     }
     v
-}
-
-/// The pair of `base` with the state at output `i` of `h` (spin rates from the periods).
-fn state_at(base: &PairState, h: &TideHistory, i: usize) -> PairState {
-    let mut s = *base;
-    s.a_au = h.a_au[i];
-    s.e = h.e[i];
-    s.planet.obliquity_rad = h.obliquity_rad.planet[i];
-    s.planet.rot_rate_rad_yr = TAU / h.rot_period_days.planet[i] * DAYS_PER_YEAR;
-    s.star.obliquity_rad = h.obliquity_rad.star[i];
-    s.star.rot_rate_rad_yr = TAU / h.rot_period_days.star[i] * DAYS_PER_YEAR;
-    s
 }
 
 /// VPLanet's step at pair `s` with rates `r` (its `fdGetTimeStep`): `dEta` times the
@@ -171,11 +155,11 @@ fn cli_matches_vplanet(model: &str, case: &Path) {
         c.spec.rel_tol,
     )
     .unwrap();
-    let s = state_at(&c.spec.state, &around, 1);
+    let s = around.state_at(&c.spec.state, 1);
     let r = locked_rates(&c.spec.model, &s, PerBody::default()).unwrap();
     let dt_vpl = vplanet_step_yr(&s, &r, eta, vpl.t_yr[1] - vpl.t_yr[0]);
     let detuning = |i: usize| {
-        let s = state_at(&c.spec.state, &around, i);
+        let s = around.state_at(&c.spec.state, i);
         let w = equilibrium_rotation_rate_rad_yr(&c.spec.model, &s, true).unwrap();
         (s.planet.rot_rate_rad_yr - w) / w
     };

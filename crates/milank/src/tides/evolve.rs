@@ -518,6 +518,20 @@ fn initial_y(state: &PairState) -> Vec<f64> {
 }
 
 impl TideHistory {
+    /// The pair at output `i`: `base` (the run's fixed parameters: masses, radii, k2,
+    /// radii of gyration) with a, e, and each body's obliquity and rotation rate (from its
+    /// period) of that row.
+    pub fn state_at(&self, base: &PairState, i: usize) -> PairState {
+        let mut s = *base;
+        s.a_au = self.a_au[i];
+        s.e = self.e[i];
+        s.planet.obliquity_rad = self.obliquity_rad.planet[i];
+        s.planet.rot_rate_rad_yr = TAU / self.rot_period_days.planet[i] * DAYS_PER_YEAR;
+        s.star.obliquity_rad = self.obliquity_rad.star[i];
+        s.star.rot_rate_rad_yr = TAU / self.rot_period_days.star[i] * DAYS_PER_YEAR;
+        s
+    }
+
     /// No rows yet (room for `n`), with the lock times known at the start.
     fn empty(n: usize, lock_time_yr: PerBody<Option<f64>>) -> Self {
         let none = || PerBody {

@@ -97,17 +97,9 @@ fn detuning(model: &TideModel, h: &TideHistory, i: usize) -> f64 {
     (s.planet.rot_rate_rad_yr - w_eq) / w_eq
 }
 
-/// GJ 581 d's pair (its fixed parameters) with the state at output `i` of `h`, the spin
-/// rates read back from the periods.
+/// GJ 581 d's pair (its fixed parameters) with the state at output `i` of `h`.
 fn state_at(h: &TideHistory, i: usize) -> PairState {
-    let mut s = gj581d();
-    s.a_au = h.a_au[i];
-    s.e = h.e[i];
-    s.planet.obliquity_rad = h.obliquity_rad.planet[i];
-    s.planet.rot_rate_rad_yr = TAU / h.rot_period_days.planet[i] * DAYS_PER_YEAR;
-    s.star.obliquity_rad = h.obliquity_rad.star[i];
-    s.star.rot_rate_rad_yr = TAU / h.rot_period_days.star[i] * DAYS_PER_YEAR;
-    s
+    h.state_at(&gj581d(), i)
 }
 
 /// VPLanet's step (its `fdGetTimeStep` and `AssignDt`) at pair `s` with rates `r`:
