@@ -316,13 +316,24 @@ pub type Result<T> = std::result::Result<T, Error>;
 /// reads back to the same `f64`, with an exponent outside [1e-4, 1e15) (so `1e300` is not
 /// printed as 301 digits), and `0` for negative zero.
 pub fn fmt_number(x: f64) -> String {
+    let mut s = String::with_capacity(24);
+    push_number(&mut s, x);
+    s
+}
+
+/// Appends [`fmt_number`]`(x)` to `out` (no allocation of its own: the CSV writers format
+/// millions of numbers into one line buffer).
+pub fn push_number(out: &mut String, x: f64) {
+    use std::fmt::Write;
     if x == 0.0 {
-        return "0".into();
+        out.push('0');
+        return;
     }
-    // Rust's Display for f64 is the shortest representation that round-trips.
-    if (1e-4..1e15).contains(&x.abs()) {
-        format!("{x}")
+    // Rust's Display for f64 is the shortest representation that round-trips. Writing
+    // into a String cannot fail.
+    let _ = if (1e-4..1e15).contains(&x.abs()) {
+        write!(out, "{x}")
     } else {
-        format!("{x:e}")
-    }
+        write!(out, "{x:e}")
+    };
 }

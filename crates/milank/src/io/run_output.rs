@@ -5,7 +5,6 @@ use std::path::Path;
 
 use serde_json::{json, Map, Value};
 
-use super::fmt_f64;
 use crate::constants::{ARCSEC_PER_RAD, DEG_PER_RAD};
 use crate::elements::wrap_pi;
 use crate::error::{Error, Result};
@@ -272,14 +271,14 @@ pub fn write_body_csv_extra(
             if k > 0 {
                 line.push(',');
             }
-            line.push_str(&fmt_f64(*x));
+            crate::error::push_number(&mut line, *x);
         }
         if !names.is_empty() {
             let row = extra.get(i);
             for k in 0..names.len() {
                 line.push(',');
                 if let Some(x) = row.and_then(|r| r.get(k)) {
-                    line.push_str(&fmt_f64(*x));
+                    crate::error::push_number(&mut line, *x);
                 }
             }
         }

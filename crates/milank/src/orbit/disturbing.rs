@@ -125,41 +125,102 @@ pub struct Hkpq {
     pub q: f64,
 }
 
+/// The arithmetic the gradient is written in: `f64` for one pair, [`PairLanes`] for
+/// [`LANES`] pairs at once. Each operation of a lane is the same IEEE operation as the scalar
+/// one (no fused multiply-add, no reassociation), so a pair's gradient has the same bits in
+/// either form.
+pub(crate) trait Arith:
+    Copy + std::ops::Add<Output = Self> + std::ops::Sub<Output = Self> + std::ops::Mul<Output = Self>
+{
+    /// The constant `x` in every lane.
+    fn splat(x: f64) -> Self;
+}
+
+impl Arith for f64 {
+    #[inline(always)]
+    fn splat(x: f64) -> Self {
+        x
+    }
+}
+
+/// Pairs evaluated at once by [`rd_gradient_lanes`]: eight, one AVX-512 register of f64.
+pub(crate) const LANES: usize = 8;
+
+/// One value per pair of a block of [`LANES`] pairs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[repr(C, align(64))]
+pub(crate) struct PairLanes(pub [f64; LANES]);
+
+macro_rules! lane_op {
+    ($tr:ident, $f:ident, $op:tt) => {
+        impl std::ops::$tr for PairLanes {
+            type Output = PairLanes;
+            #[inline(always)]
+            fn $f(self, o: PairLanes) -> PairLanes {
+                let mut r = [0.0; LANES];
+                for l in 0..LANES {
+                    r[l] = self.0[l] $op o.0[l];
+                }
+                PairLanes(r)
+            }
+        }
+    };
+}
+lane_op!(Add, add, +);
+lane_op!(Sub, sub, -);
+lane_op!(Mul, mul, *);
+
+impl Arith for PairLanes {
+    #[inline(always)]
+    fn splat(x: f64) -> Self {
+        PairLanes([x; LANES])
+    }
+}
+
+impl Hkpq {
+    /// `[h, k, p, q]`.
+    #[inline(always)]
+    pub fn to_array(self) -> [f64; 4] {
+        [self.h, self.k, self.p, self.q]
+    }
+}
+
 /// Shared products of the two bodies' elements (see the module docs).
-struct Products {
+struct Products<T> {
     /// e^2, e'^2, s^2, s'^2
-    e1: f64,
-    e2: f64,
-    s1: f64,
-    s2: f64,
+    e1: T,
+    e2: T,
+    s1: T,
+    s2: T,
     /// hh' + kk' = e e' cos(varpi - varpi'); pp' + qq' = s s' cos(Omega - Omega')
-    ce: f64,
-    cs: f64,
+    ce: T,
+    cs: T,
     /// z^2 = u + i v, Z^2 = uu + i vv (z = k + i h)
-    u: f64,
-    v: f64,
-    uu: f64,
-    vv: f64,
+    u: T,
+    v: T,
+    uu: T,
+    vv: T,
     /// w^2 = x + i y (w = q + i p): x = q^2 - p^2, y = 2 p q; xx + i yy = W^2
-    x: f64,
-    y: f64,
-    xx: f64,
-    yy: f64,
+    x: T,
+    y: T,
+    xx: T,
+    yy: T,
     /// z Z = m1 + i m2
-    m1: f64,
-    m2: f64,
+    m1: T,
+    m2: T,
     /// w W = n1 + i n2
-    n1: f64,
-    n2: f64,
+    n1: T,
+    n2: T,
     /// Im(z conj(Z)) = h k' - k h'; Im(conj(w) W) = q p' - p q'
-    g: f64,
-    t: f64,
+    g: T,
+    t: T,
 }
 
 #[inline(always)]
-fn products(a: Hkpq, b: Hkpq) -> Products {
-    let (h, k, p, q) = (a.h, a.k, a.p, a.q);
-    let (hp, kp, pp, qp) = (b.h, b.k, b.p, b.q);
+fn products<T: Arith>(a: [T; 4], b: [T; 4]) -> Products<T> {
+    let [h, k, p, q] = a;
+    let [hp, kp, pp, qp] = b;
+    let two = T::splat(2.0);
     Products {
         e1: h * h + k * k,
         e2: hp * hp + kp * kp,
@@ -168,13 +229,13 @@ fn products(a: Hkpq, b: Hkpq) -> Products {
         ce: h * hp + k * kp,
         cs: p * pp + q * qp,
         u: k * k - h * h,
-        v: 2.0 * h * k,
+        v: two * h * k,
         uu: kp * kp - hp * hp,
-        vv: 2.0 * hp * kp,
+        vv: two * hp * kp,
         x: q * q - p * p,
-        y: 2.0 * p * q,
+        y: two * p * q,
         xx: qp * qp - pp * pp,
-        yy: 2.0 * pp * qp,
+        yy: two * pp * qp,
         m1: k * kp - h * hp,
         m2: h * kp + k * hp,
         n1: q * qp - p * pp,
@@ -191,7 +252,7 @@ fn products(a: Hkpq, b: Hkpq) -> Products {
 /// on the outer body.
 pub fn rd(f: &SemiMajorAxisFunctions, inner: Hkpq, outer: Hkpq) -> f64 {
     let f = &f.f;
-    let c = products(inner, outer);
+    let c = products(inner.to_array(), outer.to_array());
     let esum = c.e1 + c.e2;
     let ssum = c.s1 + c.s2;
     let xs = c.x + c.xx;
@@ -228,12 +289,32 @@ pub fn rd(f: &SemiMajorAxisFunctions, inner: Hkpq, outer: Hkpq) -> f64 {
 ///
 /// Chain rule through the shared products of the module docs: first the partials of R_D
 /// with respect to those products, then their (linear) partials in h, k, p, q. No
-/// allocation; about 150 flops.
+/// allocation; about 150 flops. [`rd_gradient_lanes`] evaluates the same operations for
+/// [`LANES`] pairs at once, with the same bits per pair.
 #[inline]
 pub fn rd_gradient(f: &SemiMajorAxisFunctions, inner: Hkpq, outer: Hkpq) -> ([f64; 4], [f64; 4]) {
-    let f = &f.f;
-    let (h, k, p, q) = (inner.h, inner.k, inner.p, inner.q);
-    let (hp, kp, pp, qp) = (outer.h, outer.k, outer.p, outer.q);
+    gradient(&f.f, inner.to_array(), outer.to_array())
+}
+
+/// [`rd_gradient`] of [`LANES`] pairs at once: `f[m]` holds f_m of each pair, `inner` and
+/// `outer` the elements `[h, k, p, q]` of each pair's bodies, lane by lane. Written for the
+/// compiler to keep each value of the eight pairs in one vector register; a lane left unused
+/// should hold zeros (its gradient is then zero).
+#[inline(always)]
+pub(crate) fn rd_gradient_lanes(
+    f: &[PairLanes; 27],
+    inner: [PairLanes; 4],
+    outer: [PairLanes; 4],
+) -> ([PairLanes; 4], [PairLanes; 4]) {
+    gradient(f, inner, outer)
+}
+
+/// The gradient in either arithmetic ([`Arith`]).
+#[inline(always)]
+fn gradient<T: Arith>(f: &[T; 27], inner: [T; 4], outer: [T; 4]) -> ([T; 4], [T; 4]) {
+    let [h, k, p, q] = inner;
+    let [hp, kp, pp, qp] = outer;
+    let two = T::splat(2.0);
     let c = products(inner, outer);
     let esum = c.e1 + c.e2;
     let ssum = c.s1 + c.s2;
@@ -244,11 +325,11 @@ pub fn rd_gradient(f: &SemiMajorAxisFunctions, inner: Hkpq, outer: Hkpq) -> ([f6
 
     // Partials of R_D with respect to the products.
     let common_e = f[2] + ssum * f[7] + c.cs * f[15];
-    let r_e1 = common_e + 2.0 * c.e1 * f[4] + c.e2 * f[5] + c.ce * f[11];
-    let r_e2 = common_e + c.e1 * f[5] + 2.0 * c.e2 * f[6] + c.ce * f[12];
+    let r_e1 = common_e + two * c.e1 * f[4] + c.e2 * f[5] + c.ce * f[11];
+    let r_e2 = common_e + c.e1 * f[5] + two * c.e2 * f[6] + c.ce * f[12];
     let common_s = f[3] + esum * f[7] + c.ce * f[13] + c.cs * f[16];
-    let r_s1 = common_s + 2.0 * c.s1 * f[8] + c.s2 * f[9];
-    let r_s2 = common_s + 2.0 * c.s2 * f[8] + c.s1 * f[9];
+    let r_s1 = common_s + two * c.s1 * f[8] + c.s2 * f[9];
+    let r_s2 = common_s + two * c.s2 * f[8] + c.s1 * f[9];
     let r_ce = f[10] + c.e1 * f[11] + c.e2 * f[12] + ssum * f[13] + c.cs * f2223;
     let r_cs = f[14] + esum * f[15] + ssum * f[16] + c.ce * f2223;
     let r_u = f[17] * c.uu + f[18] * xs + f[21] * c.n1;
@@ -269,13 +350,13 @@ pub fn rd_gradient(f: &SemiMajorAxisFunctions, inner: Hkpq, outer: Hkpq) -> ([f6
     let r_t = f23m22 * c.g;
 
     // Chain rule (the products are quadratic forms in h, k, p, q).
-    let dh = 2.0 * h * (r_e1 - r_u) + 2.0 * k * r_v + hp * (r_ce - r_m1) + kp * (r_m2 + r_g);
-    let dk = 2.0 * k * (r_e1 + r_u) + 2.0 * h * r_v + kp * (r_ce + r_m1) + hp * (r_m2 - r_g);
-    let dp = 2.0 * p * (r_s1 - r_x) + 2.0 * q * r_y + pp * (r_cs - r_n1) + qp * (r_n2 - r_t);
-    let dq = 2.0 * q * (r_s1 + r_x) + 2.0 * p * r_y + qp * (r_cs + r_n1) + pp * (r_n2 + r_t);
-    let dhp = 2.0 * hp * (r_e2 - r_uu) + 2.0 * kp * r_vv + h * (r_ce - r_m1) + k * (r_m2 - r_g);
-    let dkp = 2.0 * kp * (r_e2 + r_uu) + 2.0 * hp * r_vv + k * (r_ce + r_m1) + h * (r_m2 + r_g);
-    let dpp = 2.0 * pp * (r_s2 - r_xx) + 2.0 * qp * r_yy + p * (r_cs - r_n1) + q * (r_n2 + r_t);
-    let dqp = 2.0 * qp * (r_s2 + r_xx) + 2.0 * pp * r_yy + q * (r_cs + r_n1) + p * (r_n2 - r_t);
+    let dh = two * h * (r_e1 - r_u) + two * k * r_v + hp * (r_ce - r_m1) + kp * (r_m2 + r_g);
+    let dk = two * k * (r_e1 + r_u) + two * h * r_v + kp * (r_ce + r_m1) + hp * (r_m2 - r_g);
+    let dp = two * p * (r_s1 - r_x) + two * q * r_y + pp * (r_cs - r_n1) + qp * (r_n2 - r_t);
+    let dq = two * q * (r_s1 + r_x) + two * p * r_y + qp * (r_cs + r_n1) + pp * (r_n2 + r_t);
+    let dhp = two * hp * (r_e2 - r_uu) + two * kp * r_vv + h * (r_ce - r_m1) + k * (r_m2 - r_g);
+    let dkp = two * kp * (r_e2 + r_uu) + two * hp * r_vv + k * (r_ce + r_m1) + h * (r_m2 + r_g);
+    let dpp = two * pp * (r_s2 - r_xx) + two * qp * r_yy + p * (r_cs - r_n1) + q * (r_n2 + r_t);
+    let dqp = two * qp * (r_s2 + r_xx) + two * pp * r_yy + q * (r_cs + r_n1) + p * (r_n2 - r_t);
     ([dh, dk, dp, dq], [dhp, dkp, dpp, dqp])
 }

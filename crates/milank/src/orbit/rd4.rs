@@ -15,6 +15,14 @@
 //! (95 000 vs 735 000 per Myr), 3x fewer right-hand sides, and is 27x more accurate
 //! (`examples/bench_secular.rs`).
 //!
+//! Right-hand side: the pairs' gradients are evaluated eight at a time (`PairBlock`: the
+//! f1..f26 and the elements of eight pairs lane by lane, one AVX-512 register of `f64`),
+//! compiled for AVX-512F, AVX2 or the baseline and chosen at run time; each lane performs
+//! the scalar gradient's operations in the same order, and the pairs are added to the
+//! bodies in the scalar order, so every version gives the same bits (test
+//! `blocked_pairs_equal_the_pair_by_pair_sum_in_every_kernel`). On Kepler-62 A (10 pairs)
+//! this made a 1-Myr `milank run` 1.8x cheaper (0.61 -> 0.34 CPU-s, `docs/performance.md`).
+//!
 //! Validity: 4th order in e and sin(i/2) (truncation error O(e^6)); use for e <~ 0.3 and
 //! mutual inclinations <~ 20-30 deg, away from mean-motion resonances. [`crate::system::secular_validity_warnings`]
 //! says when a case leaves this range.
@@ -25,7 +33,9 @@
 
 use std::collections::VecDeque;
 
-use super::disturbing::{rd_gradient, Hkpq, SemiMajorAxisFunctions};
+use super::disturbing::{
+    rd_gradient, rd_gradient_lanes, Hkpq, PairLanes, SemiMajorAxisFunctions, LANES,
+};
 use super::history::{OrbitHistory, OrbitSample};
 use super::ll2::{gr_apsidal_rate_rad_yr, mean_motion_rad_yr};
 use crate::constants::G_AU3_MSUN_YR2;
@@ -57,8 +67,73 @@ pub struct Rd4Model {
     /// n^3 a^2 / c^2 factor (times 3) of the GR term per body (0 without GR), rad/yr.
     gr_coeff: Vec<f64>,
     pairs: Vec<Pair>,
+    /// The pairs in blocks of [`LANES`], in the order of `pairs`.
+    blocks: Vec<PairBlock>,
+    /// Which compiled version of [`Rd4Model::derivatives`] runs.
+    kernels: Kernels,
     /// Right-hand-side evaluations so far.
     pub n_rhs: u64,
+}
+
+/// Up to [`LANES`] pairs whose gradients are evaluated together: each pair's f1..f26 lane
+/// by lane, the body index of its inner and outer body. Unused lanes have zero f, and
+/// their elements are read as zeros, so their gradient is zero and is never added.
+#[derive(Debug, Clone)]
+struct PairBlock {
+    f: [PairLanes; 27],
+    inner: [usize; LANES],
+    outer: [usize; LANES],
+    /// Lanes in use (1..=LANES).
+    len: usize,
+}
+
+impl PairBlock {
+    fn blocks_of(pairs: &[Pair]) -> Vec<PairBlock> {
+        pairs
+            .chunks(LANES)
+            .map(|chunk| {
+                let mut b = PairBlock {
+                    f: [PairLanes([0.0; LANES]); 27],
+                    inner: [0; LANES],
+                    outer: [0; LANES],
+                    len: chunk.len(),
+                };
+                for (l, pr) in chunk.iter().enumerate() {
+                    for m in 0..27 {
+                        b.f[m].0[l] = pr.f.f[m];
+                    }
+                    b.inner[l] = pr.inner;
+                    b.outer[l] = pr.outer;
+                }
+                b
+            })
+            .collect()
+    }
+}
+
+/// The instruction set [`Rd4Model::derivatives`] is compiled for, chosen once per model from
+/// the CPU (run time). Every version performs the same IEEE operations in the same order, so
+/// the results have the same bits on every machine; only the speed differs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Kernels {
+    Avx512,
+    Avx2,
+    Baseline,
+}
+
+impl Kernels {
+    fn for_cpu() -> Kernels {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::is_x86_feature_detected!("avx512f") {
+                return Kernels::Avx512;
+            }
+            if std::is_x86_feature_detected!("avx2") {
+                return Kernels::Avx2;
+            }
+        }
+        Kernels::Baseline
+    }
 }
 
 impl Rd4Model {
@@ -95,7 +170,9 @@ impl Rd4Model {
             a_au: a_au.to_vec(),
             na2,
             gr_coeff,
+            blocks: PairBlock::blocks_of(&pairs),
             pairs,
+            kernels: Kernels::for_cpu(),
             n_rhs: 0,
         }
     }
@@ -119,29 +196,65 @@ impl Rd4Model {
     }
 
     /// The right-hand side d(h,k,p,q)/dt, 1/yr, for the state `y` (4 per body).
+    ///
+    /// The pairs' gradients are evaluated [`LANES`] at a time ([`rd_gradient_lanes`]) and
+    /// added to each body in the order of the pairs, so the result has the bits of the
+    /// pair-by-pair sum of [`rd_gradient`] ([`Rd4Model::body_derivatives`]).
     pub fn derivatives(&self, y: &[f64], dy: &mut [f64]) {
+        assert!(
+            y.len() >= 4 * self.n && dy.len() >= 4 * self.n,
+            "RD4 state of {} bodies",
+            self.n
+        );
+        match self.kernels {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `Kernels::for_cpu` chose this version after detecting AVX-512F.
+            Kernels::Avx512 => unsafe { self.derivatives_avx512(y, dy) },
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `Kernels::for_cpu` chose this version after detecting AVX2.
+            Kernels::Avx2 => unsafe { self.derivatives_avx2(y, dy) },
+            _ => self.derivatives_body(y, dy),
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn derivatives_avx512(&self, y: &[f64], dy: &mut [f64]) {
+        self.derivatives_body(y, dy)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn derivatives_avx2(&self, y: &[f64], dy: &mut [f64]) {
+        self.derivatives_body(y, dy)
+    }
+
+    #[inline(always)]
+    fn derivatives_body(&self, y: &[f64], dy: &mut [f64]) {
         let n = self.n;
         // Accumulate dR/d(h,k,p,q) per body in dy first.
         let grad = dy;
         grad[..4 * n].iter_mut().for_each(|g| *g = 0.0);
-        for pr in &self.pairs {
-            let (i, o) = (pr.inner, pr.outer);
-            let si = Hkpq {
-                h: y[4 * i],
-                k: y[4 * i + 1],
-                p: y[4 * i + 2],
-                q: y[4 * i + 3],
+        for (b, block) in self.blocks.iter().enumerate() {
+            let gather = |bodies: &[usize; LANES]| {
+                let mut el = [PairLanes([0.0; LANES]); 4];
+                for l in 0..block.len {
+                    for c in 0..4 {
+                        el[c].0[l] = y[4 * bodies[l] + c];
+                    }
+                }
+                el
             };
-            let so = Hkpq {
-                h: y[4 * o],
-                k: y[4 * o + 1],
-                p: y[4 * o + 2],
-                q: y[4 * o + 3],
-            };
-            let (gi, go) = rd_gradient(&pr.f, si, so);
-            for c in 0..4 {
-                grad[4 * i + c] += pr.c_inner * gi[c];
-                grad[4 * o + c] += pr.c_outer * go[c];
+            let (gi, go) = rd_gradient_lanes(&block.f, gather(&block.inner), gather(&block.outer));
+            for (l, pr) in self.pairs[b * LANES..b * LANES + block.len]
+                .iter()
+                .enumerate()
+            {
+                let (i, o) = (pr.inner, pr.outer);
+                for c in 0..4 {
+                    grad[4 * i + c] += pr.c_inner * gi[c].0[l];
+                    grad[4 * o + c] += pr.c_outer * go[c].0[l];
+                }
             }
         }
         // Lagrange's equations (seed paper Eqs. 5-8) + GR (Eqs. 9-10).
@@ -466,6 +579,52 @@ mod tests {
         model.derivatives(&y, &mut dy);
         for j in 0..5 {
             assert_eq!(model.body_derivatives(&y, j), dy[4 * j..4 * j + 4]);
+        }
+    }
+
+    /// Every compiled version of the blocked right-hand side this CPU can run gives, bit for
+    /// bit, the pair-by-pair scalar sum ([`Rd4Model::body_derivatives`], one `rd_gradient`
+    /// per pair): 2 to 9 bodies (1 to 36 pairs: one partial block, full blocks and a partial
+    /// last block), seeded states with e and sin(i/2) up to 0.3.
+    #[test]
+    fn blocked_pairs_equal_the_pair_by_pair_sum_in_every_kernel() {
+        let mut seed = 0x5eed_u64;
+        let mut draw = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.6
+        };
+        let mut kernels = vec![Kernels::Baseline];
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::is_x86_feature_detected!("avx2") {
+                kernels.push(Kernels::Avx2);
+            }
+            if std::is_x86_feature_detected!("avx512f") {
+                kernels.push(Kernels::Avx512);
+            }
+        }
+        for n in 2..=9 {
+            let m: Vec<f64> = (0..n).map(|j| 1e-6 * (1.0 + j as f64)).collect();
+            let a: Vec<f64> = (0..n).map(|j| 0.1 * 1.6f64.powi(j as i32)).collect();
+            let gr: Vec<bool> = (0..n).map(|j| j == 0).collect();
+            let mut model = Rd4Model::new(1.0, &m, &a, &gr);
+            for _ in 0..20 {
+                let y: Vec<f64> = (0..4 * n).map(|_| draw()).collect();
+                for &k in &kernels {
+                    model.kernels = k;
+                    let mut dy = vec![0.0; 4 * n];
+                    model.derivatives(&y, &mut dy);
+                    for j in 0..n {
+                        assert_eq!(
+                            model.body_derivatives(&y, j),
+                            dy[4 * j..4 * j + 4],
+                            "{k:?}, {n} bodies, body {j}"
+                        );
+                    }
+                }
+            }
         }
     }
 
