@@ -385,15 +385,21 @@ fn report_files_headers_and_figures() {
             let count = texts.iter().filter(|t| **t == label).count();
             assert_eq!(count, 1, "{file}: legend {label} x{count}");
         }
-        // Solid curves are one polyline each in the model's colour, plus the legend sample:
-        // N-body black, RD4 blue, one per panel (axes and grid are grey).
+        // Solid curves are one polyline (or one band, for a curve that zig-zags through its
+        // pixel columns) each in the model's colour, plus the legend sample: N-body black,
+        // RD4 blue, one per panel (axes and grid are grey).
         let panels = n / 3;
         for color in ["#000000", "#1F5AC8"] {
-            let c = svg
-                .split("<polyline")
-                .skip(1)
-                .filter(|p| p.contains(&format!("stroke=\"{color}\"")))
-                .count();
+            let stroked = |tag: &str| {
+                svg.split(tag)
+                    .skip(1)
+                    .filter(|p| {
+                        let element = p.split('>').next().unwrap_or("");
+                        element.contains(&format!("stroke=\"{color}\""))
+                    })
+                    .count()
+            };
+            let c = stroked("<polyline") + stroked("<path d=\"M");
             assert_eq!(c, panels + 1, "{file}: {color} polylines");
         }
         // The dashed LL2 curve: many short polylines in orange.

@@ -384,7 +384,8 @@ fn a_20000_row_figure_is_fast() {
         let t = std::time::Instant::now();
         let fig = render_both("timing", &panels, 1000, 300).unwrap();
         best = best.min(t.elapsed().as_secs_f64());
-        assert!(fig.png.len() > 1000 && fig.svg.contains("<polyline"));
+        // The curve zig-zags in every column: drawn as the band it fills.
+        assert!(fig.png.len() > 1000 && fig.svg.contains("<path d=\"M"));
     }
     eprintln!("20000-row, 3-panel figure: {best:.3} s (min of 3)");
     assert!(best < 0.5, "{best} s");

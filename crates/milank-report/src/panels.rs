@@ -14,8 +14,8 @@
 
 use super::font::{line_height_px, text_width_px, ASCENT};
 use super::plot::{
-    choose_ticks, draw_axes, draw_legend, draw_title, left_margin, legend_height, padded,
-    pixel_runs, range_of, widest_label, Frame, LegendEntry, Rendered, BOTTOM_MARGIN,
+    choose_ticks, draw_axes, draw_curve, draw_legend, draw_title, left_margin, legend_height,
+    padded, pixel_runs, range_of, widest_label, Frame, LegendEntry, Rendered, BOTTOM_MARGIN,
 };
 use super::svg::{Anchor, Rgb, Stroke, Svg, WHITE};
 use milank::error::Result;
@@ -213,7 +213,7 @@ pub fn render(title: &str, panels: &[Panel], width: u32, panel_height: u32) -> R
                 .collect();
             let runs = pixel_runs(&inside, f);
             let joined: Vec<(f64, f64)> = runs.into_iter().flatten().collect();
-            svg.polyline(&joined, &style(c.model));
+            draw_curve(&mut svg, &joined, &style(c.model));
         }
         draw_vline_labels(&mut svg, f, panel);
     }

@@ -15,6 +15,8 @@
 //!
 //! Long series are thinned for drawing by [`decimate_columns`]: per pixel column the first,
 //! lowest, highest and last points are kept, so extremes stay visible.
+//! A solid curve that zig-zags through most of its columns is drawn as the band it fills
+//! ([`draw_curve`]), which the PNG renderer fills several times faster than the zig-zags.
 //!
 //! ```
 //! use milank_report::plot::{GridAxis, Heatmap, LineStyle, Overlay, Scale};
@@ -611,6 +613,77 @@ pub fn decimate_columns(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
     out
 }
 
+/// Draws a thinned run of pixel points ([`decimate_columns`]) with the stroke `s`.
+///
+/// A solid curve that zig-zags within most of its pixel columns (a series with many
+/// oscillations per column, such as 10^4 samples of a secular eccentricity over 10^3
+/// columns) is drawn as the band it fills on the page: the lowest and highest point of each
+/// column joined left to right and back, filled and outlined at the stroke's width
+/// ([`Svg::band`]). The picture is that of the polyline (each column's vertical extent and
+/// the joins between columns lie inside the band; where the extent is below a pixel the
+/// outline draws the line), but its outline has no vertical zig-zags, which the PNG
+/// renderer would otherwise turn into thousands of round joins and long edges (the
+/// stroked zig-zags were ~2/3 of the figures' CPU time). Dashed curves and curves smooth at
+/// the pixel scale stay polylines.
+pub(crate) fn draw_curve(svg: &mut Svg, run: &[(f64, f64)], s: &Stroke) {
+    if s.dash.is_none() {
+        if let Some((upper, lower)) = column_band(run) {
+            svg.band(&upper, &lower, s);
+            return;
+        }
+    }
+    svg.polyline(run, s);
+}
+
+/// A pixel column zig-zags when a point inside it lies this many px beyond both of the
+/// column's end points (three widths of the runs' 2-px strokes: below it the band's flat
+/// column tops would show as a thicker, stepped line).
+const ZIGZAG_EXTENT_PX: f64 = 6.0;
+/// The band is drawn when at least this fraction of the columns zig-zag ...
+const BAND_MIN_ZIGZAG_FRACTION: f64 = 0.5;
+/// ... and the run spans at least this many columns.
+const BAND_MIN_COLUMNS: usize = 20;
+
+/// Points in pixels, in drawing order.
+type Polyline = Vec<(f64, f64)>;
+
+/// The upper (smallest pixel y) and lower edges of the band `run` fills, when enough columns
+/// zig-zag for a band ([`draw_curve`]): each column's extent held flat from its first
+/// point's x to its last point's x, so a spike stays as narrow as the column it is in.
+fn column_band(run: &[(f64, f64)]) -> Option<(Polyline, Polyline)> {
+    let (mut upper, mut lower) = (Vec::new(), Vec::new());
+    let (mut columns, mut zigzag) = (0usize, 0usize);
+    let mut i = 0;
+    while i < run.len() {
+        let col = run[i].0.floor();
+        let (mut top, mut bottom) = (run[i].1, run[i].1);
+        let mut j = i;
+        while j < run.len() && run[j].0.floor() == col {
+            top = top.min(run[j].1);
+            bottom = bottom.max(run[j].1);
+            j += 1;
+        }
+        let (x0, x1) = (run[i].0, run[j - 1].0);
+        // A zig-zag: an extreme inside the column beyond both of its end points (a smooth
+        // curve, however steep, has its extremes at the ends except at a turning point).
+        let (ends_top, ends_bottom) = (run[i].1.min(run[j - 1].1), run[i].1.max(run[j - 1].1));
+        if ends_top - top > ZIGZAG_EXTENT_PX || bottom - ends_bottom > ZIGZAG_EXTENT_PX {
+            zigzag += 1;
+        }
+        upper.push((x0, top));
+        lower.push((x0, bottom));
+        if x1 > x0 {
+            upper.push((x1, top));
+            lower.push((x1, bottom));
+        }
+        columns += 1;
+        i = j;
+    }
+    let dense =
+        columns >= BAND_MIN_COLUMNS && zigzag as f64 >= BAND_MIN_ZIGZAG_FRACTION * columns as f64;
+    dense.then_some((upper, lower))
+}
+
 /// The pieces of a curve between non-finite points (or points a log axis cannot show),
 /// mapped to pixels and thinned.
 pub(crate) fn pixel_runs(points: &[(f64, f64)], f: &Frame) -> Vec<Vec<(f64, f64)>> {
@@ -812,7 +885,7 @@ impl Heatmap {
         open_clip(&mut svg, &frame, "plot");
         for (i, o) in self.overlays.iter().enumerate() {
             for run in pixel_runs(&o.points, &frame) {
-                svg.polyline(&run, &overlay_stroke(o, i));
+                draw_curve(&mut svg, &run, &overlay_stroke(o, i));
             }
         }
         svg.close_group();
@@ -1116,7 +1189,7 @@ impl LinePlot {
             let st = self.stroke(i);
             if s.style != LineStyle::None {
                 for run in pixel_runs(&s.points, &frame) {
-                    svg.polyline(&run, &st);
+                    draw_curve(&mut svg, &run, &st);
                 }
             }
             if s.markers && s.points.len() <= 2000 {
@@ -1135,5 +1208,73 @@ impl LinePlot {
     /// The SVG and its PNG.
     pub fn render(&self) -> Result<Rendered> {
         Rendered::of_svg(self.svg()?)
+    }
+}
+
+#[cfg(test)]
+mod band_tests {
+    use super::*;
+
+    /// A curve with `per_col` samples per pixel column over 800 columns.
+    fn curve(per_col: usize, y: impl Fn(f64) -> f64) -> Vec<(f64, f64)> {
+        let n = 800 * per_col;
+        (0..n)
+            .map(|i| {
+                let x = 10.0 + i as f64 / per_col as f64;
+                (x, y(x))
+            })
+            .collect()
+    }
+
+    /// A smooth curve stays a polyline however steep it is (300 px per 10 columns): its
+    /// extremes within a column are its end points, except at a turning point.
+    #[test]
+    fn smooth_steep_curves_are_not_bands() {
+        let run = decimate_columns(&curve(20, |x| 300.0 + 300.0 * (x / 10.0).sin()));
+        assert!(column_band(&run).is_none());
+    }
+
+    /// A dense oscillation (~3 cycles per column, 200 px) is a band; every point of the run
+    /// lies inside its column's extent, and the band spans the run's first to last x.
+    #[test]
+    fn dense_oscillations_are_bands_that_hold_every_point() {
+        let pts = curve(30, |x| {
+            300.0 + 100.0 * (x * 20.0).sin() + 50.0 * (x / 40.0).sin()
+        });
+        let run = decimate_columns(&pts);
+        let (upper, lower) = column_band(&run).expect("a band");
+        assert_eq!(upper.len(), lower.len());
+        assert_eq!(upper.first().unwrap().0, run.first().unwrap().0);
+        assert_eq!(upper.last().unwrap().0, run.last().unwrap().0);
+        for &(x, y) in &pts {
+            // The band's flat top and bottom of the column holding x.
+            let col = x.floor();
+            let top = upper.iter().find(|p| p.0.floor() == col).unwrap().1;
+            let bottom = lower.iter().find(|p| p.0.floor() == col).unwrap().1;
+            assert!(
+                top <= y && y <= bottom,
+                "({x}, {y}) outside [{top}, {bottom}]"
+            );
+        }
+        // Drawn as a filled path when solid, as a polyline when dashed.
+        let solid = Stroke {
+            color: BLACK,
+            width: 2.0,
+            dash: None,
+        };
+        let mut svg = Svg::new(900.0, 600.0);
+        draw_curve(&mut svg, &run, &solid);
+        let text = svg.finish();
+        assert!(text.contains("<path d=\"M") && !text.contains("<polyline"));
+        let mut svg = Svg::new(900.0, 600.0);
+        draw_curve(
+            &mut svg,
+            &run,
+            &Stroke {
+                dash: Some((10.0, 6.0)),
+                ..solid
+            },
+        );
+        assert!(svg.finish().contains("<polyline"));
     }
 }

@@ -149,6 +149,31 @@ impl Svg {
         let _ = writeln!(self.buf, "\" {}/>", stroke_attrs(s));
     }
 
+    /// A filled band: the region between `upper` (left to right) and `lower` (the same
+    /// columns), filled and outlined with the stroke's colour and width, so that where the
+    /// two meet it draws as a line of that width ([`crate::plot::draw_curve`]).
+    pub fn band(&mut self, upper: &[(f64, f64)], lower: &[(f64, f64)], s: &Stroke) {
+        if upper.is_empty() || lower.is_empty() {
+            return;
+        }
+        self.buf.push_str("<path d=\"M");
+        for (i, p) in upper.iter().chain(lower.iter().rev()).enumerate() {
+            let _ = write!(
+                self.buf,
+                "{}{:.2},{:.2}",
+                if i == 0 { "" } else { " " },
+                p.0,
+                p.1
+            );
+        }
+        let hex = s.color.hex();
+        let _ = writeln!(
+            self.buf,
+            "Z\" fill=\"{hex}\" stroke=\"{hex}\" stroke-width=\"{:.2}\" stroke-linejoin=\"round\"/>",
+            s.width
+        );
+    }
+
     /// A filled circle.
     pub fn circle(&mut self, c: (f64, f64), r: f64, fill: Rgb) {
         let _ = writeln!(
