@@ -12,7 +12,8 @@ use std::fmt;
 #[non_exhaustive]
 pub enum Warning {
     /// The apocentre of a body lies beyond the pericentre of the next one out: the secular
-    /// expansion in e converges slowly (both secular models).
+    /// expansion in e converges slowly (both secular models), and the orbits can meet (an
+    /// N-body run's close-encounter check may stop it). Printed for every model.
     SlowSecularConvergence {
         /// The inner body.
         inner: String,
@@ -132,8 +133,9 @@ impl fmt::Display for Warning {
             } => write!(
                 f,
                 "the apocentre of \"{inner}\" ({apocentre_au:.5} au) lies beyond the pericentre \
-                 of \"{outer}\" ({pericentre_au:.5} au): the secular expansion in e converges \
-                 slowly here"
+                 of \"{outer}\" ({pericentre_au:.5} au): the secular models' expansion in e \
+                 converges slowly here, and the orbits can meet (an N-body run may stop at a \
+                 close encounter)"
             ),
             Warning::NearMeanMotionResonance {
                 inner,
