@@ -270,14 +270,18 @@ fn cassini_window(v: &[Vec<f64>], t0: f64, t1: f64) -> (f64, f64) {
 /// never locked there (its final log, rerun 2026-12-24: `LockTime` -1, `EqRotPer` 1.394686e6 s
 /// = 16.14 d, the discrete CPL equilibrium n, 50% away, beyond dMaxLockDiff 0.1).
 ///
-/// milank (k2 scaled as above, VPLanet's tidal rates) agrees up to there: no capture up to
-/// 436 kyr (`cassini_capture.state` null, not librating at the end, as VPLanet's
-/// `CassiniOne` up to 430 kyr: 0.925 in 400-450 kyr), and its period reaches the same 2 Omega
-/// = 3n (10.829 d at 436 kyr, 1.0063 x P_orb / 1.5). There its integrator stops (t = 4.37e5
-/// yr: the rate points into the jump from both sides, the error `spin::tidal` reports and
-/// tests/spin_tides.rs tests at 2n): milank does not reach VPLanet's capture, which happens
-/// while VPLanet's spin is held at the jump. Not a difference of physics between the two
-/// CPL models but of how each integrator treats the discontinuity (CTL has none).
+/// milank (k2 scaled as above, VPLanet's tidal rates) over the same 1 Myr: its period reaches
+/// the same 2 Omega = 3n at 436.8 kyr, where the rate points towards the jump from both sides;
+/// `spin::tidal` holds it there (Filippov's sliding solution, the limit VPLanet's chattering
+/// RK4 approximates: `tests/spin_tides.rs` checks it against fixed-step RK4 chattering) and
+/// releases it when a side stops pointing in (128 holds, 109 kyr held in all, as e varies).
+/// Measured: captured into state 2 at 450 kyr (`cassini_capture`, 50-kyr windows; VPLanet's
+/// `CassiniOne` damps from ~400 kyr), obliquity 58.32-60.03 deg over 850 kyr - 1 Myr (VPLanet
+/// 58.8-59.7: centres 59.17 and 59.25), period 10.7615-10.8104 d from 550 kyr (VPLanet
+/// 10.7615-10.8166; the held value P_orb / 1.5 itself). Bounds: the centre within 0.5 deg and
+/// the range within 1 deg of VPLanet's (the RD4 f4 defect moves the orbit, and so the
+/// libration, by tenths of a degree: `cassini_states_spin_matches_vplanet`); the period
+/// within VPLanet's range widened by 0.1%.
 #[test]
 fn cassini_state_capture_against_vplanet() {
     let v = vplanet();
@@ -308,24 +312,34 @@ fn cassini_state_capture_against_vplanet() {
         "{lo}-{hi} vs {p_jump}"
     );
     let k2_eq = 0.3 * MOI / RG2;
-    let (rows, tides) = milank_run(4.36e5, k2_eq);
+    let (rows, tides) = milank_run(1e6, k2_eq);
     let cap = &tides["cassini_capture"];
+    assert!(cap["state"] == 2 && cap["librates_at_end"] == true, "{cap}");
+    let t_cap = cap["capture_time_yr"].as_f64().unwrap();
+    assert!((4e5..=8.5e5).contains(&t_cap), "captured at {t_cap} yr");
+    let holds = &tides["rate_jump_holds"];
+    let first = holds["first_start_yr"].as_f64().unwrap();
     assert!(
-        cap["state"].is_null() && cap["librates_at_end"] == false,
-        "{cap}"
+        holds["omega_over_n"] == serde_json::json!([1.5]) && (4.36e5..4.5e5).contains(&first),
+        "{holds}"
     );
-    let p_end = rows.last().unwrap()[1];
-    assert!((p_end / p_jump - 1.0).abs() < 0.01, "{p_end} vs {p_jump}");
-    let e = imported_case(1e6, k2_eq).run().unwrap_err().to_string();
-    assert!(e.contains("consecutive steps") && e.contains("ctl"), "{e}");
-    let t: f64 = e
-        .split("t = ")
-        .nth(1)
-        .unwrap()
-        .split(' ')
-        .next()
-        .unwrap()
-        .parse()
-        .unwrap();
-    assert!((4.36e5..4.5e5).contains(&t), "stopped at {t} yr");
+    let range = |rows: &[Vec<f64>], col: usize, t0: f64| {
+        let w: Vec<f64> = rows.iter().filter(|r| r[0] >= t0).map(|r| r[col]).collect();
+        let lo = w.iter().cloned().fold(f64::INFINITY, f64::min);
+        (lo, w.iter().cloned().fold(f64::NEG_INFINITY, f64::max))
+    };
+    let (vo_lo, vo_hi) = range(&v, 2, 8.5e5);
+    let (mo_lo, mo_hi) = range(&rows, 2, 8.5e5);
+    let centre = |lo: f64, hi: f64| 0.5 * (lo + hi);
+    assert!(
+        (centre(mo_lo, mo_hi) - centre(vo_lo, vo_hi)).abs() < 0.5
+            && (mo_lo - vo_lo).abs() < 1.0
+            && (mo_hi - vo_hi).abs() < 1.0,
+        "obliquity over 850 kyr - 1 Myr: milank {mo_lo}-{mo_hi}, VPLanet {vo_lo}-{vo_hi}"
+    );
+    let (mp_lo, mp_hi) = range(&rows, 1, 8.5e5);
+    assert!(
+        (mp_lo / p_jump - 1.0).abs() < 1e-4 && mp_hi < hi * 1.001,
+        "period {mp_lo}-{mp_hi} vs held {p_jump}, VPLanet up to {hi}"
+    );
 }

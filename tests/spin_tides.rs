@@ -179,14 +179,17 @@ fn strong_tides_end_in_the_predicted_cassini_state() {
     assert!(cap["librates_at_start"] == false, "{cap}");
 }
 
-/// A CPL spin-down that reaches high obliquity stalls at `Omega = 2n`, where the rate
+/// A CPL spin-down that reaches high obliquity meets `2 Omega = 3n` where the rate
 /// `dOmega/dt` jumps and points towards the jump from both sides (Heller et al. 2011's
-/// `Gamma_rot` has `2 sin^2(psi) (-2 eps_0 + eps_8 + eps_9)`: above 2n it is `4 + ...`,
-/// below `4 - 4 sin^2 psi + ...`, negative beyond psi ~ 70 deg at e ~ 0.1): the run ends
-/// with an error that says so rather than stepping forever (Kepler-62 f, Q scaled to
-/// 0.001, stalls at 5.1e5 yr in 0.4 s; measured).
+/// `Gamma_rot`: `4 - 68 e^2 - 4 sin^2 eps` below, `4 + 30 e^2 - 4 sin^2 eps` above, at small
+/// `e` and high obliquity): the rate is held there (Filippov's sliding solution, tested
+/// against chattering RK4 in `spin::tidal_tests`) until the obliquity has fallen enough that
+/// the side below no longer points in, then spins down on to synchronism and locks
+/// (Kepler-62 f, Q scaled to 0.001; measured: one hold at 1.5 n from 5.102e5 yr for 1.8 kyr,
+/// locked at 5.1e5-5.2e5 yr, 0.1 s). Before holds existed this run ended with an error at
+/// 5.1e5 yr.
 #[test]
-fn cpl_stall_at_a_rate_jump_is_an_error() {
+fn cpl_spin_down_is_held_at_a_rate_jump_then_locks() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("validation/tides/kepler62f_tides.toml");
     let text = std::fs::read_to_string(&path)
         .unwrap()
@@ -194,8 +197,23 @@ fn cpl_stall_at_a_rate_jump_is_an_error() {
         .replace("tidal_tau_s = 6.4e5", "tidal_q = 0.001")
         .replace("years = 7.0e6", "years = 7.0e5");
     let c = Case::from_str(&text, &path, &RunOverrides::default()).unwrap();
-    let e = c.run().unwrap_err().to_string();
-    assert!(e.contains("consecutive steps") && e.contains("ctl"), "{e}");
+    let res = c.run().unwrap();
+    let s = summary_json("f", &path, &res);
+    let t = &s["bodies"]["f"]["tides"];
+    let holds = &t["rate_jump_holds"];
+    assert!(
+        holds["count"] == 1
+            && holds["omega_over_n"] == serde_json::json!([1.5])
+            && holds["held_at_end"] == false,
+        "{holds}"
+    );
+    let start = holds["first_start_yr"].as_f64().unwrap();
+    let held = holds["held_yr"].as_f64().unwrap();
+    let lock = t["lock_time_yr"].as_f64().unwrap();
+    assert!(
+        (5.0e5..5.2e5).contains(&start) && held > 0.0 && lock >= start + held && lock < 6e5,
+        "held from {start} yr for {held} yr, locked at {lock} yr"
+    );
 }
 
 /// The commands that run spins without tides refuse a case with `[tides]` (exit 2, naming

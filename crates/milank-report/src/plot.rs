@@ -16,7 +16,7 @@
 //! Long series are thinned for drawing by [`decimate_columns`]: per pixel column the first,
 //! lowest, highest and last points are kept, so extremes stay visible.
 //! A solid curve that zig-zags through most of its columns is drawn as the band it fills
-//! ([`draw_curve`]), which the PNG renderer fills several times faster than the zig-zags.
+//! (`draw_curve`), which the PNG renderer fills several times faster than the zig-zags.
 //!
 //! ```
 //! use milank_report::plot::{GridAxis, Heatmap, LineStyle, Overlay, Scale};

@@ -151,7 +151,7 @@ impl Svg {
 
     /// A filled band: the region between `upper` (left to right) and `lower` (the same
     /// columns), filled and outlined with the stroke's colour and width, so that where the
-    /// two meet it draws as a line of that width ([`crate::plot::draw_curve`]).
+    /// two meet it draws as a line of that width (`plot::draw_curve`).
     pub fn band(&mut self, upper: &[(f64, f64)], lower: &[(f64, f64)], s: &Stroke) {
         if upper.is_empty() || lower.is_empty() {
             return;

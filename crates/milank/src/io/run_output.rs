@@ -319,6 +319,28 @@ fn tides_json(
         "orbit_change_da_over_a": t.orbit_change.0,
         "orbit_change_de": t.orbit_change.1,
         "cassini_capture": capture,
+        "rate_jump_holds": jump_holds_json(t),
+    })
+}
+
+/// The spin's holds at CPL rate jumps (`spin::JumpHold`): how many, the time held, the
+/// first start, and the jumps (`Omega / n`) held at, each once.
+fn jump_holds_json(t: &crate::spin::TidalSpinRun) -> Value {
+    let end = t.samples.last().map_or(0.0, |s| s.t_yr);
+    let held_yr: f64 = t
+        .jump_holds
+        .iter()
+        .map(|h| h.end_yr.unwrap_or(end) - h.start_yr)
+        .sum();
+    let mut ratios: Vec<f64> = t.jump_holds.iter().map(|h| h.ratio).collect();
+    ratios.sort_by(f64::total_cmp);
+    ratios.dedup();
+    json!({
+        "count": t.jump_holds.len(),
+        "held_yr": held_yr,
+        "first_start_yr": t.jump_holds.first().map(|h| h.start_yr),
+        "held_at_end": t.jump_holds.last().is_some_and(|h| h.end_yr.is_none()),
+        "omega_over_n": ratios,
     })
 }
 

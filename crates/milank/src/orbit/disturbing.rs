@@ -289,8 +289,8 @@ pub fn rd(f: &SemiMajorAxisFunctions, inner: Hkpq, outer: Hkpq) -> f64 {
 ///
 /// Chain rule through the shared products of the module docs: first the partials of R_D
 /// with respect to those products, then their (linear) partials in h, k, p, q. No
-/// allocation; about 150 flops. [`rd_gradient_lanes`] evaluates the same operations for
-/// [`LANES`] pairs at once, with the same bits per pair.
+/// allocation; about 150 flops. `rd_gradient_lanes` evaluates the same operations for
+/// eight pairs at once, with the same bits per pair.
 #[inline]
 pub fn rd_gradient(f: &SemiMajorAxisFunctions, inner: Hkpq, outer: Hkpq) -> ([f64; 4], [f64; 4]) {
     gradient(&f.f, inner.to_array(), outer.to_array())

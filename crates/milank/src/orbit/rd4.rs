@@ -197,7 +197,7 @@ impl Rd4Model {
 
     /// The right-hand side d(h,k,p,q)/dt, 1/yr, for the state `y` (4 per body).
     ///
-    /// The pairs' gradients are evaluated [`LANES`] at a time ([`rd_gradient_lanes`]) and
+    /// The pairs' gradients are evaluated eight at a time (`rd_gradient_lanes`) and
     /// added to each body in the order of the pairs, so the result has the bits of the
     /// pair-by-pair sum of [`rd_gradient`] ([`Rd4Model::body_derivatives`]).
     pub fn derivatives(&self, y: &[f64], dy: &mut [f64]) {

@@ -85,4 +85,4 @@ pub use equations::{
 };
 pub use lanes::{integrate_spin_lanes, spin_lanes_obliquity_range, LaneRun, SpinLane, LANE_METHOD};
 pub use solver::{integrate_spin, SpinSample, SPIN_METHOD};
-pub use tidal::{integrate_spin_tidal, SpinTide, TidalSpinRun, TidalStart};
+pub use tidal::{integrate_spin_tidal, JumpHold, SpinTide, TidalSpinRun, TidalStart, CPL_JUMPS};

@@ -51,6 +51,28 @@
 //! dense output of the step in which it happens, and the integration restarts there.
 //! [`SpinTide::force_eq_spin`] (EqTide's `bForceEqSpin`) locks from the start.
 //!
+//! # Held at a rate jump
+//!
+//! The CPL rates are piecewise constant in `Omega`: they jump where a tidal frequency
+//! changes sign, at `Omega = r n` for `r` in [`CPL_JUMPS`] ([`crate::tides::cpl::PhaseSigns`]).
+//! Where `dOmega/dt` points towards such a jump from both sides (below it `> 0`, above it `<
+//! 0`; CPL at high obliquity, for instance `2 Omega = 3n` with `Gamma_rot = 4 - 68 e^2 - 4
+//! sin^2 eps` below and `4 + 30 e^2 - 4 sin^2 eps` above), no solution leaves the jump and
+//! an integrator steps ever shorter across it; VPLanet's fixed-step RK4 chatters across it.
+//! milank follows the solution of such a discontinuous system in Filippov's sense
+//! (Filippov 1988, *Differential Equations with Discontinuous Righthand Sides*, Kluwer, Ch.
+//! 2): the rotation rate is held at `r n` (following `n` of the current orbit, as a locked
+//! rate follows its equilibrium) and every tidal rate is the convex combination `w f_above +
+//! (1 - w) f_below` of the two one-sided limits (evaluated at `(1 +- 1e-9) r n`) with the
+//! weight `w = f_below / (f_below - f_above)` of `dOmega/dt`, which makes `dOmega/dt = 0`:
+//! the limit of the chattering as its step goes to zero (`tidal_tests.rs`: fixed-step RK4
+//! converges to it at first order; at `Omega = n`, `e = 0` it is the locked planet's
+//! closed-form damping). The hold starts where `Omega - r n` changes sign within a step and
+//! both sides point in (located by bisection on the dense output), and ends, by bisection
+//! too, where a side stops pointing in; the run records each hold
+//! ([`TidalSpinRun::jump_holds`]). A lock (when `max_lock_diff` is set) takes precedence.
+//! The `Stall` guard still ends a run whose steps shrink without end for another reason.
+//!
 //! # Validity and what is not coupled
 //!
 //! That of DISTROT and of the tidal model (secular; CPL to second order in `e` and `sin
@@ -76,6 +98,49 @@ use std::f64::consts::TAU;
 /// Below this obliquity (rad) the tidal factor `G = (deps/dt) / sin eps` is evaluated at
 /// it (module docs).
 const SMALL_OBLIQUITY_RAD: f64 = 1e-6;
+
+/// The rotation rates, in units of the mean motion, at which a CPL rate jumps: the zeros of
+/// the tidal frequencies `2 Omega - n`, `2 Omega - 2n`, `2 Omega - 3n`, `Omega - 2n`
+/// ([`crate::tides::cpl::PhaseSigns`]).
+pub const CPL_JUMPS: [f64; 4] = [0.5, 1.0, 1.5, 2.0];
+/// The one-sided limits of the rates at a jump are evaluated this far (relative) to either
+/// side of it: far above the width of the sign's zero ([`crate::tides::cpl::SIGN_ZERO_REL`],
+/// 1e-12 of `n`) and far below any change of the smooth parts of the rates.
+const JUMP_SIDE_REL: f64 = 1e-9;
+/// A rate within this (relative) of a jump at the end of a step counts as on it (the
+/// integrator's rounding; a crossing within the step is found by the sign change).
+const JUMP_CAPTURE_REL: f64 = 1e-12;
+
+/// Filippov's weight of the side above a rate jump: `w` with `w f_above + (1 - w) f_below =
+/// 0` for `f = dOmega/dt`, when the spin rate points towards the jump from both sides
+/// (`f_below > 0 > f_above`); `None` otherwise.
+fn sliding_weight(below: &TideRates, above: &TideRates) -> Option<f64> {
+    let (fb, fa) = (below.drot_rate_dt_rad_yr2, above.drot_rate_dt_rad_yr2);
+    (fb > 0.0 && fa < 0.0).then(|| fb / (fb - fa))
+}
+
+/// `w above + (1 - w) below`, field by field.
+fn combine(below: &TideRates, above: &TideRates, w: f64) -> TideRates {
+    let mix = |b: f64, a: f64| w * a + (1.0 - w) * b;
+    TideRates {
+        drot_rate_dt_rad_yr2: mix(below.drot_rate_dt_rad_yr2, above.drot_rate_dt_rad_yr2),
+        dobliquity_dt_rad_yr: mix(below.dobliquity_dt_rad_yr, above.dobliquity_dt_rad_yr),
+        da_dt_au_yr: mix(below.da_dt_au_yr, above.da_dt_au_yr),
+        de_dt_per_yr: mix(below.de_dt_per_yr, above.de_dt_per_yr),
+        heating_msun_au2_yr3: mix(below.heating_msun_au2_yr3, above.heating_msun_au2_yr3),
+    }
+}
+
+/// A time interval over which the rotation rate was held at a CPL rate jump.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JumpHold {
+    /// The jump: `Omega = ratio n`.
+    pub ratio: f64,
+    /// Start of the hold, yr.
+    pub start_yr: f64,
+    /// End of the hold, yr (`None`: held at the end of the run).
+    pub end_yr: Option<f64>,
+}
 
 /// The planet's tide and its locking, for a spin run.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -106,6 +171,9 @@ pub struct TidalSpinRun {
     pub locked: Vec<bool>,
     /// When the planet locked, yr (`Some(t0)` with [`SpinTide::force_eq_spin`]).
     pub lock_time_yr: Option<f64>,
+    /// The intervals over which the rotation rate was held at a CPL rate jump (module
+    /// docs, "Held at a rate jump"), in time order.
+    pub jump_holds: Vec<JumpHold>,
     /// `(|Delta a| / a, |Delta e|)`: the change of the orbit the planet's tide would have
     /// made over the run (the trapezoid sum of `|da/dt| / a` and `|de/dt|` over the
     /// outputs), which the orbit model does not include.
@@ -119,16 +187,20 @@ pub(super) struct TidalEquations {
     omega0_rad_yr: f64,
     j2_0: f64,
     locked: bool,
+    /// `Some(r)` while the rotation rate is held at the CPL rate jump `Omega = r n`
+    /// ([`CPL_JUMPS`]; module docs, "Held at a rate jump").
+    held: Option<f64>,
 }
 
 impl TidalEquations {
-    fn new(params: &SpinParams, tide: &SpinTide) -> Self {
+    pub(super) fn new(params: &SpinParams, tide: &SpinTide) -> Self {
         TidalEquations {
             params: *params,
             tide: *tide,
             omega0_rad_yr: params.rotation_rate_rad_day() * DAYS_PER_YEAR,
             j2_0: params.j2_effective(),
             locked: false,
+            held: None,
         }
     }
 
@@ -177,6 +249,9 @@ impl TidalEquations {
     /// The rotation rate at state `y`: the integrated one, or the equilibrium rate once
     /// locked.
     fn rotation_rate(&self, orbit: &OrbitSample, y: &[f64]) -> Result<f64> {
+        if let (false, Some(r)) = (self.locked, self.held) {
+            return Ok(r * self.mean_motion(orbit));
+        }
         if !self.locked {
             return Ok(y[3]);
         }
@@ -184,14 +259,76 @@ impl TidalEquations {
         equilibrium_rotation_rate_rad_yr(&self.tide.model, &self.pair(orbit, eps, y[3]), true)
     }
 
-    /// The planet's tide at obliquity `eps` and rotation rate `omega` on `orbit`.
+    /// The planet's tide at obliquity `eps` and rotation rate `omega` on `orbit`; while
+    /// held at a rate jump, the sliding combination of its two sides ([`Self::sliding`]).
     fn tide_rates(&self, orbit: &OrbitSample, eps: f64, omega: f64) -> Result<TideRates> {
+        match (self.locked, self.held) {
+            (false, Some(r)) => {
+                let (below, above) = self.sides(orbit, eps, r)?;
+                // Outside [0, 1] only between the checks of a step: clamped (the step's end
+                // releases the hold, `release_time`).
+                let fallback = if below.drot_rate_dt_rad_yr2 <= 0.0 {
+                    0.0
+                } else {
+                    1.0
+                };
+                let w = sliding_weight(&below, &above).unwrap_or(fallback);
+                Ok(combine(&below, &above, w))
+            }
+            _ => self.plain_rates(orbit, eps, omega),
+        }
+    }
+
+    /// The planet's tide at `eps` and `omega`, locked or free, never the sliding one.
+    fn plain_rates(&self, orbit: &OrbitSample, eps: f64, omega: f64) -> Result<TideRates> {
         let pair = self.pair(orbit, eps, omega);
         let locked = PerBody {
             star: false,
             planet: self.locked,
         };
         Ok(locked_rates(&self.tide.model, &pair, locked)?.planet)
+    }
+
+    /// The orbit's mean motion, rad/yr.
+    fn mean_motion(&self, orbit: &OrbitSample) -> f64 {
+        self.pair(orbit, 0.0, 1.0).mean_motion_rad_yr()
+    }
+
+    /// The free planet's rates just below and just above the jump `Omega = r n`
+    /// (at `(1 -+ JUMP_SIDE_REL) r n`): the two one-sided limits of the CPL rates there.
+    fn sides(&self, orbit: &OrbitSample, eps: f64, r: f64) -> Result<(TideRates, TideRates)> {
+        let w = r * self.mean_motion(orbit);
+        Ok((
+            self.plain_rates(orbit, eps, w * (1.0 - JUMP_SIDE_REL))?,
+            self.plain_rates(orbit, eps, w * (1.0 + JUMP_SIDE_REL))?,
+        ))
+    }
+
+    /// The CPL jump `r` ([`CPL_JUMPS`]) that holds the free planet at state `y` on `orbit`:
+    /// one whose rate `r n` lies within [`JUMP_CAPTURE_REL`] of `y[3]` and towards which the
+    /// rotation rate points from both sides.
+    fn holding_jump(&self, orbit: &OrbitSample, y: &[f64]) -> Result<Option<f64>> {
+        if self.locked || !matches!(self.tide.model, TideModel::Cpl { .. }) {
+            return Ok(None);
+        }
+        let n = self.mean_motion(orbit);
+        let eps = SpinState::from_slice(y).obliquity_rad();
+        for r in CPL_JUMPS {
+            if (y[3] / (r * n) - 1.0).abs() < JUMP_CAPTURE_REL {
+                let (below, above) = self.sides(orbit, eps, r)?;
+                if sliding_weight(&below, &above).is_some() {
+                    return Ok(Some(r));
+                }
+            }
+        }
+        Ok(None)
+    }
+
+    /// Whether the hold at jump `r` still holds at `y` (both sides still point in).
+    fn still_held(&self, orbit: &OrbitSample, y: &[f64], r: f64) -> Result<bool> {
+        let eps = SpinState::from_slice(y).obliquity_rad();
+        let (below, above) = self.sides(orbit, eps, r)?;
+        Ok(sliding_weight(&below, &above).is_some())
     }
 
     /// `(G, dOmega/dt)` of the module docs at state `y`.
@@ -209,7 +346,7 @@ impl TidalEquations {
         };
         let at_g = self.tide_rates(orbit, eps_g, omega)?;
         let g = at_g.dobliquity_dt_rad_yr / eps_g.sin();
-        let domega = if self.locked {
+        let domega = if self.locked || self.held.is_some() {
             0.0
         } else if eps_g == eps {
             at_g.drot_rate_dt_rad_yr2
@@ -219,7 +356,12 @@ impl TidalEquations {
         Ok((g, domega))
     }
 
-    fn try_derivatives(&self, orbit: &OrbitSample, y: &[f64], dydt: &mut [f64]) -> Result<()> {
+    pub(super) fn try_derivatives(
+        &self,
+        orbit: &OrbitSample,
+        y: &[f64],
+        dydt: &mut [f64],
+    ) -> Result<()> {
         let omega = self.rotation_rate(orbit, y)?;
         let p = self.params_at(omega);
         let e = orbit.e();
@@ -369,6 +511,7 @@ fn lock_at(
     lock_time: &mut Option<f64>,
 ) -> Result<()> {
     let orbit = sys.orbit(t)?;
+    sys.equations.held = None;
     sys.equations.locked = true;
     y[3] = sys.equations.rotation_rate(&orbit, y)?;
     *lock_time = Some(t);
@@ -414,34 +557,173 @@ fn drive_tidal(
             }
             let seg = ig.last_segment().expect("a step was taken").clone();
             let y_end = ig.y().to_vec();
-            let entry = band_entry(sys, &seg, &y_prev, &y_end)?;
-            let t_rec = entry.unwrap_or(seg.t1());
+            let event = first_event(sys, &seg, &y_prev, &y_end)?;
+            let t_rec = event.map_or(seg.t1(), |(te, _)| te);
             rec.record_until(sys, t_out_yr, t_rec, |tt, out| seg.eval(tt, out))?;
-            if let Some(te) = entry {
+            if let Some((te, ev)) = event {
                 let mut ye = vec![0.0; 4];
                 seg.eval(te, &mut ye);
-                break Some((te, ye, seg.t1() - seg.t0));
+                break Some((te, ye, seg.t1() - seg.t0, ev));
             }
             sys.release_before(t_now);
             if t_now >= t_end {
+                rec.close_hold(None);
                 return Ok(());
             }
             y_prev = y_end;
         };
-        if let Some((te, ye, h)) = restart {
+        if let Some((te, ye, h, ev)) = restart {
             t = te;
             *y = ye;
             opts.h_init = Some(h);
+            apply_event(sys, rec, t, y, ev)?;
         }
     }
 }
 
-/// The guard against a rotation rate held at a jump of the CPL rates: where a tidal
-/// frequency changes sign (`Omega = 2n`, for instance) the rates jump, and when the spin
-/// rate points towards the jump from both sides and the jump is not the equilibrium rate
-/// (CPL at high obliquity: its terms are second order in `sin eps`), the integrator steps
-/// ever shorter across it. [`STALL_STEPS`] consecutive steps shorter than
-/// [`STALL_FRACTION`] of the span end the run with an error that says so.
+/// What ends a stretch of the coupled integration before the end of the run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Event {
+    /// The planet entered its lock band and is attracted there (it locks at the restart).
+    Lock,
+    /// The rotation rate reached the CPL jump `Omega = r n` and is held there.
+    Hold(f64),
+    /// The held rate is released (a side of the jump no longer points towards it).
+    Release,
+}
+
+/// The earliest event within the step `seg` from `y0` to `y1`, with its time.
+fn first_event(
+    sys: &mut SpinSystem<'_, TidalEquations>,
+    seg: &DenseSegment,
+    y0: &[f64],
+    y1: &[f64],
+) -> Result<Option<(f64, Event)>> {
+    if let Some(r) = sys.equations.held {
+        return Ok(release_time(sys, seg, r)?.map(|t| (t, Event::Release)));
+    }
+    let lock = band_entry(sys, seg, y0, y1)?.map(|t| (t, Event::Lock));
+    let hold = jump_entry(sys, seg, y0, y1)?.map(|(t, r)| (t, Event::Hold(r)));
+    Ok(match (lock, hold) {
+        (Some(l), Some(h)) => Some(if h.0 < l.0 { h } else { l }),
+        (l, h) => l.or(h),
+    })
+}
+
+/// Applies `ev` at the restart time `t` and state `y`.
+fn apply_event(
+    sys: &mut SpinSystem<'_, TidalEquations>,
+    rec: &mut TidalRecorder,
+    t: f64,
+    y: &mut [f64],
+    ev: Event,
+) -> Result<()> {
+    match ev {
+        // The loop's `try_lock_inside` locks at the restart.
+        Event::Lock => {}
+        Event::Hold(r) => {
+            let orbit = sys.orbit(t)?;
+            y[3] = r * sys.equations.mean_motion(&orbit);
+            sys.equations.held = Some(r);
+            rec.run.jump_holds.push(JumpHold {
+                ratio: r,
+                start_yr: t,
+                end_yr: None,
+            });
+        }
+        Event::Release => {
+            let orbit = sys.orbit(t)?;
+            y[3] = sys.equations.rotation_rate(&orbit, y)?;
+            sys.equations.held = None;
+            rec.close_hold(Some(t));
+        }
+    }
+    Ok(())
+}
+
+/// The first time in the step `seg` at which the free planet's rotation rate reaches a CPL
+/// jump that holds it ([`TidalEquations::holding_jump`]), with the jump: the sign change of
+/// `Omega - r n` within the step, located by bisection on the dense output. A rate that
+/// crosses a jump that does not hold it goes on (the rates jump and the integrator's error
+/// control takes the step across).
+fn jump_entry(
+    sys: &mut SpinSystem<'_, TidalEquations>,
+    seg: &DenseSegment,
+    y0: &[f64],
+    y1: &[f64],
+) -> Result<Option<(f64, f64)>> {
+    if sys.equations.locked || !matches!(sys.equations.tide.model, TideModel::Cpl { .. }) {
+        return Ok(None);
+    }
+    let n_at = |sys: &mut SpinSystem<'_, TidalEquations>, t: f64| -> Result<f64> {
+        let orbit = sys.orbit(t)?;
+        Ok(sys.equations.mean_motion(&orbit))
+    };
+    let (n0, n1) = (n_at(sys, seg.t0)?, n_at(sys, seg.t1())?);
+    let mut best: Option<(f64, f64)> = None;
+    let mut y = vec![0.0; 4];
+    for r in CPL_JUMPS {
+        let (x0, x1) = (y0[3] - r * n0, y1[3] - r * n1);
+        let on_end = (x1 / (r * n1)).abs() < JUMP_CAPTURE_REL;
+        if x0.signum() == x1.signum() && !on_end {
+            continue;
+        }
+        let (mut a, mut b) = (seg.t0, seg.t1());
+        while !on_end && bisect_continues(a, b) {
+            let m = 0.5 * (a + b);
+            seg.eval(m, &mut y);
+            let x = y[3] - r * n_at(sys, m)?;
+            if x.signum() == x0.signum() {
+                a = m;
+            } else {
+                b = m;
+            }
+        }
+        if best.is_some_and(|(tb, _)| tb <= b) {
+            continue;
+        }
+        seg.eval(b, &mut y);
+        let orbit = sys.orbit(b)?;
+        y[3] = r * sys.equations.mean_motion(&orbit);
+        if sys.equations.holding_jump(&orbit, &y)? == Some(r) {
+            best = Some((b, r));
+        }
+    }
+    Ok(best)
+}
+
+/// The first time in the step `seg` at which the hold at jump `r` ends (a side no longer
+/// points towards it), or `None`: tested at the step's end, located by bisection.
+fn release_time(
+    sys: &mut SpinSystem<'_, TidalEquations>,
+    seg: &DenseSegment,
+    r: f64,
+) -> Result<Option<f64>> {
+    let mut y = vec![0.0; 4];
+    let mut held_at = |sys: &mut SpinSystem<'_, TidalEquations>, t: f64| -> Result<bool> {
+        seg.eval(t, &mut y);
+        let orbit = sys.orbit(t)?;
+        sys.equations.still_held(&orbit, &y, r)
+    };
+    if held_at(sys, seg.t1())? {
+        return Ok(None);
+    }
+    let (mut a, mut b) = (seg.t0, seg.t1());
+    while bisect_continues(a, b) {
+        let m = 0.5 * (a + b);
+        if held_at(sys, m)? {
+            a = m;
+        } else {
+            b = m;
+        }
+    }
+    Ok(Some(b))
+}
+
+/// The guard against a run whose steps shrink without end: [`STALL_STEPS`] consecutive
+/// steps shorter than [`STALL_FRACTION`] of the span end it with an error that says so.
+/// A rotation rate held at a CPL rate jump is not such a run (module docs, "Held at a rate
+/// jump"); a stiff stretch of the rates may be.
 struct Stall {
     h_min: f64,
     count: u64,
@@ -587,6 +869,7 @@ impl TidalRecorder {
                 heating_w: Vec::with_capacity(n),
                 locked: Vec::with_capacity(n),
                 lock_time_yr: None,
+                jump_holds: Vec::new(),
                 orbit_change: (0.0, 0.0),
             },
             last_rates: None,
@@ -626,6 +909,15 @@ impl TidalRecorder {
             self.next += 1;
         }
         Ok(())
+    }
+
+    /// Ends the open hold at `t` (`None`: still held at the end of the run).
+    fn close_hold(&mut self, t: Option<f64>) {
+        if let Some(h) = self.run.jump_holds.last_mut() {
+            if h.end_yr.is_none() && t.is_some() {
+                h.end_yr = t;
+            }
+        }
     }
 
     fn finish(mut self, lock_time: Option<f64>) -> TidalSpinRun {

@@ -4,7 +4,7 @@
 //! Barnes 2011, A&A 528, A27, their CPL `dpsi/dt`), and the precession-constant laws of
 //! seed paper Eq. 29 with fixed or hydrostatic `J2`.
 
-use super::tidal::{integrate_spin_tidal, SpinTide, TidalStart};
+use super::tidal::{integrate_spin_tidal, SpinTide, TidalEquations, TidalStart};
 use super::{SpinParams, SpinState};
 use crate::constants::{DAYS_PER_YEAR, G_AU3_MSUN_YR2, MEARTH_MSUN, REARTH_AU};
 use crate::error::Result;
@@ -349,4 +349,205 @@ fn refuses_what_it_cannot_couple() {
     s.tide.k2 = 0.0;
     assert_eq!(key(s, &[0.0, 1.0]), "tides.k2");
     assert_eq!(key(good, &[0.0, -1.0]), "run.years");
+}
+
+/// (e) Held at a CPL rate jump (Filippov's sliding solution, module docs of
+/// [`super::tidal`]). A planet without a lock rule spun down to `Omega = n` on a circular
+/// orbit: the rate `dOmega/dt = -/+ Z cos^2(eps) / (2 C n)` points towards `n` from both
+/// sides with equal size, so the sliding weight is 1/2 and the obliquity rate is the mean
+/// of the two sides, `-Z sin eps (1 + X) / (2 C n^2)`: the closed form of a locked planet
+/// (Heller et al. 2011's CPL `dpsi/dt` with `eps_0 = 0`; test (b)). And the same run as a
+/// fixed-step classical RK4 of the unheld, discontinuous equations (whose rotation rate
+/// chatters across `n`, as VPLanet's does) converges to the held run as its step shrinks.
+/// Measured: the fitted damping rate within 2.6e-8 of the closed form (bound 1e-6); RK4 at
+/// 4000 and 8000 steps per damping time differs from the held run by 2.0e-8 and 1.0e-8 rad
+/// at the end (of 5e-5; first order in the step, as the chattering's is; bounds: the halving
+/// within 0.4-0.6 and 1e-6 rad). The weight 1/2 is special to `n` at `e = 0`:
+/// [`held_at_the_3n_over_2_jump_as_chattering_rk4`] checks a weight of ~0.44.
+#[test]
+fn held_at_a_rate_jump_damps_as_the_closed_form_and_as_chattering_rk4() {
+    let eps0 = 1e-3;
+    let n = (G_AU3_MSUN_YR2 * (STAR_MSUN + MEARTH_MSUN) / A_AU.powi(3)).sqrt();
+    let p_sync = TAU / n * DAYS_PER_YEAR;
+    let r5 = REARTH_AU.powi(5);
+    let z = 3.0 * G_AU3_MSUN_YR2.powi(2) * K2 * STAR_MSUN.powi(2) * (STAR_MSUN + MEARTH_MSUN) * r5
+        / (n * A_AU.powi(9) * Q);
+    let c = MOI * MEARTH_MSUN * REARTH_AU * REARTH_AU;
+    let x = MOI * REARTH_AU * REARTH_AU * n * A_AU * n / (G_AU3_MSUN_YR2 * STAR_MSUN);
+    let rate = z * (1.0 + x) / (2.0 * c * n * n);
+    let tau = 1.0 / rate;
+    let t = times(3.0 * tau, 300);
+    let start = TidalStart {
+        params: params(p_sync / 1.001),
+        tide: tide(None, false, false),
+        init: SpinState::from_angles(eps0, 0.5),
+    };
+    let run = integrate_spin_tidal(
+        &mut FixedOrbit { a_au: A_AU },
+        0,
+        &start,
+        0.0,
+        &t,
+        opts(1e-11),
+    )
+    .unwrap();
+    let hold = run.jump_holds.first().expect("held at Omega = n");
+    assert!(
+        run.jump_holds.len() == 1 && hold.ratio == 1.0 && hold.end_yr.is_none(),
+        "{:?}",
+        run.jump_holds
+    );
+    assert!(hold.start_yr < 0.01 * tau, "held from {} yr", hold.start_yr);
+    let (i0, s0) = run
+        .samples
+        .iter()
+        .enumerate()
+        .find(|(_, s)| s.t_yr > hold.start_yr)
+        .unwrap();
+    assert!(run.rot_period_days[i0..]
+        .iter()
+        .all(|&p| (p / p_sync - 1.0).abs() < 1e-12));
+    let last = run.samples.last().unwrap();
+    let fitted = (s0.obliquity_rad / last.obliquity_rad).ln() / (last.t_yr - s0.t_yr);
+    assert!(
+        (fitted / rate - 1.0).abs() < 1e-6,
+        "{fitted:e} vs {rate:e} per yr"
+    );
+
+    // Classical RK4 of the unheld equations, fixed step.
+    let eqs = TidalEquations::new(&start.params, &start.tide);
+    let orbit = OrbitSample {
+        a_au: A_AU,
+        ..OrbitSample::default()
+    };
+    let rk4_end = |steps_per_tau: f64| -> f64 {
+        let t_end = *t.last().unwrap();
+        let steps = (steps_per_tau * t_end / tau).round() as usize;
+        let h = t_end / steps as f64;
+        let [xi, zeta, chi] = start.init.to_array();
+        let mut y = [xi, zeta, chi, TAU / (p_sync / 1.001) * DAYS_PER_YEAR];
+        let f = |y: &[f64; 4]| {
+            let mut d = [0.0; 4];
+            eqs.try_derivatives(&orbit, y, &mut d).unwrap();
+            d
+        };
+        let add = |y: &[f64; 4], k: &[f64; 4], s: f64| std::array::from_fn(|i| y[i] + s * k[i]);
+        for _ in 0..steps {
+            let k1 = f(&y);
+            let k2 = f(&add(&y, &k1, 0.5 * h));
+            let k3 = f(&add(&y, &k2, 0.5 * h));
+            let k4 = f(&add(&y, &k3, h));
+            y = std::array::from_fn(|i| {
+                y[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+            });
+        }
+        SpinState::from_slice(&y).obliquity_rad()
+    };
+    let d1 = (rk4_end(4000.0) - last.obliquity_rad).abs();
+    let d2 = (rk4_end(8000.0) - last.obliquity_rad).abs();
+    eprintln!("held vs chattering RK4: {d1:e}, {d2:e} rad; fitted {fitted:e} vs {rate:e}");
+    assert!(
+        d2 < 1e-6 && (0.4..0.6).contains(&(d2 / d1)),
+        "{d1:e}, {d2:e}"
+    );
+}
+
+/// A fixed orbit with eccentricity `e` (varpi 0) in the reference plane.
+struct EccentricOrbit {
+    a_au: f64,
+    e: f64,
+}
+
+impl OrbitHistory for EccentricOrbit {
+    fn n_bodies(&self) -> usize {
+        1
+    }
+    fn sample(&mut self, _body: usize, _t_yr: f64) -> Result<OrbitSample> {
+        Ok(OrbitSample {
+            a_au: self.a_au,
+            k: self.e,
+            ..OrbitSample::default()
+        })
+    }
+}
+
+/// (f) The hold at `2 Omega = 3n` (the CassiniStates example's, e = 0.2, obliquity 60 deg),
+/// where the two sides' `dOmega/dt` differ (Heller et al. 2011's `Gamma_rot`: `4 - 68 e^2 -
+/// 4 sin^2 eps` below, `4 + 30 e^2 - 4 sin^2 eps` above: weight ~0.44 on the side above):
+/// fixed-step RK4 of the unheld equations, chattering across the jump, converges to the
+/// held run at first order in its step. Measured over the span in which the initial rate
+/// would remove 0.3 of the obliquity (60 -> 43.8 deg): 2400 and 4800 steps differ from the
+/// held run by 7.5e-6 and 3.6e-6 rad (ratio 0.49; 1200 steps 1.7e-5; bounds: the halving
+/// within 0.4-0.6, and 1e-5 rad); the hold lasts the whole span.
+#[test]
+fn held_at_the_3n_over_2_jump_as_chattering_rk4() {
+    let e = 0.2;
+    let n = (G_AU3_MSUN_YR2 * (STAR_MSUN + MEARTH_MSUN) / A_AU.powi(3)).sqrt();
+    let p_jump = TAU / (1.5 * n) * DAYS_PER_YEAR;
+    let start = TidalStart {
+        params: params(p_jump / 1.001),
+        tide: tide(None, false, false),
+        init: SpinState::from_angles(60f64.to_radians(), 0.5),
+    };
+    let orbit = OrbitSample {
+        a_au: A_AU,
+        k: e,
+        ..OrbitSample::default()
+    };
+    // The damping time of the obliquity at the start (the held rate's size).
+    let eqs = TidalEquations::new(&start.params, &start.tide);
+    let [xi, zeta, chi] = start.init.to_array();
+    let y0 = [xi, zeta, chi, 1.5 * n];
+    let mut d = [0.0; 4];
+    eqs.try_derivatives(&orbit, &y0, &mut d).unwrap();
+    let deps = -d[2] / 60f64.to_radians().sin();
+    let span = 0.3 * 60f64.to_radians() / deps.abs();
+    let t = times(span, 30);
+    let run = integrate_spin_tidal(
+        &mut EccentricOrbit { a_au: A_AU, e },
+        0,
+        &start,
+        0.0,
+        &t,
+        opts(1e-11),
+    )
+    .unwrap();
+    let hold = run.jump_holds.first().expect("held at 2 Omega = 3n");
+    assert!(
+        run.jump_holds.len() == 1 && hold.ratio == 1.5 && hold.end_yr.is_none(),
+        "{:?}",
+        run.jump_holds
+    );
+    let last = run.samples.last().unwrap();
+    let rk4_end = |steps: usize| -> f64 {
+        let h = span / steps as f64;
+        let mut y = [xi, zeta, chi, TAU / (p_jump / 1.001) * DAYS_PER_YEAR];
+        let f = |y: &[f64; 4]| {
+            let mut d = [0.0; 4];
+            eqs.try_derivatives(&orbit, y, &mut d).unwrap();
+            d
+        };
+        let add = |y: &[f64; 4], k: &[f64; 4], s: f64| std::array::from_fn(|i| y[i] + s * k[i]);
+        for _ in 0..steps {
+            let k1 = f(&y);
+            let k2 = f(&add(&y, &k1, 0.5 * h));
+            let k3 = f(&add(&y, &k2, 0.5 * h));
+            let k4 = f(&add(&y, &k3, h));
+            y = std::array::from_fn(|i| {
+                y[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+            });
+        }
+        SpinState::from_slice(&y).obliquity_rad()
+    };
+    let d1 = (rk4_end(2400) - last.obliquity_rad).abs();
+    let d2 = (rk4_end(4800) - last.obliquity_rad).abs();
+    eprintln!(
+        "3n/2 hold vs chattering RK4: {d1:e}, {d2:e} rad; obliquity {} -> {} deg",
+        60.0,
+        last.obliquity_rad.to_degrees()
+    );
+    assert!(
+        d2 < 1e-5 && (0.4..0.6).contains(&(d2 / d1)),
+        "{d1:e}, {d2:e}"
+    );
 }
