@@ -37,6 +37,16 @@ pub enum StopReason {
         /// Its distance, au.
         r_au: f64,
     },
+    /// A planet under a tide came closer to the star than the sum of the radii given
+    /// (`crate::nbody::tides`).
+    TidalContact {
+        /// The planet.
+        body: String,
+        /// Its distance from the star, au.
+        separation_au: f64,
+        /// The sum of the radii, au.
+        contact_au: f64,
+    },
 }
 
 impl fmt::Display for StopReason {
@@ -61,6 +71,15 @@ impl fmt::Display for StopReason {
             } => write!(
                 f,
                 "{body} is unbound: {frame} orbit has e = {e:.6} >= 1 (r = {r_au:.6e} au)"
+            ),
+            StopReason::TidalContact {
+                body,
+                separation_au,
+                contact_au,
+            } => write!(
+                f,
+                "{body} reached the star: separation {separation_au:.6e} au <= the sum of the \
+                 radii {contact_au:.6e} au (the tidal model does not hold there)"
             ),
         }
     }

@@ -17,6 +17,8 @@
 //! - [`jacobi_lanes`]: kernels: the Jacobi kick's star, GR and Jacobi terms on the same
 //!   lanes;
 //! - [`gr`]: the GR potential (Nobili & Roxburgh 1986, REBOUNDx `gr_potential`);
+//! - [`tides`]: constant-time-lag tides between the star and its planets (Hut 1981,
+//!   REBOUNDx `tides_constant_time_lag`), [`CtlTide`], on the scalar maps;
 //! - [`ensemble`]: many independent systems in parallel (sweeps, chaos ensembles);
 //! - [`diagnostics`]: energy, angular momentum, Hill radii, trends;
 //! - [`history`]: the run filtered into mean orbits, an [`crate::orbit::OrbitHistory`].
@@ -43,9 +45,11 @@ pub mod jacobi_lanes;
 pub mod kepler;
 pub mod lanes;
 pub mod maps;
+pub mod tides;
 pub mod whfast;
 
 pub use coords::Coordinates;
 pub use history::{default_block_yr, NBodyHistory, NBodyRunInfo};
 pub use kepler::{kepler_drift, KeplerStatus};
+pub use tides::CtlTide;
 pub use whfast::{Corrector, ElementFrame, NbodyMap, Simulation, State, WhOptions};

@@ -57,6 +57,7 @@ use super::maps::democratic_lanes::DemocraticLanes;
 use super::maps::jacobi::Jacobi;
 use super::maps::jacobi_lanes::JacobiLanes;
 use super::maps::{Bodies, Map, WhMap};
+use super::tides::{CtlTide, TidalPairs};
 
 pub use super::maps::corrector::{
     Corrector, CORRECTOR_ALPHA, CORRECTOR_B_11, CORRECTOR_B_17, CORRECTOR_B_3, CORRECTOR_B_5,
@@ -112,6 +113,16 @@ impl Default for NbodyMap {
 }
 
 impl NbodyMap {
+    /// The same map on scalar kernels (the lane maps' oracles; the others unchanged): what a
+    /// run with tides uses ([`super::tides`]).
+    pub fn scalar(self) -> NbodyMap {
+        match self {
+            NbodyMap::JacobiLanes { corrector } => NbodyMap::Jacobi { corrector },
+            NbodyMap::DemocraticLanes => NbodyMap::Democratic,
+            other => other,
+        }
+    }
+
     /// Every map a case can name, each with its default corrector (one per spelling).
     pub const ALL: [NbodyMap; 4] = [
         NbodyMap::Jacobi {
@@ -181,6 +192,10 @@ pub struct WhOptions {
     /// Steps between checks for unbound orbits / non-finite values and refreshes of the Hill
     /// radii (>= 1).
     pub check_interval_steps: u32,
+    /// Constant-time-lag tides per body (index 0 = the star, then the planets; missing or
+    /// `None` = no tide on that body; empty = no tides: the run is exactly the tide-free
+    /// one). A tidal run goes on the scalar kernels of its map ([`super::tides`]).
+    pub tides: Vec<Option<CtlTide>>,
 }
 
 impl WhOptions {
@@ -193,7 +208,18 @@ impl WhOptions {
             gr: Vec::new(),
             encounter_hill_factor: 1.0,
             check_interval_steps: 10,
+            tides: Vec::new(),
         }
+    }
+
+    /// The same options with the constant-time-lag tide `tide` raised on body `body` (0 =
+    /// the star, `i` = planet `i`; [`super::tides`]). Checked when the simulation is built.
+    pub fn with_tide(mut self, body: usize, tide: CtlTide) -> Self {
+        if self.tides.len() <= body {
+            self.tides.resize(body + 1, None);
+        }
+        self.tides[body] = Some(tide);
+        self
     }
 
     /// The same options with another map.
@@ -306,6 +332,8 @@ pub struct Simulation {
     map: Map,
     /// GR flags per planet.
     gr_flags: Vec<bool>,
+    /// The map run (a tidal run's lane map is replaced by its scalar twin).
+    map_kind: NbodyMap,
     corrector_order: u32,
     /// Scratch: inertial positions and velocities ([`Simulation::raw_state`]).
     pos: Vec<Vec3>,
@@ -457,11 +485,18 @@ impl Simulation {
             opts.gr.clone()
         };
         let coordinates = opts.map.coordinates();
-        let bodies = Bodies::new(masses_msun, pos_au, vel_au_yr, coordinates, &gr_flags);
+        let mut bodies = Bodies::new(masses_msun, pos_au, vel_au_yr, coordinates, &gr_flags);
+        bodies.tides = TidalPairs::new(masses_msun, &opts.tides)?;
+        let map_kind = if bodies.tides.is_some() {
+            opts.map.scalar()
+        } else {
+            opts.map
+        };
         let mut sim = Simulation {
-            map: build_map(opts.map, &bodies),
+            map: build_map(map_kind, &bodies),
             bodies,
             gr_flags,
+            map_kind,
             corrector_order: opts.map.corrector_order(),
             pos: vec![[0.0; 3]; n],
             vel: vec![[0.0; 3]; n],
@@ -592,6 +627,17 @@ impl Simulation {
         self.dt
     }
 
+    /// The map run: the one asked for, except that a run with tides runs a lane map on its
+    /// scalar kernels ([`NbodyMap::scalar`]).
+    pub fn map(&self) -> NbodyMap {
+        self.map_kind
+    }
+
+    /// Whether any star-planet pair feels a tide ([`WhOptions::tides`]).
+    pub fn has_tides(&self) -> bool {
+        self.bodies.tides.is_some()
+    }
+
     /// Corrector order in use.
     pub fn corrector_order(&self) -> u32 {
         self.corrector_order
@@ -698,6 +744,7 @@ impl Simulation {
         self.map.invalidate();
         self.steps_since_check = 0;
         self.check_failures()?;
+        self.check_tidal_contact()?;
         self.check_encounter()?;
         self.check_bound_orbits()?;
         self.refresh_thresholds();
@@ -723,6 +770,26 @@ impl Simulation {
             }
         }
         Ok(())
+    }
+
+    /// A tidal planet closer to the star than the sum of the radii given (the tide's model
+    /// does not hold there: [`super::tides`]).
+    fn check_tidal_contact(&mut self) -> Result<()> {
+        let Some(t) = &self.bodies.tides else {
+            return Ok(());
+        };
+        self.bodies.positions_to_inertial(&mut self.pos);
+        let Some((i, r, contact)) = t.contact(&self.pos) else {
+            return Ok(());
+        };
+        Err(Error::Stopped {
+            t_yr: self.t_yr(),
+            reason: StopReason::TidalContact {
+                body: self.body(i),
+                separation_au: r,
+                contact_au: contact,
+            },
+        })
     }
 
     /// The close encounter found by a kick, if any.
@@ -834,9 +901,14 @@ impl Simulation {
         }
     }
 
-    /// Total energy (Msun au^2/yr^2) of the synchronised state, GR potential included.
+    /// Total energy (Msun au^2/yr^2) of the synchronised state, GR potential and the
+    /// conservative tidal potential ([`super::tides`]) included.
     pub fn energy(&self) -> f64 {
-        self.synchronized().energy(&self.gr_flags)
+        let s = self.synchronized();
+        match &self.bodies.tides {
+            None => s.energy(&self.gr_flags),
+            Some(t) => s.energy(&self.gr_flags) + t.potential_energy(&s.pos_au),
+        }
     }
 
     /// Total angular momentum (Msun au^2/yr) of the synchronised state.

@@ -26,7 +26,7 @@
 //! problems about the star (`mu = G m_0`, drift D by
 //! [`crate::nbody::kepler::kepler_drift`]), planet-planet interactions and the GR terms
 //! only in `H_I` (kick K: `du_i = dt sum_{j != i} G m_j (x_j - x_i) / |x_j - x_i|^3` plus
-//! GR), and the "jump" `H_J = |sum p_i|^2 / (2 m_0)` (J: `x_i += dt sum_j m_j u_j / m_0`).
+//! GR and the tides of [`crate::nbody::tides`]), and the "jump" `H_J = |sum p_i|^2 / (2 m_0)` (J: `x_i += dt sum_j m_j u_j / m_0`).
 //! One step is `D(dt/2) J(dt/2) K(dt) J(dt/2) D(dt/2)`, run lazily: consecutive half drifts
 //! are combined ([`crate::nbody::whfast`]).
 
@@ -39,6 +39,8 @@ use super::{pair_acceleration, Bodies, WhMap};
 pub(crate) struct Democratic {
     /// Scratch: the planets' accelerations.
     acc: Vec<Vec3>,
+    /// Scratch: the planets' heliocentric velocities (tides only).
+    hvel: Vec<Vec3>,
 }
 
 impl Democratic {
@@ -46,6 +48,7 @@ impl Democratic {
     pub(crate) fn new(b: &Bodies) -> Self {
         Democratic {
             acc: vec![[0.0; 3]; b.n()],
+            hvel: vec![[0.0; 3]; b.n()],
         }
     }
 
@@ -88,6 +91,18 @@ impl Democratic {
                     self.acc[i][k] -= f * pi[k];
                 }
             }
+        }
+        if let Some(t) = &b.tides {
+            // Heliocentric velocities u_i + sum_j m_j u_j / m_0 as the kick is handed them
+            // (crate::nbody::tides: the splitting).
+            let p = b.planet_momentum();
+            let m0 = b.masses[0];
+            for i in 1..n {
+                for k in 0..3 {
+                    self.hvel[i][k] = b.v[i][k] + p[k] / m0;
+                }
+            }
+            t.add_heliocentric(&b.x, &self.hvel, &mut self.acc);
         }
         for i in 1..n {
             for k in 0..3 {

@@ -28,13 +28,16 @@
 //! H_K = sum_i [ m'_i v'_i^2 / 2 - G m_i eta_{i-1} / r'_i ]   (m'_i = m_i eta_{i-1} / eta_i)
 //! H_I = sum_{i>=2} G m_i eta_{i-1} / r'_i - sum_{i<j, (i,j) != (0,1)} G m_i m_j / r_ij
 //!       + sum_i U_GR,i                                         (GR, crate::nbody::gr)
+//!       + sum_i U_tide,i                                   (tides, crate::nbody::tides)
 //! ```
 //!
 //! `H_K` is a sum of Kepler problems with `mu_i = G eta_i`, solved exactly by
 //! [`crate::nbody::kepler::kepler_drift`] (drift D). `H_I` depends on positions only (kick
 //! K): `dv'_i = dt [ J(a)_i + [i>=2] G eta_i r'_i / r'_i^3 ]` where `a` are the inertial
 //! accelerations from the pair forces (without the star-planet-1 pair, which cancels exactly
-//! against the i = 1 Jacobi term) and the GR forces, and `J` is the Jacobi transform. One
+//! against the i = 1 Jacobi term), the GR forces and the tidal forces (their dissipative
+//! part, which depends on the velocities, makes the kick non-Hamiltonian:
+//! [`crate::nbody::tides`]), and `J` is the Jacobi transform. One
 //! step is the symmetric map `D(dt/2) K(dt) D(dt/2)` (second order, symplectic,
 //! time-reversible; `M(-dt) = M(dt)^-1`), run lazily: consecutive half drifts are combined
 //! ([`crate::nbody::whfast`]).
@@ -60,8 +63,10 @@ pub(crate) struct Jacobi {
     eta: Vec<f64>,
     /// The corrector's stages ([`corrector_stages`]).
     corrector: Vec<(f64, f64)>,
-    /// Scratch: inertial positions and accelerations, Jacobi accelerations.
+    /// Scratch: inertial positions, velocities (tides only) and accelerations, Jacobi
+    /// accelerations.
     pos: Vec<Vec3>,
+    vel: Vec<Vec3>,
     acc: Vec<Vec3>,
     accj: Vec<Vec3>,
 }
@@ -74,6 +79,7 @@ impl Jacobi {
             eta: interior_masses(&b.masses),
             corrector: corrector_stages(c.order()),
             pos: vec![[0.0; 3]; n],
+            vel: vec![[0.0; 3]; n],
             acc: vec![[0.0; 3]; n],
             accj: vec![[0.0; 3]; n],
         }
@@ -111,6 +117,11 @@ impl DriftKick for Jacobi {
         }
         inertial_pair_accelerations(b, &self.pos, &mut self.acc, true);
         add_gr_inertial(b, &self.pos, &mut self.acc);
+        if let Some(t) = &b.tides {
+            // The velocities the kick is handed (crate::nbody::tides: the splitting).
+            jacobi_to_inertial(&b.masses, &b.v, &mut self.vel);
+            t.add_inertial(&self.pos, &self.vel, &mut self.acc);
+        }
         inertial_to_jacobi(&b.masses, &self.acc, &mut self.accj);
         for i in 1..n {
             let a = self.accj[i];

@@ -33,6 +33,7 @@ use crate::nbody::coords::{
 };
 use crate::nbody::gr::gr_acc_prefactor;
 use crate::nbody::kepler::kepler_drift;
+use crate::nbody::tides::TidalPairs;
 
 pub mod corrector;
 pub mod democratic;
@@ -72,6 +73,8 @@ pub(crate) struct Bodies {
     pub(crate) encounter: Option<(usize, usize, f64)>,
     /// First body whose Kepler drift failed.
     pub(crate) kepler_failure: Option<usize>,
+    /// The star-planet tides (`None`: no tide; only the scalar maps read it).
+    pub(crate) tides: Option<TidalPairs>,
 }
 
 impl Bodies {
@@ -122,6 +125,7 @@ impl Bodies {
             thr2: vec![0.0; n * n],
             encounter: None,
             kepler_failure: None,
+            tides: None,
             masses,
         }
     }
