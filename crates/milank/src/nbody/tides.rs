@@ -185,7 +185,10 @@ impl TidalPairs {
             b: vec![0.0; n],
             w: vec![[0.0; 3]; n],
             contact_au: vec![0.0; n],
-            inv_m: masses_msun.iter().map(|&m| if m > 0.0 { 1.0 / m } else { 0.0 }).collect(),
+            inv_m: masses_msun
+                .iter()
+                .map(|&m| if m > 0.0 { 1.0 / m } else { 0.0 })
+                .collect(),
         };
         for i in 1..n {
             let planet = tides.get(i).copied().flatten();
