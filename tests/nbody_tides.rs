@@ -594,3 +594,166 @@ fn a_planet_reaching_the_star_stops_the_run() {
         other => panic!("expected a tidal contact, got {other:?}"),
     }
 }
+
+/// The hot Jupiter as a tides case, `model = "nbody"` or `"ctl"`.
+fn hot_jupiter_case(model: &str, extra_planet_key: &str) -> String {
+    let rot_planet_days = std::f64::consts::TAU / (SPIN_OVER_N * n0()) * 365.25;
+    format!(
+        r#"name = "hot Jupiter"
+[tides]
+model = "{model}"
+years = 97.31395939042392
+output_years = 1.9462791878084782
+[star]
+mass_msun = {M_STAR}
+radius_au = {R_STAR_AU}
+[star.tides]
+k2 = {K2_STAR}
+tidal_tau_s = {tau_star_s}
+rad_gyra = 0.5
+rot_period_days = 10.0
+[[body]]
+name = "b"
+mass_msun = {M_PLANET}
+radius_rearth = {r_planet_rearth}
+a_au = {A0_AU}
+e = {E0}
+[body.tides]
+k2 = {K2_PLANET}
+tidal_tau_s = {tau_planet_s}
+rad_gyra = 0.5
+rot_period_days = {rot_planet_days}
+{extra_planet_key}
+"#,
+        tau_star_s = TAU_STAR_YR * milank::constants::SECONDS_PER_YEAR,
+        tau_planet_s = TAU_PLANET_YR * milank::constants::SECONDS_PER_YEAR,
+        r_planet_rearth = R_PLANET_AU / milank::constants::REARTH_AU,
+    )
+}
+
+/// `[tides] model = "nbody"`: the tides case runs the pair in the N-body map; its a and e
+/// at the outputs (every 1e4 steps of the peer's step; here the state of the last step of
+/// P0/40.3 not after each time) are REBOUNDx IAS15's to the tide's short-period terms and
+/// the time offset (< P0/40.3: |da/dt| dt / Delta a ~ 1e-6): the osculating a and e of the
+/// two runs differ by the step error only, 1e-4 of the changes allowed (measured 4.0e-6 in
+/// a, 3.4e-5 in e: the output a fraction of an orbit early moves e by ~eps e). The spins stay
+/// fixed, the obliquities 0, the dissipation positive; locking keys are refused.
+#[test]
+fn tides_case_with_model_nbody_runs_the_pair_in_the_nbody_map() {
+    use milank::case::tides::{TideCase, TideOverrides};
+    let path = std::path::Path::new("hot_jupiter.toml");
+    let c = TideCase::from_str(
+        &hot_jupiter_case("nbody", ""),
+        path,
+        &TideOverrides::default(),
+    )
+    .unwrap();
+    assert_eq!(c.model_name, "nbody");
+    let h = c.run().unwrap();
+    let rows = rebound_rows();
+    // k output_years and the peer's k 1e4 dt agree to rounding; `years` may add a last row
+    // a rounding away from the 50th.
+    assert!((51..=52).contains(&h.t_yr.len()), "{} rows", h.t_yr.len());
+    let (da, de) = (rows[50][1] - rows[0][1], rows[50][2] - rows[0][2]);
+    let (mut worst_a, mut worst_e) = (0.0_f64, 0.0_f64);
+    for (k, r) in rows.iter().enumerate() {
+        assert!(
+            (h.t_yr[k] - r[0]).abs() < 1e-9 * r[0].max(1.0),
+            "{} vs {}",
+            h.t_yr[k],
+            r[0]
+        );
+        worst_a = worst_a.max(((h.a_au[k] - r[1]) / da).abs());
+        worst_e = worst_e.max(((h.e[k] - r[2]) / de).abs());
+        assert!(h.obliquity_rad.planet[k].abs() < 1e-12 && h.obliquity_rad.star[k].abs() < 1e-12);
+        assert!(h.heating_msun_au2_yr3.planet[k] > 0.0 && h.heating_msun_au2_yr3.star[k] > 0.0);
+        assert!(!h.locked.planet[k] && !h.locked.star[k]);
+    }
+    println!("tides case vs IAS15: a {worst_a:.2e}, e {worst_e:.2e} of the changes");
+    assert!(
+        worst_a < 1e-4 && worst_e < 1e-4,
+        "a {worst_a:.3e}, e {worst_e:.3e}"
+    );
+    assert_eq!(h.rot_period_days.star[0], h.rot_period_days.star[50]);
+    let err = TideCase::from_str(
+        &hot_jupiter_case("nbody", "max_lock_diff = 0.01"),
+        path,
+        &TideOverrides::default(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        err.contains("spins fixed") && err.contains("hot_jupiter.toml"),
+        "{err}"
+    );
+    let err = TideCase::from_str(
+        &hot_jupiter_case("nbody", ""),
+        path,
+        &TideOverrides {
+            years: Some(1e9),
+            output_years: Some(1e7),
+        },
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(err.contains("steps of the N-body map"), "{err}");
+}
+
+/// The instantaneous dissipated power (CtlTide::dissipated_power) averaged over a Kepler
+/// orbit (4000 points evenly in mean anomaly) is Hut's orbit-averaged dissipation
+/// (crates/milank/src/tides/ctl.rs, heating_msun_au2_yr3, spin fixed and aligned), for the
+/// planet's tide (spin 0.5 n) and the star's (spin 10 d), at e = 0.1 and 0.4: the average of
+/// a smooth periodic function by the rectangle rule converges faster than any power, so
+/// 1e-10 relative.
+#[test]
+fn dissipated_power_averages_to_huts_heating() {
+    for e in [0.1, 0.4] {
+        let mu = G_AU3_MSUN_YR2 * (M_STAR + M_PLANET);
+        let n = 4000;
+        let (mut p_planet, mut p_star) = (0.0, 0.0);
+        for k in 0..n {
+            let el = Elements {
+                mean_anomaly: std::f64::consts::TAU * k as f64 / n as f64,
+                ..elements(e)
+            };
+            let (d, v) = milank::elements::to_state(mu, &el);
+            p_planet += planet_tide().dissipated_power(M_STAR, d, v) / n as f64;
+            let (nd, nv) = ([-d[0], -d[1], -d[2]], [-v[0], -v[1], -v[2]]);
+            p_star += star_tide().dissipated_power(M_PLANET, nd, nv) / n as f64;
+        }
+        let body = |m: f64, r: f64, k2: f64, spin: f64| TidalBody {
+            mass_msun: m,
+            radius_au: r,
+            k2,
+            rad_gyra: 0.5,
+            rot_rate_rad_yr: spin,
+            obliquity_rad: 0.0,
+        };
+        let s = PairState {
+            star: body(
+                M_STAR,
+                R_STAR_AU,
+                K2_STAR,
+                std::f64::consts::TAU / P_STAR_YR,
+            ),
+            planet: body(M_PLANET, R_PLANET_AU, K2_PLANET, SPIN_OVER_N * n0()),
+            a_au: A0_AU,
+            e,
+        };
+        let r = ctl::rates(
+            &s,
+            PerBody {
+                star: TAU_STAR_YR,
+                planet: TAU_PLANET_YR,
+            },
+        )
+        .unwrap();
+        let rp = (p_planet - r.planet.heating_msun_au2_yr3) / r.planet.heating_msun_au2_yr3;
+        let rs = (p_star - r.star.heating_msun_au2_yr3) / r.star.heating_msun_au2_yr3;
+        println!("e {e}: planet heating rel. {rp:.2e}, star {rs:.2e}");
+        assert!(
+            rp.abs() < 1e-10 && rs.abs() < 1e-10,
+            "e {e}: {rp:.3e} {rs:.3e}"
+        );
+    }
+}

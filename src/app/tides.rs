@@ -45,7 +45,7 @@ pub fn execute(a: Args) -> Result<()> {
     })?;
     let out = super::open_output(&a.out, &c.path)?;
     let start = Instant::now();
-    let h = c.spec.run().map_err(|e| e.in_file(&c.path))?;
+    let h = c.run().map_err(|e| e.in_file(&c.path))?;
     let run_time_s = start.elapsed().as_secs_f64();
     let summary = serde_json::to_string_pretty(&c.summary_json(&h, run_time_s))
         .expect("summary.json holds only strings, numbers and booleans");

@@ -51,7 +51,8 @@ pub struct TideCase {
     pub path: PathBuf,
     /// The planet's `name`.
     pub planet_name: String,
-    /// `[tides] model`: `"cpl"` or `"ctl"`.
+    /// `[tides] model`: `"cpl"`, `"ctl"` or `"nbody"` (the CTL pair in the N-body map,
+    /// [`crate::tides::nbody_pair`]).
     pub model_name: &'static str,
     /// `[tides] constants`: the profile the masses were read with.
     pub constants: Constants,
@@ -118,6 +119,9 @@ impl TideCase {
         let (m_star, r_star_au, star_t) = read_star(&ctx, st, run.cpl)?;
         let planet = read_planet(&ctx, body_arr, run.cpl, run.constants)?;
         let spec = build_spec(&run, (m_star, r_star_au, &star_t), &planet);
+        if run.nbody {
+            crate::tides::nbody_pair::check(&spec).map_err(|e| e.in_file(path))?;
+        }
         spec.validate().map_err(|e| match e {
             Error::Invalid { key, message } if key == "tides.a_au" => Error::Config {
                 file: path.to_path_buf(),
@@ -130,10 +134,24 @@ impl TideCase {
             name,
             path: path.to_path_buf(),
             planet_name: planet.name,
-            model_name: if run.cpl { "cpl" } else { "ctl" },
+            model_name: match (run.cpl, run.nbody) {
+                (true, _) => "cpl",
+                (false, false) => "ctl",
+                (false, true) => "nbody",
+            },
             constants: run.constants,
             spec,
         })
+    }
+
+    /// Runs the pair: the secular model ([`TideSpec::run`]) or, for `model = "nbody"`, the
+    /// N-body map ([`crate::tides::nbody_pair::evolve_nbody`]).
+    pub fn run(&self) -> Result<crate::tides::evolve::TideHistory> {
+        if self.model_name == "nbody" {
+            crate::tides::nbody_pair::evolve_nbody(&self.spec)
+        } else {
+            self.spec.run()
+        }
     }
 
     /// Where an output of this case came from (as [`super::Case::provenance_json`]).
@@ -193,6 +211,8 @@ fn span_value(
 /// `[tides]`: the model, the span (with the overrides), the tolerance, the constants.
 struct TidesRun {
     cpl: bool,
+    /// `model = "nbody"` (read as `"ctl"`: time lags).
+    nbody: bool,
     years: f64,
     output_years: f64,
     rel_tol: f64,
@@ -201,14 +221,16 @@ struct TidesRun {
 
 fn read_tides_table(ctx: &Ctx, tt: &toml::Table, overrides: &TideOverrides) -> Result<TidesRun> {
     let mut t = Table::new(ctx, "tides", tt);
-    let cpl = match t.req_str("model")? {
-        "cpl" => true,
-        "ctl" => false,
+    let (cpl, nbody) = match t.req_str("model")? {
+        "cpl" => (true, false),
+        "ctl" => (false, false),
+        "nbody" => (false, true),
         s => {
             return Err(t.err(
                 "model",
                 format!(
-                "\"{s}\" is not one of \"cpl\" (constant phase lag), \"ctl\" (constant time lag)"
+                "\"{s}\" is not one of \"cpl\" (constant phase lag), \"ctl\" (constant time lag), \
+                 \"nbody\" (constant time lag as a force in the N-body map)"
             ),
             ))
         }
@@ -234,6 +256,7 @@ fn read_tides_table(ctx: &Ctx, tt: &toml::Table, overrides: &TideOverrides) -> R
     )?;
     Ok(TidesRun {
         cpl,
+        nbody,
         years,
         output_years,
         rel_tol,

@@ -130,6 +130,33 @@ impl CtlTide {
         Ok(())
     }
 
+    /// The dissipative part of the force on this body (the lag terms, `tau` in the module
+    /// docs' `F`), Msun au/yr^2, raised by a point mass `m_source_msun` at `d_au` = this
+    /// body minus the source, `v_au_yr` the relative velocity likewise.
+    pub fn dissipative_force(&self, m_source_msun: f64, d_au: Vec3, v_au_yr: Vec3) -> Vec3 {
+        let k = self.k_factor(m_source_msun) * self.tau_yr;
+        let r2 = dot(d_au, d_au);
+        let ir8 = 1.0 / (r2 * r2 * r2 * r2);
+        let radial = 2.0 * dot(d_au, v_au_yr) / r2;
+        let oxd = cross(self.spin_rad_yr, d_au);
+        let mut f = [0.0; 3];
+        for c in 0..3 {
+            f[c] = -k * ir8 * (radial * d_au[c] + v_au_yr[c] - oxd[c]);
+        }
+        f
+    }
+
+    /// The power dissipated in this body by its tide, Msun au^2/yr^3 (arguments as
+    /// [`CtlTide::dissipative_force`]): what the orbit and the spin lose together,
+    /// `-F_d . v + Omega . (d x F_d)` (the orbit gains `F_d . v`, the spin `-d x F_d` of
+    /// torque, angular momentum being conserved). With the spin held fixed the spin's share
+    /// is not taken from it; orbit-averaged this is Hut's (1981) dissipation
+    /// ([`crate::tides::ctl`], `heating_msun_au2_yr3`).
+    pub fn dissipated_power(&self, m_source_msun: f64, d_au: Vec3, v_au_yr: Vec3) -> f64 {
+        let f = self.dissipative_force(m_source_msun, d_au, v_au_yr);
+        -dot(f, v_au_yr) + dot(self.spin_rad_yr, cross(d_au, f))
+    }
+
     /// `3 G m_s^2 k2 R^5` for a source of mass `m_source_msun`.
     fn k_factor(&self, m_source_msun: f64) -> f64 {
         let r2 = self.radius_au * self.radius_au;
@@ -280,7 +307,8 @@ impl TidalPairs {
     pub(crate) fn contact(&self, pos: &[Vec3]) -> Option<(usize, f64, f64)> {
         (1..pos.len()).filter(|&i| self.active(i)).find_map(|i| {
             let r = dot(sub(pos[i], pos[0]), sub(pos[i], pos[0])).sqrt();
-            (!(r > self.contact_au[i])).then_some((i, r, self.contact_au[i]))
+            let clear = r.is_finite() && r > self.contact_au[i];
+            (!clear).then_some((i, r, self.contact_au[i]))
         })
     }
 }

@@ -42,6 +42,10 @@
 //! [`spec::TideSpec`] is a pair with its model, locking and span, as a `[tides]` case gives
 //! it (the case reader, `crate::case::tides`, builds one).
 //!
+//! [`nbody_pair`] runs such a pair instead as an N-body problem with the constant-time-lag
+//! force of [`crate::nbody::tides`] (REBOUNDx's `tides_constant_time_lag`; spins held
+//! fixed): `[tides] model = "nbody"`.
+//!
 //! The planet's tide acting on a spin driven by an orbit model is
 //! [`crate::spin::integrate_spin_tidal`] (run by `crate::simulate::run_with_tides`); the
 //! tides' `da/dt` and `de/dt` are not fed back into the orbit models.
@@ -49,6 +53,7 @@
 pub mod cpl;
 pub mod ctl;
 pub mod evolve;
+pub mod nbody_pair;
 pub mod spec;
 
 #[cfg(test)]
