@@ -757,3 +757,59 @@ fn dissipated_power_averages_to_huts_heating() {
         );
     }
 }
+
+/// With a second planet (a Saturn at 0.1 au, e = 0.05, inclined 0.1 rad) the two maps,
+/// Jacobi (the tide's reaction on the star goes through the Jacobi transform of every
+/// planet) and democratic heliocentric (it is implicit in the barycentric velocities), are
+/// two independent splittings of the same forces: over 40 yr the hot Jupiter's decay of a
+/// (-1%; means over the last and first 200 orbits) must agree to 5e-4 of itself (measured
+/// 1.2e-4), the democratic map's own splitting error being O((m/M) (h n)^2) ~ 1e-4 of the
+/// orbit. Dropping the star's reaction in the Jacobi kick (a 1e-3 effect, m_p/m_0) fails
+/// it (1.2e-3).
+#[test]
+fn jacobi_and_democratic_maps_agree_with_a_companion() {
+    let mean_a = |map: NbodyMap| {
+        let companion = Elements {
+            a_au: 0.1,
+            e: 0.05,
+            inc: 0.1,
+            longa: 0.5,
+            varpi: 2.0,
+            mean_anomaly: 1.0,
+        };
+        let o = WhOptions::new(period0_yr() / STEPS_PER_ORBIT)
+            .with_map(map)
+            .with_tide(0, star_tide())
+            .with_tide(1, planet_tide());
+        let planets = [(M_PLANET, elements(E0)), (3e-4, companion)];
+        let mut sim = Simulation::from_elements(M_STAR, &planets, ElementFrame::Jacobi, o).unwrap();
+        let window = (200.0 * STEPS_PER_ORBIT).round() as usize;
+        let total = (40.0 / sim.dt_yr()).round() as usize;
+        let (mut r, mut v) = ([[0.0; 3]; 2], [[0.0; 3]; 2]);
+        let (mut first, mut last) = (0.0, 0.0);
+        for k in 0..total {
+            sim.step();
+            sim.raw_heliocentric(&mut r, &mut v);
+            let a = from_state(G_AU3_MSUN_YR2 * (M_STAR + M_PLANET), r[0], v[0])
+                .unwrap()
+                .a_au;
+            if k < window {
+                first += a / window as f64;
+            } else if k >= total - window {
+                last += a / window as f64;
+            }
+        }
+        sim.check().unwrap();
+        (first, last)
+    };
+    let (j0, j1) = mean_a(jacobi());
+    let (d0, d1) = mean_a(NbodyMap::Democratic);
+    let rel = ((j1 - j0) - (d1 - d0)) / (j1 - j0);
+    println!(
+        "Delta a: Jacobi {:.6e}, democratic {:.6e} (rel. {rel:.2e})",
+        j1 - j0,
+        d1 - d0
+    );
+    assert!((j1 - j0) / j0 < -0.005, "decay too small to test");
+    assert!(rel.abs() < 5e-4, "the maps' decays differ by {rel:.3e}");
+}
