@@ -813,3 +813,32 @@ fn jacobi_and_democratic_maps_agree_with_a_companion() {
     assert!((j1 - j0) / j0 < -0.005, "decay too small to test");
     assert!(rel.abs() < 5e-4, "the maps' decays differ by {rel:.3e}");
 }
+
+/// A tidal run of a lane map runs on its scalar twin (the tide is in the scalar kicks
+/// only), whose limits then apply: nine planets on `democratic_lanes` (at most eight
+/// lanes) are refused without a tide and run on `democratic` with one.
+#[test]
+fn tidal_runs_of_lane_maps_go_on_the_scalar_kernels() {
+    let planets: Vec<(f64, Elements)> = (0..9)
+        .map(|k| {
+            let el = Elements {
+                a_au: 0.05 * 1.6_f64.powi(k),
+                ..elements(0.01)
+            };
+            (1e-6, el)
+        })
+        .collect();
+    let build = |o: WhOptions| Simulation::from_elements(M_STAR, &planets, ElementFrame::Jacobi, o);
+    let lanes = WhOptions::new(1e-3).with_map(NbodyMap::DemocraticLanes);
+    let err = build(lanes.clone()).unwrap_err().to_string();
+    assert!(err.contains("at most 8 planets"), "{err}");
+    let sim = build(lanes.with_tide(1, CtlTide::conservative(1e-4, 0.3))).unwrap();
+    assert_eq!(sim.map(), NbodyMap::Democratic);
+    assert!(sim.has_tides());
+    let default = build(WhOptions::new(1e-3)).unwrap();
+    assert_eq!(default.map(), NbodyMap::default());
+    assert!(!default.has_tides());
+    // k2 = 0 on every body: no pair feels a tide, the run stays on its lanes.
+    let none = build(WhOptions::new(1e-3).with_tide(0, CtlTide::conservative(0.005, 0.0))).unwrap();
+    assert_eq!((none.map(), none.has_tides()), (NbodyMap::default(), false));
+}

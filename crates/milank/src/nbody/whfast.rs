@@ -478,7 +478,20 @@ impl Simulation {
     ) -> Result<Self> {
         validate_bodies(masses_msun, pos_au, vel_au_yr)?;
         let n = masses_msun.len();
-        validate_options(&opts, n)?;
+        let tides = TidalPairs::new(masses_msun, &opts.tides)?;
+        // A tidal run goes on the scalar kernels (crate::nbody::tides), whose limits apply.
+        let map_kind = if tides.is_some() {
+            opts.map.scalar()
+        } else {
+            opts.map
+        };
+        validate_options(
+            &WhOptions {
+                map: map_kind,
+                ..opts.clone()
+            },
+            n,
+        )?;
         let gr_flags = if opts.gr.is_empty() {
             vec![false; n - 1]
         } else {
@@ -486,12 +499,7 @@ impl Simulation {
         };
         let coordinates = opts.map.coordinates();
         let mut bodies = Bodies::new(masses_msun, pos_au, vel_au_yr, coordinates, &gr_flags);
-        bodies.tides = TidalPairs::new(masses_msun, &opts.tides)?;
-        let map_kind = if bodies.tides.is_some() {
-            opts.map.scalar()
-        } else {
-            opts.map
-        };
+        bodies.tides = tides;
         let mut sim = Simulation {
             map: build_map(map_kind, &bodies),
             bodies,
