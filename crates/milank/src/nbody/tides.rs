@@ -51,13 +51,18 @@
 //! `U_i`. The dissipative part depends on the velocities; the kick `v' = v + h a(x, v)`
 //! evaluates it with the velocities the kick is handed (those the drift left at the kick's
 //! time, before the kick). The velocity at the middle of the kick is `v + h a / 2`, so the
-//! dissipative acceleration is off by `(h/2) |a_kick| / |v|` of itself: for a lone planet
-//! `a_kick` is the tide itself and the error is `(h n / 2) A / (m_i G m_0 r^3)` relative,
+//! dissipative force is off by `(h/2) |a_kick| / |v|` of its scale `B |v| / r^8`: for a
+//! lone planet `a_kick` is the tide itself and the error is `(h n / 2) A / (m_i G m_0 r^3)`,
 //! ~`0.16 eps` at `h = P/20` with `eps = A/(m_i G m_0 r^3)` ~ `3 k2 (m_0/m_i) (R/r)^5`
-//! (1e-6 of the decay rate for a hot Jupiter); with other planets `a_kick` also holds their
-//! (oscillating) pull. The step is thus second order in `h` for the conservative forces and
-//! first order in `h` times `eps` for the dissipative one. The corrector's kicks carry the
-//! tide too (their dissipation cancels to the same small order at synchronisation).
+//! (2e-6 for a hot Jupiter; the error is then along `d`, a function of the position that
+//! changes no mean `a`); with other planets `a_kick` also holds their (oscillating) pull.
+//! The step is thus second order in `h` for the conservative forces and first order in `h`
+//! times `eps` for the dissipative one. The corrector's kicks carry the tide too (their
+//! dissipation cancels to the same small order at synchronisation). Measured
+//! (tests/nbody_tides.rs): a hot Jupiter's decay over 97 yr is REBOUNDx IAS15's to 3e-7 of
+//! `Delta a` and 5e-7 of `Delta e` at `h = P/20.3` (REBOUND's own WHFast at that step misses
+//! IAS15 by 4.5e-3; REBOUNDx warns that velocity-dependent forces in WHFast accumulate
+//! errors).
 //!
 //! The lane maps do not carry the tide: [`super::Simulation`] runs a tidal system on the
 //! scalar kernels of the same map (`jacobi_lanes` on `jacobi`, `democratic_lanes` on
