@@ -545,7 +545,7 @@ fn bad_tides_are_refused() {
             "spin_rad_yr[1]",
         ),
         (1, good, 0.0, "needs its mass > 0"),
-        (2, good, M_PLANET, "2 tides for 2 bodies"),
+        (2, good, M_PLANET, "there is no body 2"),
         (
             0,
             CtlTide {
@@ -559,11 +559,10 @@ fn bad_tides_are_refused() {
     for (body, tide, m, what) in cases {
         let o = WhOptions::new(1e-4).with_tide(body, tide);
         let err = build(o, m).unwrap_err().to_string();
-        let err = err.replace("3 tides", "2 tides");
         assert!(err.contains(what), "{what}: {err}");
-        if what != "2 tides for 2 bodies" {
-            assert!(err.contains("body") || err.contains("N-body"), "{err}");
-        }
+        // The contact names the planet that reaches the star.
+        let named = if what == "reached the star" { 1 } else { body };
+        assert!(err.contains(&format!("body {named}")), "{err}");
     }
 }
 

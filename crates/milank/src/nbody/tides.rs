@@ -189,16 +189,17 @@ impl TidalPairs {
     /// any tide.
     pub(crate) fn new(masses_msun: &[f64], tides: &[Option<CtlTide>]) -> Result<Option<Self>> {
         let n = masses_msun.len();
-        if tides.len() > n {
+        if let Some(k) = (n..tides.len()).find(|&k| tides[k].is_some()) {
             return Err(Error::Physics {
-                context: "WhOptions.tides".into(),
+                context: format!("N-body tide of body {k}"),
                 message: format!(
-                    "{} tides for {n} bodies (index 0 = the star, then one per planet)",
-                    tides.len()
+                    "there is no body {k}: the run has {n} bodies (0 = the star, 1 to {} the \
+                     planets)",
+                    n - 1
                 ),
             });
         }
-        for (k, t) in tides.iter().enumerate() {
+        for (k, t) in tides.iter().enumerate().take(n) {
             let Some(t) = t else { continue };
             t.validate(k)?;
             if k > 0 && masses_msun[k] <= 0.0 {
