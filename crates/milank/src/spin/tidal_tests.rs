@@ -420,28 +420,14 @@ fn held_at_a_rate_jump_damps_as_the_closed_form_and_as_chattering_rk4() {
         a_au: A_AU,
         ..OrbitSample::default()
     };
-    let rk4_end = |steps_per_tau: f64| -> f64 {
-        let t_end = *t.last().unwrap();
-        let steps = (steps_per_tau * t_end / tau).round() as usize;
-        let h = t_end / steps as f64;
+    let y0 = {
         let [xi, zeta, chi] = start.init.to_array();
-        let mut y = [xi, zeta, chi, TAU / (p_sync / 1.001) * DAYS_PER_YEAR];
-        let f = |y: &[f64; 4]| {
-            let mut d = [0.0; 4];
-            eqs.try_derivatives(&orbit, y, &mut d).unwrap();
-            d
-        };
-        let add = |y: &[f64; 4], k: &[f64; 4], s: f64| std::array::from_fn(|i| y[i] + s * k[i]);
-        for _ in 0..steps {
-            let k1 = f(&y);
-            let k2 = f(&add(&y, &k1, 0.5 * h));
-            let k3 = f(&add(&y, &k2, 0.5 * h));
-            let k4 = f(&add(&y, &k3, h));
-            y = std::array::from_fn(|i| {
-                y[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-            });
-        }
-        SpinState::from_slice(&y).obliquity_rad()
+        [xi, zeta, chi, TAU / (p_sync / 1.001) * DAYS_PER_YEAR]
+    };
+    let t_end = *t.last().unwrap();
+    let rk4_end = |steps_per_tau: f64| {
+        let steps = (steps_per_tau * t_end / tau).round() as usize;
+        rk4_obliquity(&eqs, &orbit, y0, t_end, steps)
     };
     let d1 = (rk4_end(4000.0) - last.obliquity_rad).abs();
     let d2 = (rk4_end(8000.0) - last.obliquity_rad).abs();
@@ -450,6 +436,33 @@ fn held_at_a_rate_jump_damps_as_the_closed_form_and_as_chattering_rk4() {
         d2 < 1e-6 && (0.4..0.6).contains(&(d2 / d1)),
         "{d1:e}, {d2:e}"
     );
+}
+
+/// The obliquity after `steps` classical RK4 steps over `span` yr of the unheld coupled
+/// equations `eqs` on the fixed `orbit` from `y0` (their rate jumps make it chatter).
+fn rk4_obliquity(
+    eqs: &TidalEquations,
+    orbit: &OrbitSample,
+    y0: [f64; 4],
+    span: f64,
+    steps: usize,
+) -> f64 {
+    let h = span / steps as f64;
+    let f = |y: &[f64; 4]| {
+        let mut d = [0.0; 4];
+        eqs.try_derivatives(orbit, y, &mut d).unwrap();
+        d
+    };
+    let add = |y: &[f64; 4], k: &[f64; 4], s: f64| std::array::from_fn(|i| y[i] + s * k[i]);
+    let mut y = y0;
+    for _ in 0..steps {
+        let k1 = f(&y);
+        let k2 = f(&add(&y, &k1, 0.5 * h));
+        let k3 = f(&add(&y, &k2, 0.5 * h));
+        let k4 = f(&add(&y, &k3, h));
+        y = std::array::from_fn(|i| y[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
+    }
+    SpinState::from_slice(&y).obliquity_rad()
 }
 
 /// A fixed orbit with eccentricity `e` (varpi 0) in the reference plane.
@@ -519,26 +532,8 @@ fn held_at_the_3n_over_2_jump_as_chattering_rk4() {
         run.jump_holds
     );
     let last = run.samples.last().unwrap();
-    let rk4_end = |steps: usize| -> f64 {
-        let h = span / steps as f64;
-        let mut y = [xi, zeta, chi, TAU / (p_jump / 1.001) * DAYS_PER_YEAR];
-        let f = |y: &[f64; 4]| {
-            let mut d = [0.0; 4];
-            eqs.try_derivatives(&orbit, y, &mut d).unwrap();
-            d
-        };
-        let add = |y: &[f64; 4], k: &[f64; 4], s: f64| std::array::from_fn(|i| y[i] + s * k[i]);
-        for _ in 0..steps {
-            let k1 = f(&y);
-            let k2 = f(&add(&y, &k1, 0.5 * h));
-            let k3 = f(&add(&y, &k2, 0.5 * h));
-            let k4 = f(&add(&y, &k3, h));
-            y = std::array::from_fn(|i| {
-                y[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
-            });
-        }
-        SpinState::from_slice(&y).obliquity_rad()
-    };
+    let y_start = [xi, zeta, chi, TAU / (p_jump / 1.001) * DAYS_PER_YEAR];
+    let rk4_end = |steps: usize| rk4_obliquity(&eqs, &orbit, y_start, span, steps);
     let d1 = (rk4_end(2400) - last.obliquity_rad).abs();
     let d2 = (rk4_end(4800) - last.obliquity_rad).abs();
     eprintln!(
