@@ -6,18 +6,22 @@
 #   3. writes a private munge key and slurm.conf in a fresh temporary directory and
 #   4. starts munged, slurmctld and slurmd from it (own socket and ports; /etc is not
 #      touched), and waits for the node to be idle;
-#   5. submits validation/sweeps/kepler62_f_quick.toml as 3 shards with submit.sh (job array
+#   5. submits validation/sweeps/kepler62_f_quick.toml (over 2 Myr) as 3 shards with submit.sh (job array
 #      + dependent merge job); while the shards run, requeues task 1 from outside (scontrol
 #      requeue: SIGTERM, as on preemption) and sends task 2 the time-limit warning (SIGUSR1:
 #      it stops milank and requeues itself), and checks that both ran again and finished;
 #   6. after the merge job, runs the same sweep on this machine with `milank sweep` and
-#      checks that the two points.csv are byte-identical (cmp).
+#      checks that the two points.csv are byte-identical (cmp);
+#   7. submits the Mars ensemble (mars_ensemble.sbatch: a small job array, 3 members over
+#      0.1 Myr, and its dependent --collect job) and checks every member's Mars.csv and the
+#      ensemble's spread.csv against mars_ensemble.py run on this machine (cmp).
 # Prints PASS or FAIL with timings; stops every daemon it started, whatever happens. Slurm
 # not starting is a FAIL. About 30 s once milank is built (README.md here).
 #
 # Environment (all optional):
 #   MILANK_BIN                 test this binary instead of building the repository's
-#   MILANK_SLURM_SWEEP         sweep file (default validation/sweeps/kepler62_f_quick.toml)
+#   MILANK_SLURM_SWEEP         sweep file (default validation/sweeps/kepler62_f_quick.toml
+#                              over 2 Myr, so that its shards run long enough to interrupt)
 #   MILANK_SLURM_SHARDS        number of shards (default 3)
 #   MILANK_SLURM_REQUEUE_CHECK 0 to skip the two interruptions of step 5 (default 1)
 #   MILANK_SLURM_POKE_AFTER    whole seconds to let a shard run before it is interrupted (0)
@@ -25,11 +29,14 @@
 #   MILANK_SLURM_KEEP          1 to keep the temporary directory after a PASS (always kept
 #                              after a FAIL, for its logs)
 #   MILANK_SLURM_PORT          first TCP port to try for slurmctld (default 16817)
+#   MILANK_SLURM_MARS          0 to skip step 7 (default 1)
+#   MILANK_SLURM_MARS_MEMBERS  perturbed Mars members in step 7 (default 2)
+#   MILANK_SLURM_MARS_MYR      their span, Myr (default 0.1)
 set -euo pipefail
 
 repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 here=$repo/validation/slurm
-sweep=${MILANK_SLURM_SWEEP:-$repo/validation/sweeps/kepler62_f_quick.toml}
+sweep=${MILANK_SLURM_SWEEP:-}
 shards=${MILANK_SLURM_SHARDS:-3}
 requeue_check=${MILANK_SLURM_REQUEUE_CHECK:-1}
 timeout_s=${MILANK_SLURM_TIMEOUT:-1800}
@@ -99,7 +106,7 @@ trap cleanup EXIT
 trap 'say "interrupted${work:+; logs kept in $work}"; exit 130' INT TERM
 
 [[ $(id -u) == 0 ]] || fail "run as root (it installs packages and starts the Slurm daemons)"
-[[ -f $sweep ]] || fail "no sweep file $sweep"
+[[ -z $sweep || -f $sweep ]] || fail "no sweep file $sweep"
 [[ $shards =~ ^[1-9][0-9]*$ ]] || fail "MILANK_SLURM_SHARDS = '$shards', must be an integer >= 1"
 
 # --- 1. packages ---------------------------------------------------------------------------
@@ -132,6 +139,15 @@ fi
 
 # --- 3. configuration ----------------------------------------------------------------------
 work=$(mktemp -d /tmp/milank-slurm.XXXXXX)
+if [[ -z $sweep ]]; then
+    # kepler62_f_quick.toml over 2 Myr instead of 0.1 Myr: a shard lasts a few seconds, long
+    # enough to be interrupted while it runs (over 0.1 Myr a shard takes ~0.1 s).
+    sweep=$work/kepler62_f_slurm.toml
+    sed -e "s|^base = .*|base = \"$repo/validation/cases/kepler62_A.toml\"|" \
+        -e 's|^"run.years" = .*|"run.years" = 2.0e6|' \
+        "$repo/validation/sweeps/kepler62_f_quick.toml" >"$sweep"
+    grep -q '^"run.years" = 2.0e6' "$sweep" || fail "could not write the test sweep $sweep"
+fi
 # munged wants its socket directory searchable by all and its key directory private.
 chmod 755 "$work"
 mkdir -p "$work/run" "$work/log" "$work/state/ctld" "$work/state/d" "$work/munge"
@@ -311,6 +327,18 @@ fi
 for entry in "${poked[@]}"; do
     task=${array_job}_${entry%%:*}
     restarts=$(job_field "$task" Restarts)
+    log=$cluster_out/logs/shard-${entry%%:*}.out
+    line_of() { # line_of PATTERN: first line number of PATTERN in $log, or 999999
+        local l
+        l=$(grep -n -m1 "$1" "$log" | cut -d: -f1)
+        echo "${l:-999999}"
+    }
+    if [[ ${restarts:-0} -lt 1 ]] &&
+        (($(line_of "^sweep.sbatch: shard .* finished") < $(line_of "^sweep.sbatch: SIG"))); then
+        say "requeue check ($task, ${entry#*:}) NOT MADE: the shard had finished before the signal reached it" \
+            "(a longer MILANK_SLURM_SWEEP, or MILANK_SLURM_POKE_AFTER=0, makes it)"
+        continue
+    fi
     [[ ${restarts:-0} -ge 1 ]] || fail "task $task was interrupted (${entry#*:}) but never restarted"
     say "task $task (${entry#*:}) restarted $restarts time(s) and finished $(job_field "$task" JobState); its log:"
     grep -E '^(sweep.sbatch|milank):' "$cluster_out/logs/shard-${entry%%:*}.out" | sed 's/^/    /'
@@ -329,6 +357,57 @@ if ! cmp "$a" "$b"; then
     diff <(head -n 5 "$a") <(head -n 5 "$b") || true
     fail "merged points.csv of $shards Slurm shards differs from the one-machine run"
 fi
-say "PASS: $a ($(($(wc -l <"$a") - 1)) points, sha256 $(sha256sum "$a" | cut -c1-16)) is byte-identical" \
-    "to the one-machine run; cluster $t_cluster s ($shards shards), one machine $t_single s," \
-    "whole test $(($(date +%s) - t0)) s"
+say "sweep: $a ($(($(wc -l <"$a") - 1)) points, sha256 $(sha256sum "$a" | cut -c1-16)) is byte-identical" \
+    "to the one-machine run; cluster $t_cluster s ($shards shards), one machine $t_single s"
+
+# --- 7. the Mars ensemble as a job array + collect job, against one machine -----------------
+# mars_ensemble.sbatch as its header says to submit it, small: MILANK_SLURM_MARS_MEMBERS
+# perturbed members + the nominal one over MILANK_SLURM_MARS_MYR Myr, then the --collect job;
+# each member's Mars.csv and spread.csv must be byte-identical to mars_ensemble.py run on
+# this machine with the same members and seed.
+if [[ ${MILANK_SLURM_MARS:-1} == 1 ]]; then
+    mars_members=${MILANK_SLURM_MARS_MEMBERS:-2}
+    mars_myr=${MILANK_SLURM_MARS_MYR:-0.1}
+    mars_out=$work/mars_cluster
+    mkdir -p "$mars_out/logs"
+    t_mars0=$(date +%s)
+    mars_job=$(cd "$repo" && sbatch --parsable --array=0-"$mars_members" --time=30:00 \
+        --partition=milank --output="$mars_out/logs/member-%a.out" \
+        --export=ALL,MILANK_BIN="$bin",MARS_OUT="$mars_out",MARS_MEMBERS="$mars_members",MARS_MYR="$mars_myr" \
+        "$here/mars_ensemble.sbatch") || fail "sbatch mars_ensemble.sbatch failed"
+    collect_job=$(cd "$repo" && sbatch --parsable --dependency=afterok:"$mars_job" --kill-on-invalid-dep=yes \
+        --time=10:00 --partition=milank --output="$mars_out/logs/collect.out" --wrap \
+        "python3 $repo/validation/ensembles/mars_ensemble.py --collect --out $mars_out --members $mars_members --myr $mars_myr") ||
+        fail "sbatch of the collect job failed"
+    say "submitted: Mars array job $mars_job (members 0..$mars_members, $mars_myr Myr), collect job $collect_job"
+    while :; do
+        st=$(job_field "$collect_job" JobState)
+        case $st in
+            COMPLETED | FAILED | CANCELLED | TIMEOUT | NODE_FAIL | OUT_OF_MEMORY | BOOT_FAIL | DEADLINE | PREEMPTED) break ;;
+        esac
+        (($(date +%s) - t_mars0 < timeout_s)) || fail "collect job $collect_job still ${st:-unknown} after $timeout_s s"
+        sleep 2
+    done
+    t_mars=$(($(date +%s) - t_mars0))
+    scontrol -o show job "$mars_job" | while read -r line; do
+        f() { grep -o "\b$1=[^ ]*" <<<"$line" | head -n 1 | cut -d= -f2-; }
+        echo "    member $(f ArrayTaskId): $(f JobState), exit $(f ExitCode), run time $(f RunTime)"
+    done
+    if [[ $st != COMPLETED ]]; then
+        tail -n 15 "$mars_out"/logs/*.out 2>/dev/null || true
+        fail "Mars collect job $collect_job ended $st"
+    fi
+    say "Mars ensemble on the cluster: $t_mars s; running it on this machine"
+    mars_local=$work/mars_local
+    python3 "$repo/validation/ensembles/mars_ensemble.py" --members "$mars_members" --myr "$mars_myr" \
+        --out "$mars_local" --milank "$bin" >"$work/mars_local.log" 2>&1 ||
+        fail "one-machine mars_ensemble.py exited $? (log $work/mars_local.log)"
+    for ((k = 0; k <= mars_members; k++)); do
+        cmp "$mars_out/member_$k/run/Mars.csv" "$mars_local/member_$k/run/Mars.csv" ||
+            fail "member $k: Mars.csv of the Slurm task differs from the one-machine run"
+    done
+    cmp "$mars_out/spread.csv" "$mars_local/spread.csv" ||
+        fail "spread.csv of the collect job differs from the one-machine run"
+    say "Mars ensemble: the $((mars_members + 1)) members' Mars.csv and spread.csv are byte-identical to the one-machine run"
+fi
+say "PASS: whole test $(($(date +%s) - t0)) s"
