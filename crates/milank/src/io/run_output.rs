@@ -327,11 +327,11 @@ fn tides_json(
 /// first start, and the jumps (`Omega / n`) held at, each once.
 fn jump_holds_json(t: &crate::spin::TidalSpinRun) -> Value {
     let end = t.samples.last().map_or(0.0, |s| s.t_yr);
-    let held_yr: f64 = t
+    // A fold from +0 (an empty `sum` of f64 is -0).
+    let held_yr = t
         .jump_holds
         .iter()
-        .map(|h| h.end_yr.unwrap_or(end) - h.start_yr)
-        .sum();
+        .fold(0.0, |acc, h| acc + (h.end_yr.unwrap_or(end) - h.start_yr));
     let mut ratios: Vec<f64> = t.jump_holds.iter().map(|h| h.ratio).collect();
     ratios.sort_by(f64::total_cmp);
     ratios.dedup();
