@@ -41,6 +41,8 @@ struct Pair {
     inner: usize,
     outer: usize,
     f: SemiMajorAxisFunctions,
+    /// `a_inner / a_outer` at which `f` was computed.
+    alpha: f64,
     /// mu_outer / a_outer: R on the inner body = c_inner R_D (au^2/yr^2).
     c_inner: f64,
     /// mu_inner / a_outer.
@@ -57,6 +59,11 @@ pub struct Rd4Model {
     /// n^3 a^2 / c^2 factor (times 3) of the GR term per body (0 without GR), rad/yr.
     gr_coeff: Vec<f64>,
     pairs: Vec<Pair>,
+    /// The star's mass and each body's mass, Msun, and GR flags (kept so that
+    /// [`Rd4Model::set_semi_major_axes`] can rebuild the a-dependent factors).
+    star_mass_msun: f64,
+    masses_msun: Vec<f64>,
+    gr: Vec<bool>,
     /// Right-hand-side evaluations so far.
     pub n_rhs: u64,
 }
@@ -85,6 +92,7 @@ impl Rd4Model {
                     inner,
                     outer,
                     f: SemiMajorAxisFunctions::new(alpha),
+                    alpha,
                     c_inner: G_AU3_MSUN_YR2 * masses_msun[outer] / a_au[outer],
                     c_outer: G_AU3_MSUN_YR2 * masses_msun[inner] / a_au[outer],
                 });
@@ -96,8 +104,44 @@ impl Rd4Model {
             na2,
             gr_coeff,
             pairs,
+            star_mass_msun,
+            masses_msun: masses_msun.to_vec(),
+            gr: gr.to_vec(),
             n_rhs: 0,
         }
+    }
+
+    /// Moves the bodies to the semi-major axes `a_au` (au, in the order of [`Rd4Model::new`],
+    /// the same radial order): `n a^2`, the GR coefficients and each pair's mass factors
+    /// `mu / a'` follow exactly; a pair's functions f1..f26 are recomputed only when its
+    /// `alpha` has moved by more than `alpha_rel_tol` (relative) from the `alpha` they were
+    /// computed at (`0`: at every call in which `alpha` changed at all). Returns the number
+    /// of pairs whose functions were recomputed. Used by the tidal RD4 orbit
+    /// ([`super::rd4_tidal`]); a tide-free run never calls it.
+    pub fn set_semi_major_axes(&mut self, a_au: &[f64], alpha_rel_tol: f64) -> usize {
+        for j in 0..self.n {
+            let nj = mean_motion_rad_yr(self.star_mass_msun, self.masses_msun[j], a_au[j]);
+            self.na2[j] = nj * a_au[j] * a_au[j];
+            self.gr_coeff[j] = if self.gr[j] {
+                gr_apsidal_rate_rad_yr(nj, a_au[j], 0.0)
+            } else {
+                0.0
+            };
+        }
+        self.a_au.copy_from_slice(a_au);
+        let mut recomputed = 0;
+        for pr in &mut self.pairs {
+            let (i, o) = (pr.inner, pr.outer);
+            pr.c_inner = G_AU3_MSUN_YR2 * self.masses_msun[o] / a_au[o];
+            pr.c_outer = G_AU3_MSUN_YR2 * self.masses_msun[i] / a_au[o];
+            let alpha = a_au[i] / a_au[o];
+            if alpha != pr.alpha && (alpha / pr.alpha - 1.0).abs() >= alpha_rel_tol {
+                pr.f = SemiMajorAxisFunctions::new(alpha);
+                pr.alpha = alpha;
+                recomputed += 1;
+            }
+        }
+        recomputed
     }
 
     /// From a prepared system.
