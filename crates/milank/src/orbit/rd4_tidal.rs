@@ -34,12 +34,13 @@
 //!
 //! VPLanet (DistOrb with a module that changes `a`) recomputes its Laplace coefficients
 //! when they have changed by more than `dDfcrit` relative (default 0.1, `vplanet -H`),
-//! and holds them in between. Here the threshold is on `alpha`; the default
-//! [`DEFAULT_ALPHA_REL_TOL`] is 0: the functions are recomputed at every right-hand side
-//! in which `alpha` changed. The test `recomputing_every_rhs_costs_and_gains` measured both
-//! on a CoRoT-7-like pair (module tests): see the constant's documentation for the
-//! numbers. A threshold makes the right-hand side a step function of `alpha`; its error
-//! in a secular frequency is of order the threshold times `d ln f / d ln alpha` (~2-4).
+//! and holds them in between. Here the threshold is on `alpha`, default
+//! [`DEFAULT_ALPHA_REL_TOL`] = 1e-6 (0 recomputes at every right-hand side in which `alpha`
+//! changed). Recomputing always was measured to cost 9x the 1e-6 threshold, whose error
+//! in the secular frequencies is ~1e-6 relative (the constant's documentation has the
+//! numbers; VPLanet's default 0.1 errs by ~0.1). A threshold makes the right-hand side a
+//! step function of `alpha`, with steps of ~1e-6 relative in the secular rates; the mass
+//! factors `mu/a'` and `n a^2` follow `a` exactly at every right-hand side.
 //!
 //! # Locking
 //!
@@ -89,14 +90,18 @@ use crate::tides::{PairRates, PairState, PerBody, TidalBody};
 /// change of the ratio from here to 0 is of order 1e-16).
 pub const E_FLOOR: f64 = 1e-8;
 
-/// The default relative change of a pair's `alpha` before its f1..f26 are recomputed: 0,
-/// at every right-hand side. Measured by `recomputing_every_rhs_costs_and_gains` (module
-/// tests, CoRoT-7 b and c, CPL, 1e5 yr): recomputing at every right-hand side takes 1.9x
-/// the time of holding the functions to a relative `alpha` change of 1e-3, and the held
-/// run's `varpi` differs from it by about 1e-3 times the secular phase advanced (its
-/// frequencies err by ~1e-3); a VPLanet-like 0.1 errs by ~0.1. The orbit of a run is
-/// cheap next to its spins, so exactness wins.
-pub const DEFAULT_ALPHA_REL_TOL: f64 = 0.0;
+/// The default relative change of a pair's `alpha` before its f1..f26 are recomputed.
+/// Measured by `recomputing_every_rhs_costs_and_gains` (module tests: two CoRoT-7-like
+/// planets, CTL, 1e5 yr, the inner `a` falling by 2.3%, 1.2e6 right-hand sides on a
+/// 2-core EPYC): recomputing at every right-hand side took 11.7 s, 17x the 0.7 s of the
+/// tide-free cost (one recomputation, ~10 us per pair, outweighs the rest of a right-hand
+/// side); a threshold of 1e-6 took 1.3 s (24 000 recomputations) and moved the outer
+/// planet's apse by 8.7e-5 rad of the 166 rad it advanced (5e-7 relative); 1e-4: 0.72 s,
+/// 2.8e-2 rad; 1e-3: 0.71 s, 0.29 rad; a VPLanet-like 0.1 (its `dDfcrit` default, on the
+/// coefficients rather than on `alpha`): 4.5 rad. 1e-6 keeps the secular frequencies to
+/// about 1e-6 relative, far inside RD4's own fourth-order truncation, at a ninth of the
+/// cost of recomputing always; 0 (every right-hand side) remains available.
+pub const DEFAULT_ALPHA_REL_TOL: f64 = 1e-6;
 
 /// The lag model shared by every tide of the system.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -173,7 +173,7 @@ fn coupled_equations_conserve_angular_momentum() {
         lag: LagModel::Ctl,
         planets,
         star: Some(star_tide(10.0 / yr_s)),
-        alpha_rel_tol: 0.0,
+        alpha_rel_tol: DEFAULT_ALPHA_REL_TOL,
     };
     let a = [0.0188, 0.0462];
     let model = TidalRd4Model::new(m_star, &[m, m], &a, &[false, false], &spec).unwrap();
@@ -271,7 +271,7 @@ fn apsidal_locking_follows_the_damped_laplace_lagrange_modes() {
             force_eq_spin: true,
         }],
         star: None,
-        alpha_rel_tol: 0.0,
+        alpha_rel_tol: DEFAULT_ALPHA_REL_TOL,
     };
     let model = TidalRd4Model::new(m_star, &masses, &a, &[false, false], &spec).unwrap();
     // The closed form.
@@ -350,4 +350,80 @@ fn apsidal_locking_follows_the_damped_laplace_lagrange_modes() {
     println!("apse difference {got} rad, slow-mode eigenvector {want} rad");
     // Measured 3e-7 rad; the same 1e-5 budget.
     assert!((got - want).abs() < 1e-5, "{got} vs {want}");
+}
+
+/// The cost and the error of holding the pair functions f1..f26 between recomputations
+/// (VPLanet's `dDfcrit`, here a threshold on `alpha`). The run of test (b) (CTL, both
+/// planets and the star, 1e5 yr: the inner `a` falls by 2.3%, `alpha` by 2.3%) with the
+/// functions recomputed at every right-hand side, or when `alpha` moved by 1e-3 or 1e-1.
+/// Holding them errs in the secular frequencies by about the threshold times `d ln A / d ln
+/// alpha` (of order 3 here): the apse longitude of the outer planet then differs by less
+/// than 5 times the threshold times the secular phase it advanced; the threshold 1e-6
+/// needs a tenth of the recomputations or fewer. Times printed (the choice of
+/// [`DEFAULT_ALPHA_REL_TOL`] rests on them).
+#[test]
+fn recomputing_every_rhs_costs_and_gains() {
+    let m_star = 0.93;
+    let m = 8.0 * MEARTH_MSUN;
+    let yr_s = 3.15576e7;
+    let run = |tol: f64| {
+        let spec = TidalOrbitSpec {
+            lag: LagModel::Ctl,
+            planets: vec![
+                PlanetTide {
+                    body: 0,
+                    params: planet_tide(1.58, 600.0 / yr_s, 0.7),
+                    max_lock_diff: None,
+                    force_eq_spin: false,
+                },
+                PlanetTide {
+                    body: 1,
+                    params: planet_tide(2.39, 300.0 / yr_s, 1.3),
+                    max_lock_diff: None,
+                    force_eq_spin: false,
+                },
+            ],
+            star: Some(star_tide(10.0 / yr_s)),
+            alpha_rel_tol: tol,
+        };
+        let a = [0.0188, 0.0462];
+        let model = TidalRd4Model::new(m_star, &[m, m], &a, &[false, false], &spec).unwrap();
+        let mut y0 = vec![0.02, 0.05, 0.0, 0.0, -0.15, 0.1, 0.0, 0.0, a[0], a[1]];
+        for p in &spec.planets {
+            y0.extend([p.params.rot_rate_rad_yr, 0.0]);
+        }
+        y0.extend([rate(0.5), 0.0]);
+        let start = std::time::Instant::now();
+        let mut hist = TidalRd4History::new(model, y0, 1.0e5, options(1e-10)).unwrap();
+        let mut varpi = Vec::new();
+        let mut last = 0.0;
+        let mut unwrapped = 0.0;
+        for i in 0..=1000 {
+            let y = hist.state_at(100.0 * i as f64).unwrap().to_vec();
+            let v = y[4].atan2(y[5]);
+            let mut d = v - last;
+            d -= TAU * (d / TAU).round();
+            unwrapped += if i == 0 { v } else { d };
+            last = v;
+            varpi.push(unwrapped);
+        }
+        let s = start.elapsed().as_secs_f64();
+        (varpi, s, hist.model().n_recomputed)
+    };
+    let (exact, t_exact, n_exact) = run(0.0);
+    let phase = (exact[1000] - exact[0]).abs();
+    for tol in [1e-6, 1e-4, 1e-3, 1e-1] {
+        let (held, t_held, n_held) = run(tol);
+        let err = exact
+            .iter()
+            .zip(&held)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        println!(
+            "alpha_rel_tol {tol:e}: {t_held:.3} s ({n_held} recomputations) vs every RHS {t_exact:.3} s \
+             ({n_exact}); varpi_c differs by up to {err:e} rad of {phase:.1} rad advanced"
+        );
+        assert!(err < 5.0 * tol * phase, "{err:e}");
+        assert!(n_held * 10 < n_exact);
+    }
 }
