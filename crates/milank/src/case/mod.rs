@@ -145,8 +145,10 @@ impl Case {
         if tides::is_run_with_tides(root) {
             let (rest, run_tides) = tides::split_run_tides(&ctx, root)?;
             let mut case = Case::from_table(&rest, path, overrides)?;
-            if !case.system.bodies.iter().any(|b| b.name == run_tides.body) {
-                return Err(ctx.err("body", format!("no body named \"{}\"", run_tides.body)));
+            for (name, _) in &run_tides.bodies {
+                if !case.system.bodies.iter().any(|b| &b.name == name) {
+                    return Err(ctx.err("body", format!("no body named \"{name}\"")));
+                }
             }
             case.tides = Some(run_tides);
             return Ok(case);
@@ -254,8 +256,8 @@ impl Case {
         progress: &mut dyn FnMut(f64),
     ) -> Result<RunResult> {
         crate::simulate::check_output_size(sys, &self.run).map_err(|e| e.in_file(&self.path))?;
-        let tide = self.body_tide(sys)?;
-        let mut res = crate::simulate::run_with_tides(sys, &self.run, tide.as_ref(), progress)
+        let tides = self.system_tides(sys)?;
+        let mut res = crate::simulate::run_with_tides(sys, &self.run, tides.as_ref(), progress)
             .map_err(|e| e.in_file(&self.path))?;
         let mut w = self.warnings.clone();
         w.append(&mut res.warnings);
@@ -263,23 +265,33 @@ impl Case {
         Ok(res)
     }
 
-    /// The planet's tide for a run of the prepared `sys` (`None` without `[tides]`, or with
-    /// `k2 = 0`: no tide, and the run is exactly the run without `[tides]`).
-    pub fn body_tide(&self, sys: &System) -> Result<Option<crate::simulate::BodyTide>> {
+    /// The tides for a run of the prepared `sys` (`None` without `[tides]`, or when no
+    /// body's `k2` and not the star's is above 0: no tide, and the run is exactly the run
+    /// without `[tides]`). Bodies with `k2 = 0` are kept (as raisers of the star's tide)
+    /// when the star has one.
+    pub fn system_tides(&self, sys: &System) -> Result<Option<crate::simulate::SystemTides>> {
         let Some(t) = &self.tides else {
             return Ok(None);
         };
-        if t.tide.k2 == 0.0 {
+        let star = t.star.filter(|s| s.k2 > 0.0);
+        let mut planets = Vec::new();
+        for (name, tide) in &t.bodies {
+            if tide.k2 == 0.0 && star.is_none() {
+                continue;
+            }
+            let body = sys
+                .bodies
+                .iter()
+                .position(|b| &b.name == name)
+                .ok_or_else(|| {
+                    Error::Usage(format!("the prepared system has no body \"{name}\""))
+                })?;
+            planets.push(crate::simulate::BodyTide { body, tide: *tide });
+        }
+        if planets.iter().all(|p| p.tide.k2 == 0.0) && star.is_none() {
             return Ok(None);
         }
-        let body = sys
-            .bodies
-            .iter()
-            .position(|b| b.name == t.body)
-            .ok_or_else(|| {
-                Error::Usage(format!("the prepared system has no body \"{}\"", t.body))
-            })?;
-        Ok(Some(crate::simulate::BodyTide { body, tide: t.tide }))
+        Ok(Some(crate::simulate::SystemTides { planets, star }))
     }
 
     /// Runs the case under LL2, RD4 and N-body and compares them

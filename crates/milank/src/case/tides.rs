@@ -481,15 +481,22 @@ pub(crate) const RUN_TIDES_KEYS: &str = "model, dynamic_j2";
 /// Keys of `[body.tides]` in a run case.
 pub(crate) const RUN_BODY_TIDE_KEYS: &str =
     "k2, tidal_q | tidal_tau_s, max_lock_diff, force_eq_spin";
+/// Keys of `[star.tides]` in a run case (the star's tide, acting on the orbits through the
+/// tidal RD4 orbit).
+pub(crate) const RUN_STAR_TIDE_KEYS: &str =
+    "k2, tidal_q | tidal_tau_s, rad_gyra, rot_period_days, obliquity_deg, radius_rsun | radius_au";
 
-/// The planet's tide of a run case: a `[tides]` table beside `[run]` and one `[body.tides]`
-/// in a spin body (docs/case-file.md, "Spin runs with tides").
+/// The tides of a run case: a `[tides]` table beside `[run]`, a `[body.tides]` in one or
+/// more spin bodies and optionally `[star.tides]` (docs/case-file.md, "Spin runs with
+/// tides").
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunTides {
-    /// The name of the body with `[body.tides]`.
-    pub body: String,
-    /// Its tide; `k2 = 0` makes no tide (the run is then the run without `[tides]`).
-    pub tide: crate::spin::SpinTide,
+    /// The bodies with `[body.tides]`, in file order: name and tide (`k2 = 0` is no tide
+    /// on that body).
+    pub bodies: Vec<(String, crate::spin::SpinTide)>,
+    /// `[star.tides]`: the star's tide, its lag in the model's unit (`Q`, or the time lag
+    /// in years), its spin and radius.
+    pub star: Option<crate::orbit::rd4_tidal::TideParams>,
 }
 
 /// Whether a case with `[tides]` is a run case with a tide (it has `[run]` too).
@@ -497,23 +504,9 @@ pub fn is_run_with_tides(root: &toml::Table) -> bool {
     is_tides_case(root) && root.contains_key("run")
 }
 
-/// Splits a run case with `[tides]` into the case without its tide tables (read as any run
-/// case) and its [`RunTides`].
-pub(crate) fn split_run_tides(ctx: &Ctx, root: &toml::Table) -> Result<(toml::Table, RunTides)> {
-    let mut rest = root.clone();
-    let Some(toml::Value::Table(tt)) = rest.remove("tides") else {
-        return Err(ctx.err("tides", "expected a table [tides] (model, dynamic_j2)"));
-    };
-    if let Some(toml::Value::Table(st)) = rest.get("star") {
-        if st.contains_key("tides") {
-            return Err(ctx.err(
-                "star.tides",
-                "a spin run with tides takes the planet's tide only (the star's tide does not \
-                 act on the planet's spin): remove [star.tides]",
-            ));
-        }
-    }
-    let mut t = Table::new(ctx, "tides", &tt);
+/// `[tides]` of a run case: `(cpl, dynamic_j2)`.
+fn read_run_tides_table(ctx: &Ctx, tt: &toml::Table) -> Result<(bool, bool)> {
+    let mut t = Table::new(ctx, "tides", tt);
     let cpl = match t.req_str("model")? {
         "cpl" => true,
         "ctl" => false,
@@ -533,7 +526,27 @@ pub(crate) fn split_run_tides(ctx: &Ctx, root: &toml::Table) -> Result<(toml::Ta
         }
     }
     t.finish(RUN_TIDES_KEYS)?;
-    let mut found: Option<RunTides> = None;
+    Ok((cpl, dynamic_j2))
+}
+
+/// Splits a run case with `[tides]` into the case without its tide tables (read as any run
+/// case) and its [`RunTides`].
+pub(crate) fn split_run_tides(ctx: &Ctx, root: &toml::Table) -> Result<(toml::Table, RunTides)> {
+    let mut rest = root.clone();
+    let Some(toml::Value::Table(tt)) = rest.remove("tides") else {
+        return Err(ctx.err("tides", "expected a table [tides] (model, dynamic_j2)"));
+    };
+    let (cpl, dynamic_j2) = read_run_tides_table(ctx, &tt)?;
+    let mut star = None;
+    if let Some(toml::Value::Table(st)) = rest.get_mut("star") {
+        if let Some(v) = st.remove("tides") {
+            let toml::Value::Table(stt) = v else {
+                return Err(ctx.err("star.tides", "expected a table"));
+            };
+            star = Some(run_star_tide(ctx, &stt, cpl)?);
+        }
+    }
+    let mut bodies_found = Vec::new();
     if let Some(toml::Value::Array(bodies)) = rest.get_mut("body") {
         for (i, b) in bodies.iter_mut().enumerate() {
             let toml::Value::Table(bt) = b else { continue };
@@ -545,12 +558,6 @@ pub(crate) fn split_run_tides(ctx: &Ctx, root: &toml::Table) -> Result<(toml::Ta
                 _ => format!("body[{i}]"),
             };
             let label = format!("body \"{name}\"");
-            if found.is_some() {
-                return Err(ctx.err(
-                    &format!("{label}.tides"),
-                    "only one body may have [body.tides]: the tide acts between the star and one planet",
-                ));
-            }
             if !bt.contains_key("spin") {
                 return Err(ctx.err(
                     &format!("{label}.tides"),
@@ -561,17 +568,67 @@ pub(crate) fn split_run_tides(ctx: &Ctx, root: &toml::Table) -> Result<(toml::Ta
                 return Err(ctx.err(&format!("{label}.tides"), "expected a table"));
             };
             let tide = run_body_tide(ctx, &format!("{label}.tides"), &bt_tides, cpl, dynamic_j2)?;
-            found = Some(RunTides { body: name, tide });
+            bodies_found.push((name, tide));
         }
     }
-    let Some(found) = found else {
+    if bodies_found.is_empty() {
         return Err(ctx.err(
             "tides",
-            "[tides] in a run case needs one spin body with a [body.tides] table (k2, tidal_q or \
+            "[tides] in a run case needs a spin body with a [body.tides] table (k2, tidal_q or \
              tidal_tau_s)",
         ));
+    }
+    Ok((
+        rest,
+        RunTides {
+            bodies: bodies_found,
+            star,
+        },
+    ))
+}
+
+/// `[star.tides]` of a run case.
+fn run_star_tide(
+    ctx: &Ctx,
+    tt: &toml::Table,
+    cpl: bool,
+) -> Result<crate::orbit::rd4_tidal::TideParams> {
+    let mut t = Table::new(ctx, "star.tides", tt);
+    let (k2, lag) = love_and_lag(&mut t, cpl)?;
+    let rad_gyra = t.req_f64("rad_gyra", limits::RAD_GYRA.allowed)?;
+    t.check("rad_gyra", rad_gyra, &limits::RAD_GYRA)?;
+    let rot = t.req_f64("rot_period_days", "days, > 0")?;
+    t.check("rot_period_days", rot, &limits::ROT_PERIOD_DAYS)?;
+    let obl = t.opt_f64("obliquity_deg")?.unwrap_or(0.0);
+    t.check("obliquity_deg", obl, &limits::OBLIQUITY_DEG)?;
+    let radius_au = match (t.opt_f64("radius_rsun")?, t.opt_f64("radius_au")?) {
+        (Some(r), None) => {
+            t.check("radius_rsun", r, &limits::STAR_RADIUS_RSUN)? * VPLANET_RSUN_M / AU_M
+        }
+        (None, Some(r)) => t.check("radius_au", r, &limits::STAR_RADIUS_AU)?,
+        (Some(_), Some(_)) => {
+            return Err(t.err(
+                "radius_au",
+                "give one of radius_rsun and radius_au, not both",
+            ))
+        }
+        (None, None) => {
+            return Err(t.err(
+                "radius_rsun",
+                "missing: give radius_rsun (solar radii) or radius_au (the radius of the \
+                 star's tidal bulge)",
+            ))
+        }
     };
-    Ok((rest, found))
+    t.finish(RUN_STAR_TIDE_KEYS)?;
+    Ok(crate::orbit::rd4_tidal::TideParams {
+        radius_au,
+        k2,
+        lag: if cpl { lag } else { lag / SECONDS_PER_YEAR },
+        rad_gyra,
+        rot_rate_rad_yr: std::f64::consts::TAU / rot * DAYS_PER_YEAR,
+        obliquity_rad: obl.to_radians(),
+    })
 }
 
 /// One `[body.tides]` of a run case.

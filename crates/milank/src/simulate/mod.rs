@@ -87,10 +87,38 @@ pub struct BodyTide {
     pub tide: SpinTide,
 }
 
-/// The largest change of the orbit the tide may make over a coupled run, which the orbit
-/// models do not include (`crate::spin::integrate_spin_tidal`): `|Delta a| / a` and
-/// `|Delta e|`, each at most 1e-2. Beyond it the fixed orbit (LL2's eigen-solution, RD4's
-/// and N-body's tide-free integrations) no longer stands for the tidally evolving one.
+/// The tides of a run ([`run_with_tides`]): each tidal planet's tide and the star's.
+///
+/// Under RD4 the orbits evolve under all of them (the tidal RD4 orbit,
+/// [`crate::orbit::rd4_tidal`]) and each planet with `k2 > 0` has its spin integrated with
+/// its tide on that orbit; under LL2 and N-body, whose orbits do not feel tides, one planet's
+/// tide acts on its spin only (and [`MAX_TIDAL_ORBIT_CHANGE`] applies).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SystemTides {
+    /// The planets with a tide (each a spin body; `k2 = 0` only as a raiser of the star's
+    /// tide).
+    pub planets: Vec<BodyTide>,
+    /// The star's tide (RD4 only), its lag in the planets' model (`Q`, or the time lag in
+    /// years).
+    pub star: Option<crate::orbit::rd4_tidal::TideParams>,
+}
+
+impl SystemTides {
+    /// One planet's tide on its spin, no star tide.
+    pub fn one(tide: BodyTide) -> Self {
+        SystemTides {
+            planets: vec![tide],
+            star: None,
+        }
+    }
+}
+
+/// The largest change of the orbit the tide may make over a coupled run under LL2 or
+/// N-body, whose orbits do not include it (`crate::spin::integrate_spin_tidal`):
+/// `|Delta a| / a` and `|Delta e|`, each at most 1e-2. Beyond it the fixed orbit (LL2's
+/// eigen-solution, N-body's tide-free integration) no longer stands for the tidally
+/// evolving one. RD4 runs with tides use the tidal RD4 orbit, which evolves `a` and `e`, and
+/// are not limited.
 pub const MAX_TIDAL_ORBIT_CHANGE: f64 = 1e-2;
 
 /// Why a run ended before its end time.
@@ -342,25 +370,21 @@ pub fn run_with_progress(
     run_with_tides(sys, settings, None, progress)
 }
 
-/// [`run_with_progress`] with the planet's tide `tide` acting on the spin of its body
-/// (`crate::spin::integrate_spin_tidal`); `None` is [`run_with_progress`] exactly.
-/// The run is refused after the fact when the tide would have changed the orbit by more
-/// than [`MAX_TIDAL_ORBIT_CHANGE`].
+/// [`run_with_progress`] with tides ([`SystemTides`]); `None` is [`run_with_progress`]
+/// exactly. Under RD4 the orbits are the tidal RD4 orbit ([`OrbitSource::tidal_rd4`]);
+/// under LL2 and N-body one planet's tide acts on its spin only, and the run is refused
+/// after the fact when the tide would have changed the orbit by more than
+/// [`MAX_TIDAL_ORBIT_CHANGE`].
 pub fn run_with_tides(
     sys: &System,
     settings: &RunSettings,
-    tide: Option<&BodyTide>,
+    tides: Option<&SystemTides>,
     progress: &mut dyn FnMut(f64),
 ) -> Result<RunResult> {
     // Settings built in code get the checks the case reader applies as it reads.
     settings.validate()?;
-    if let Some(t) = tide {
-        if sys.bodies.get(t.body).is_none_or(|b| b.spin.is_none()) {
-            return Err(Error::Usage(format!(
-                "run_with_tides: body index {} has no spin (the tide acts on a spin)",
-                t.body
-            )));
-        }
+    if let Some(t) = tides {
+        check_tides(sys, settings, t)?;
     }
     // Every spin's checks before the orbits run (an N-body orbit may take hours).
     for j in 0..sys.bodies.len() {
@@ -369,7 +393,13 @@ pub fn run_with_tides(
         }
     }
     let start = Instant::now();
-    let mut source = match OrbitSource::new(sys, settings, Reuse::Once, &mut *progress) {
+    let made = match tides {
+        Some(t) if settings.model == Model::Rd4 => {
+            OrbitSource::tidal_rd4(sys, settings, &source::tidal_orbit_spec(sys, t)?)
+        }
+        _ => OrbitSource::new(sys, settings, Reuse::Once, &mut *progress),
+    };
+    let mut source = match made {
         Ok(s) => s,
         // An N-body run that stops before its first block (during the backward padding of
         // the filter): no rows, but a result that says why.
@@ -386,9 +416,38 @@ pub fn run_with_tides(
         }
         Err(e) => return Err(e),
     };
-    let mut res = run_on_with_tides(sys, settings, &mut source, tide, progress)?;
+    let mut res = run_on_with_tides(sys, settings, &mut source, tides, progress)?;
     res.run_time_s = start.elapsed().as_secs_f64();
     Ok(res)
+}
+
+/// The checks of a run's tides: each planet a spin body; several planets, or the star's
+/// tide, only under RD4 (the tidal RD4 orbit).
+fn check_tides(sys: &System, settings: &RunSettings, t: &SystemTides) -> Result<()> {
+    for p in &t.planets {
+        if sys.bodies.get(p.body).is_none_or(|b| b.spin.is_none()) {
+            return Err(Error::Usage(format!(
+                "run_with_tides: body index {} has no spin (the tide acts on a spin)",
+                p.body
+            )));
+        }
+    }
+    if settings.model != Model::Rd4 && (t.planets.len() > 1 || t.star.is_some()) {
+        let what = if t.star.is_some() {
+            "the star's tide ([star.tides])"
+        } else {
+            "tides on several planets"
+        };
+        return Err(Error::Invalid {
+            key: "run.model".into(),
+            message: format!(
+                "{what} act on the orbits, which only model = \"rd4\" evolves under tides \
+                 (the tidal RD4 orbit); under \"{}\" one planet's tide acts on its spin only",
+                settings.model.as_str()
+            ),
+        });
+    }
+    Ok(())
 }
 
 /// [`run`] on orbits already made by [`OrbitSource::new`] (with [`Reuse::Once`]), reporting
@@ -403,12 +462,13 @@ pub fn run_on(
     run_on_with_tides(sys, settings, source, None, progress)
 }
 
-/// [`run_on`] with the planet's tide `tide` ([`run_with_tides`]).
+/// [`run_on`] with tides ([`run_with_tides`]): each planet of `tides` with `k2 > 0` has its
+/// spin integrated with its tide on the source's orbits.
 pub fn run_on_with_tides(
     sys: &System,
     settings: &RunSettings,
     source: &mut OrbitSource,
-    tide: Option<&BodyTide>,
+    tides: Option<&SystemTides>,
     progress: &mut dyn FnMut(f64),
 ) -> Result<RunResult> {
     let start = Instant::now();
@@ -421,6 +481,7 @@ pub fn run_on_with_tides(
         .collect();
     let opts = spin_options(settings.tolerance);
     let track = settings.model == Model::Rd4;
+    let tidal_orbit = matches!(source, OrbitSource::TidalRd4(_));
     for (k, &j) in spin_bodies.iter().enumerate() {
         if times.is_empty() {
             series[j].spin = Some(Vec::new());
@@ -428,14 +489,17 @@ pub fn run_on_with_tides(
         }
         let (p, init) = source.spin_start(sys, j)?;
         let mut hist = source.history(k == 0)?;
-        if let Some(t) = tide.filter(|t| t.body == j) {
+        let tide = tides.and_then(|t| t.planets.iter().find(|p| p.body == j && p.tide.k2 > 0.0));
+        if let Some(t) = tide {
             let start = TidalStart {
                 params: p,
                 tide: t.tide,
                 init,
             };
             let run = integrate_spin_tidal(hist.as_mut(), j, &start, 0.0, &times, opts)?;
-            check_tidal_orbit_change(&sys.bodies[j].name, &run)?;
+            if !tidal_orbit {
+                check_tidal_orbit_change(&sys.bodies[j].name, &run)?;
+            }
             series[j].spin = Some(run.samples.clone());
             series[j].tides = Some(run);
             continue;
@@ -480,9 +544,11 @@ fn check_tidal_orbit_change(name: &str, run: &TidalSpinRun) -> Result<()> {
             key: format!("body \"{name}\".tides"),
             message: format!(
                 "over the run the planet's tide would change its orbit by |Delta a|/a = {da:.2e} \
-                 and |Delta e| = {de:.2e}, above {MAX_TIDAL_ORBIT_CHANGE:e}: the orbit models \
-                 do not evolve a and e under tides (LL2's eigen-solution is fixed), so this \
-                 run is outside the coupling; shorten [run] years or weaken the tide"
+                 and |Delta e| = {de:.2e}, above {MAX_TIDAL_ORBIT_CHANGE:e}: this orbit model \
+                 does not evolve a and e under tides (LL2's eigen-solution is fixed, the \
+                 N-body run has no tidal force), so this run is outside the coupling; use \
+                 [run] model = \"rd4\" (the tidal RD4 orbit evolves a and e under the tides), \
+                 shorten [run] years or weaken the tide"
             ),
         });
     }

@@ -7,6 +7,7 @@
 //! | [`OrbitSource::Rd4`] | 4th-order secular, live | a Dormand-Prince run advanced on demand | one integration per history |
 //! | [`OrbitSource::StoredRd4`] | 4th-order secular, stored | Hermite nodes every 1/50 of the fastest mode | one integration, shared by threads |
 //! | [`OrbitSource::Nbody`] | Wisdom-Holman N-body | the filtered mean orbits of a finished run | one N-body run |
+//! | [`OrbitSource::TidalRd4`] | 4th-order secular with tides, live | the tidal RD4 run ([`crate::orbit::rd4_tidal`]) advanced on demand | one integration per history |
 //!
 //! Every variant hands out fresh [`OrbitHistory`] values for the spin solver
 //! ([`OrbitSource::history`]), the initial spin state of a body in its own frame
@@ -15,6 +16,9 @@
 use crate::error::{Error, Result};
 use crate::orbit::ll2::LaplaceLagrange;
 use crate::orbit::rd4::Rd4History;
+use crate::orbit::rd4_tidal::{
+    LagModel, PlanetTide, TidalOrbitSpec, TidalRd4History, TideParams, DEFAULT_ALPHA_REL_TOL,
+};
 use crate::orbit::sampled::SampledHistory;
 use crate::orbit::OrbitHistory;
 use crate::spin::{SpinParams, SpinState};
@@ -23,7 +27,9 @@ use crate::warning::{Concerns, Warning};
 
 use super::nbody::NbodyRun;
 use super::settings::{Model, RunSettings};
-use super::{spin_params, OrbitRow};
+use super::{spin_params, OrbitRow, SystemTides};
+use crate::constants::DAYS_PER_YEAR;
+use crate::tides::evolve::TideModel;
 
 /// Nodes per period of the fastest secular mode for a stored RD4 orbit (Hermite error
 /// `(2 pi / n)^4 / 384` = 6.5e-7 relative at n = 50, [`crate::orbit::sampled`]).
@@ -40,6 +46,63 @@ pub enum OrbitSource {
     StoredRd4(SampledHistory),
     /// A finished N-body run.
     Nbody(Box<NbodyRun>),
+    /// The 4th-order model with the tides of a run ([`OrbitSource::tidal_rd4`]), integrated
+    /// on demand as [`OrbitSource::Rd4`] is.
+    TidalRd4(Box<TidalRd4Source>),
+}
+
+/// The live tidal RD4 orbit of a run.
+pub struct TidalRd4Source {
+    system: System,
+    spec: TidalOrbitSpec,
+    years: f64,
+    tolerance: f64,
+    /// The integration that records the orbit rows at the output times.
+    recorder: TidalRd4History,
+}
+
+/// The tidal orbit of `sys` under `tides`: each planet's tide with its spin from
+/// `[body.spin]` (rotation period, obliquity, `C/MR^2 = rad_gyra^2`) and its radius; the
+/// lag model from the planets' (one model for all). Errors: a planet without a radius or a
+/// spin, mixed models.
+pub fn tidal_orbit_spec(sys: &System, tides: &SystemTides) -> Result<TidalOrbitSpec> {
+    let mut lag = None;
+    let mut planets = Vec::with_capacity(tides.planets.len());
+    for t in &tides.planets {
+        let b = &sys.bodies[t.body];
+        let (p, _) = spin_params(sys, t.body)?;
+        let (this, planet_lag) = match t.tide.model {
+            TideModel::Cpl { q, equilibrium } => (LagModel::Cpl(equilibrium), q.planet),
+            TideModel::Ctl { tau_yr } => (LagModel::Ctl, tau_yr.planet),
+        };
+        if lag.is_some_and(|l| l != this) {
+            return Err(Error::Usage(format!(
+                "tides of body \"{}\": every tide of a run has the same model",
+                b.name
+            )));
+        }
+        lag = Some(this);
+        planets.push(PlanetTide {
+            body: t.body,
+            params: TideParams {
+                radius_au: p.radius_au,
+                k2: t.tide.k2,
+                lag: planet_lag,
+                rad_gyra: p.physics.moi.sqrt(),
+                rot_rate_rad_yr: std::f64::consts::TAU / p.physics.rot_period_days * DAYS_PER_YEAR,
+                obliquity_rad: p.obliquity0_rad,
+            },
+            max_lock_diff: t.tide.max_lock_diff,
+            force_eq_spin: t.tide.force_eq_spin,
+        });
+    }
+    let lag = lag.ok_or_else(|| Error::Usage("the tidal orbit needs a planet's tide".into()))?;
+    Ok(TidalOrbitSpec {
+        lag,
+        planets,
+        star: tides.star,
+        alpha_rel_tol: DEFAULT_ALPHA_REL_TOL,
+    })
 }
 
 /// The live RD4 orbit of a run.
@@ -106,11 +169,32 @@ impl OrbitSource {
         }
     }
 
+    /// The tidal RD4 orbit of `sys` under the tides `spec` over `settings.years` (forward
+    /// only), recording the output rows.
+    pub fn tidal_rd4(
+        sys: &System,
+        settings: &RunSettings,
+        spec: &TidalOrbitSpec,
+    ) -> Result<OrbitSource> {
+        let mut recorder =
+            TidalRd4History::from_system(sys, spec, settings.years, settings.tolerance)?;
+        recorder.record_at(settings.output_times());
+        Ok(OrbitSource::TidalRd4(Box::new(TidalRd4Source {
+            system: sys.clone(),
+            spec: spec.clone(),
+            years: settings.years,
+            tolerance: settings.tolerance,
+            recorder,
+        })))
+    }
+
     /// The model of the source.
     pub fn model(&self) -> Model {
         match self {
             OrbitSource::Ll2(_) => Model::Ll2,
-            OrbitSource::Rd4(_) | OrbitSource::StoredRd4(_) => Model::Rd4,
+            OrbitSource::Rd4(_) | OrbitSource::StoredRd4(_) | OrbitSource::TidalRd4(_) => {
+                Model::Rd4
+            }
             OrbitSource::Nbody(_) => Model::Nbody,
         }
     }
@@ -153,6 +237,18 @@ impl OrbitSource {
                     )?))
                 }
             }
+            OrbitSource::TidalRd4(r) => {
+                if first {
+                    Ok(Box::new(&mut r.recorder))
+                } else {
+                    Ok(Box::new(TidalRd4History::from_system(
+                        &r.system,
+                        &r.spec,
+                        r.years,
+                        r.tolerance,
+                    )?))
+                }
+            }
             other => other.shared_history(),
         }
     }
@@ -166,6 +262,9 @@ impl OrbitSource {
             OrbitSource::Nbody(nb) => Ok(Box::new(nb.history.clone())),
             OrbitSource::Rd4(_) => Err(Error::Argument(
                 "a live RD4 orbit cannot be shared: build the source with Reuse::Shared".into(),
+            )),
+            OrbitSource::TidalRd4(_) => Err(Error::Argument(
+                "a tidal RD4 orbit cannot be shared (it has no stored form)".into(),
             )),
         }
     }
@@ -203,6 +302,7 @@ impl OrbitSource {
         let nb = match self {
             OrbitSource::Ll2(l) => l.len(),
             OrbitSource::Rd4(r) => r.system.bodies.len(),
+            OrbitSource::TidalRd4(r) => r.system.bodies.len(),
             OrbitSource::StoredRd4(s) => s.n_bodies(),
             OrbitSource::Nbody(n) => n.orbit.len(),
         };
@@ -244,6 +344,34 @@ impl OrbitSource {
                         r.push(OrbitRow {
                             t_yr: t,
                             a_au: a[j],
+                            hkpq: [y[4 * j], y[4 * j + 1], y[4 * j + 2], y[4 * j + 3]],
+                        });
+                    }
+                }
+            }
+            OrbitSource::TidalRd4(src) => {
+                let hist = &mut src.recorder;
+                if spins_ran {
+                    hist.run_to_end()?;
+                } else {
+                    let chunk = src.years / 200.0;
+                    for c in 1..=200 {
+                        let t = if c == 200 {
+                            src.years
+                        } else {
+                            chunk * c as f64
+                        };
+                        hist.state_at(t)?;
+                        hist.release_before(t);
+                        progress(c as f64 / 200.0);
+                    }
+                }
+                let n = nb;
+                for (t, y) in hist.take_recorded() {
+                    for (j, r) in rows.iter_mut().enumerate() {
+                        r.push(OrbitRow {
+                            t_yr: t,
+                            a_au: y[4 * n + j],
                             hkpq: [y[4 * j], y[4 * j + 1], y[4 * j + 2], y[4 * j + 3]],
                         });
                     }
