@@ -1,0 +1,157 @@
+//! Run cases with tides under RD4 (the tidal RD4 orbit, `milank::orbit::rd4_tidal`): a
+//! one-planet run case writes the `a` and `e` of the tides case of the same star and planet
+//! (`milank tides`, `milank::tides::evolve`, which integrates `a` and `e` directly); several
+//! tidal planets and the star's tide run under RD4 and move `a`; LL2 refuses them, and a
+//! strong tide under LL2 is refused with a message that names RD4.
+
+use std::path::Path;
+
+use milank::case::tides::{TideCase, TideOverrides};
+use milank::case::{Case, RunOverrides};
+
+const STAR_TIDE: &str = "[star.tides]\nk2 = 0.5\ntidal_tau_s = 10.0\nrad_gyra = 0.45\n\
+rot_period_days = 0.5\nradius_rsun = 0.87\n";
+
+fn planet(name: &str, mass: f64, radius: f64, a: f64, e: f64, varpi: f64, tides: &str) -> String {
+    format!(
+        "[[body]]\nname = \"{name}\"\nmass_mearth = {mass}\nradius_rearth = {radius}\n\
+         a_au = {a}\ne = {e}\ninc_deg = 0.0\nlonga_deg = 0.0\nvarpi_deg = {varpi}\n\
+         mean_anomaly_deg = 0.0\ngr = false\n\
+         [body.spin]\nobliquity_deg = 0.0\nrot_period_days = 0.7\npsi_plus_longa_deg = 0.0\n\
+         moi = 0.16\n{tides}"
+    )
+}
+
+fn run_case(bodies: &str, star_tides: &str, model: &str, years: f64) -> String {
+    format!(
+        "name = \"tidal rd4\"\n[star]\nmass_msun = 0.93\n{star_tides}{bodies}\
+         [run]\nmodel = \"{model}\"\nyears = {years}\noutput_years = {}\ntolerance = 1e-12\n\
+         plane = \"input\"\n[tides]\nmodel = \"ctl\"\n",
+        years / 20.0
+    )
+}
+
+fn case(text: &str) -> milank::error::Result<Case> {
+    Case::from_str(text, Path::new("tidal_rd4.toml"), &RunOverrides::default())
+}
+
+/// One planet, no other: the run case's orbit rows (RD4 with the star's and the planet's
+/// CTL tides) against the tides case of the same pair (`milank tides`). Both integrate the
+/// same rates at relative tolerance 1e-12 (the run case's `e` is the length of `(h, k)`),
+/// so they agree to the integrations' global error: bound 1e-9 relative in `a` and `e`.
+#[test]
+fn one_planet_run_case_equals_the_tides_case() {
+    let tides = "[body.tides]\nk2 = 0.3\ntidal_tau_s = 600.0\n";
+    let years = 2.0e5;
+    let text = run_case(
+        &planet("b", 8.0, 1.58, 0.0188, 0.1, 30.0, tides),
+        STAR_TIDE,
+        "rd4",
+        years,
+    );
+    let res = case(&text).unwrap().run().unwrap();
+    let b = res.body("b").unwrap();
+    let tides_case = format!(
+        "name = \"pair\"\n[tides]\nmodel = \"ctl\"\nyears = {years}\noutput_years = {}\n\
+         tolerance = 1e-12\n[star]\nmass_msun = 0.93\nradius_rsun = 0.87\n[star.tides]\n\
+         k2 = 0.5\ntidal_tau_s = 10.0\nrad_gyra = 0.45\nrot_period_days = 0.5\n\
+         [[body]]\nname = \"b\"\nmass_mearth = 8.0\nradius_rearth = 1.58\na_au = 0.0188\n\
+         e = 0.1\n[body.tides]\nk2 = 0.3\ntidal_tau_s = 600.0\nrad_gyra = 0.4\n\
+         rot_period_days = 0.7\n",
+        years / 20.0
+    );
+    let tc = TideCase::from_str(
+        &tides_case,
+        Path::new("pair.toml"),
+        &TideOverrides::default(),
+    )
+    .unwrap();
+    let h = tc.spec.run().unwrap();
+    assert_eq!(h.t_yr.len(), b.orbit.len());
+    let mut worst = 0.0f64;
+    for (i, row) in b.orbit.iter().enumerate() {
+        assert_eq!(row.t_yr, h.t_yr[i]);
+        let e = row.elements().0;
+        worst = worst
+            .max((row.a_au / h.a_au[i] - 1.0).abs())
+            .max((e / h.e[i] - 1.0).abs());
+    }
+    let last = b.orbit.last().unwrap();
+    println!(
+        "a {} -> {}, e 0.1 -> {}; worst relative difference {worst:e}",
+        b.orbit[0].a_au,
+        last.a_au,
+        last.elements().0
+    );
+    assert!((last.a_au / 0.0188 - 1.0).abs() > 1e-3, "a moved");
+    assert!(worst < 1e-9, "{worst:e}");
+    // The tidal columns are written, and the body CSV shows the changing a.
+    let csv = milank::io::run_output::body_csv(b);
+    let first = csv.lines().nth(1).unwrap();
+    let end = csv.lines().last().unwrap();
+    assert_ne!(
+        first.split(',').nth(1),
+        end.split(',').nth(1),
+        "a_au column moves"
+    );
+}
+
+/// Two tidal planets and the star's tide under RD4 (planets spinning faster than they
+/// orbit, a star slower): both semi-major axes fall; under LL2 the same case is refused, naming `model = "rd4"`.
+#[test]
+fn two_tidal_planets_and_the_star_run_under_rd4_only() {
+    let tides = "[body.tides]\nk2 = 0.3\ntidal_tau_s = 600.0\n";
+    let bodies = planet("b", 8.0, 1.58, 0.0188, 0.05, 0.0, tides)
+        + &planet("c", 13.6, 2.39, 0.0462, 0.2, 270.0, tides);
+    let res = case(&run_case(&bodies, STAR_TIDE, "rd4", 1.0e5))
+        .unwrap()
+        .run()
+        .unwrap();
+    for name in ["b", "c"] {
+        let o = &res.body(name).unwrap().orbit;
+        let (a0, a1) = (o[0].a_au, o.last().unwrap().a_au);
+        println!(
+            "{name}: a {a0} -> {a1}, e {} -> {}",
+            o[0].elements().0,
+            o.last().unwrap().elements().0
+        );
+        assert!(a1 < a0, "{name}: a {a0} -> {a1}");
+        assert!(res.body(name).unwrap().tides.is_some());
+    }
+    let e = case(&run_case(&bodies, STAR_TIDE, "ll2", 1.0e5))
+        .unwrap()
+        .run()
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("model = \"rd4\"") && e.contains("star"), "{e}");
+    let e = case(&run_case(&bodies, "", "ll2", 1.0e5))
+        .unwrap()
+        .run()
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("model = \"rd4\"") && e.contains("several planets"),
+        "{e}"
+    );
+}
+
+/// LL2 keeps the refusal of a tide that would move the orbit (its eigen-solution is fixed),
+/// and its message points to RD4; the same case runs under RD4.
+#[test]
+fn a_strong_tide_under_ll2_is_refused_naming_rd4() {
+    let tides = "[body.tides]\nk2 = 0.3\ntidal_tau_s = 600.0\n";
+    let body = planet("b", 8.0, 1.58, 0.0188, 0.1, 0.0, tides);
+    let e = case(&run_case(&body, "", "ll2", 2.0e5))
+        .unwrap()
+        .run()
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("|Delta e|") && e.contains("model = \"rd4\""),
+        "{e}"
+    );
+    assert!(case(&run_case(&body, "", "rd4", 2.0e5))
+        .unwrap()
+        .run()
+        .is_ok());
+}
