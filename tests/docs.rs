@@ -309,8 +309,10 @@ fn documented_keys(blocks: &[String]) -> BTreeMap<String, BTreeSet<String>> {
         // A tides case's own tables (`[star]`, `[[body]]` and their `tides`) are named
         // `tides.star`, ... as `case_tables` names them; `[tides]` itself is `tides`.
         let rename = |p: &str| -> String {
-            if run_tides && (p == "tides" || p == "body.tides") {
-                format!("run_{p}").replace("run_body.tides", "run_tides.body.tides")
+            if run_tides && (p == "tides" || p == "body.tides" || p == "star.tides") {
+                format!("run_{p}")
+                    .replace("run_body.tides", "run_tides.body.tides")
+                    .replace("run_star.tides", "run_tides.star.tides")
             } else if p == "body" && states_case {
                 "states.body".to_string()
             } else if tides_case && !p.is_empty() && p != "tides" {
@@ -332,6 +334,8 @@ fn documented_keys(blocks: &[String]) -> BTreeMap<String, BTreeSet<String>> {
                 };
                 let parent = if run_tides && path == "body.tides" {
                     "run_tides.body".to_string()
+                } else if run_tides && path == "star.tides" {
+                    "run_tides.star".to_string()
                 } else {
                     rename(&parent)
                 };

@@ -43,7 +43,8 @@ pub(super) const STAR_KEYS: &str = "mass_msun, luminosity_lsun";
 /// keys are among the top level's); `tides` is its `[tides]` table. A run case with a tide
 /// (`[tides]` beside `[run]`, [`super::tides::RunTides`]) names its `[tides]` `run_tides`
 /// and its `[body.tides]` `run_tides.body.tides` (the one key it adds to a `[[body]]`,
-/// `tides`, is `run_tides.body`'s).
+/// `tides`, is `run_tides.body`'s), its `[star.tides]` `run_tides.star.tides` (a key of
+/// `run_tides.star`).
 pub fn case_tables() -> Vec<(&'static str, Vec<&'static str>)> {
     vec![
         ("", keys_of(super::ROOT_KEYS)),
@@ -70,6 +71,11 @@ pub fn case_tables() -> Vec<(&'static str, Vec<&'static str>)> {
         (
             "run_tides.body.tides",
             keys_of(super::tides::RUN_BODY_TIDE_KEYS),
+        ),
+        ("run_tides.star", vec!["tides"]),
+        (
+            "run_tides.star.tides",
+            keys_of(super::tides::RUN_STAR_TIDE_KEYS),
         ),
     ]
 }

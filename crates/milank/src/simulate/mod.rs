@@ -384,7 +384,7 @@ pub fn run_with_tides(
     // Settings built in code get the checks the case reader applies as it reads.
     settings.validate()?;
     if let Some(t) = tides {
-        check_tides(sys, settings, t)?;
+        source::check_tides(sys, settings, t)?;
     }
     // Every spin's checks before the orbits run (an N-body orbit may take hours).
     for j in 0..sys.bodies.len() {
@@ -393,13 +393,7 @@ pub fn run_with_tides(
         }
     }
     let start = Instant::now();
-    let made = match tides {
-        Some(t) if settings.model == Model::Rd4 => {
-            OrbitSource::tidal_rd4(sys, settings, &source::tidal_orbit_spec(sys, t)?)
-        }
-        _ => OrbitSource::new(sys, settings, Reuse::Once, &mut *progress),
-    };
-    let mut source = match made {
+    let mut source = match OrbitSource::with_tides(sys, settings, tides, &mut *progress) {
         Ok(s) => s,
         // An N-body run that stops before its first block (during the backward padding of
         // the filter): no rows, but a result that says why.
@@ -419,35 +413,6 @@ pub fn run_with_tides(
     let mut res = run_on_with_tides(sys, settings, &mut source, tides, progress)?;
     res.run_time_s = start.elapsed().as_secs_f64();
     Ok(res)
-}
-
-/// The checks of a run's tides: each planet a spin body; several planets, or the star's
-/// tide, only under RD4 (the tidal RD4 orbit).
-fn check_tides(sys: &System, settings: &RunSettings, t: &SystemTides) -> Result<()> {
-    for p in &t.planets {
-        if sys.bodies.get(p.body).is_none_or(|b| b.spin.is_none()) {
-            return Err(Error::Usage(format!(
-                "run_with_tides: body index {} has no spin (the tide acts on a spin)",
-                p.body
-            )));
-        }
-    }
-    if settings.model != Model::Rd4 && (t.planets.len() > 1 || t.star.is_some()) {
-        let what = if t.star.is_some() {
-            "the star's tide ([star.tides])"
-        } else {
-            "tides on several planets"
-        };
-        return Err(Error::Invalid {
-            key: "run.model".into(),
-            message: format!(
-                "{what} act on the orbits, which only model = \"rd4\" evolves under tides \
-                 (the tidal RD4 orbit); under \"{}\" one planet's tide acts on its spin only",
-                settings.model.as_str()
-            ),
-        });
-    }
-    Ok(())
 }
 
 /// [`run`] on orbits already made by [`OrbitSource::new`] (with [`Reuse::Once`]), reporting

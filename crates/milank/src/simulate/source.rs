@@ -61,6 +61,35 @@ pub struct TidalRd4Source {
     recorder: TidalRd4History,
 }
 
+/// The checks of a run's tides: each planet a spin body; several planets, or the star's
+/// tide, only under RD4 (the tidal RD4 orbit).
+pub(super) fn check_tides(sys: &System, settings: &RunSettings, t: &SystemTides) -> Result<()> {
+    for p in &t.planets {
+        if sys.bodies.get(p.body).is_none_or(|b| b.spin.is_none()) {
+            return Err(Error::Usage(format!(
+                "run_with_tides: body index {} has no spin (the tide acts on a spin)",
+                p.body
+            )));
+        }
+    }
+    if settings.model != Model::Rd4 && (t.planets.len() > 1 || t.star.is_some()) {
+        let what = if t.star.is_some() {
+            "the star's tide ([star.tides])"
+        } else {
+            "tides on several planets"
+        };
+        return Err(Error::Invalid {
+            key: "run.model".into(),
+            message: format!(
+                "{what} act on the orbits, which only model = \"rd4\" evolves under tides \
+                 (the tidal RD4 orbit); under \"{}\" one planet's tide acts on its spin only",
+                settings.model.as_str()
+            ),
+        });
+    }
+    Ok(())
+}
+
 /// The tidal orbit of `sys` under `tides`: each planet's tide with its spin from
 /// `[body.spin]` (rotation period, obliquity, `C/MR^2 = rad_gyra^2`) and its radius; the
 /// lag model from the planets' (one model for all). Errors: a planet without a radius or a
@@ -166,6 +195,23 @@ impl OrbitSource {
                 &settings.output_times(),
                 progress,
             )?))),
+        }
+    }
+
+    /// The orbits of a run with `tides` ([`super::run_with_tides`]): under RD4 with tides the
+    /// tidal RD4 orbit ([`OrbitSource::tidal_rd4`]), else [`OrbitSource::new`] with
+    /// [`Reuse::Once`] (LL2 and N-body do not feel tides).
+    pub fn with_tides(
+        sys: &System,
+        settings: &RunSettings,
+        tides: Option<&SystemTides>,
+        progress: &mut dyn FnMut(f64),
+    ) -> Result<OrbitSource> {
+        match (tides, settings.model) {
+            (Some(t), Model::Rd4) => {
+                OrbitSource::tidal_rd4(sys, settings, &tidal_orbit_spec(sys, t)?)
+            }
+            _ => OrbitSource::new(sys, settings, Reuse::Once, progress),
         }
     }
 

@@ -55,11 +55,13 @@
 //!
 //! That of DISTROT and of the tidal model (secular; CPL to second order in `e` and `sin
 //! eps`). Only the tide raised on the planet acts on its spin; the star's own tide and
-//! spin do not enter. The tidal `da/dt` and `de/dt` are **not** fed back into the orbit
-//! model (LL2's eigen-solution is fixed; RD4 and N-body are integrated without tides): the
-//! run reports the orbital change the tide would have made
-//! ([`TidalSpinRun::orbit_change`]) and the run engine refuses a result in which it is
-//! above a small fraction (`crate::simulate`). The forced-precession option is refused
+//! spin do not enter. The tidal `da/dt` and `de/dt` act on the orbit only when the history
+//! is the tidal RD4 orbit ([`crate::orbit::rd4_tidal`], a run case under RD4 with tides),
+//! which evolves `a` and `e` (and its own copy of each planet's rotation under EqTide, from
+//! which the orbital rates are computed); LL2's eigen-solution and the N-body run do not
+//! feel them: the run reports the orbital change the tide would have made
+//! ([`TidalSpinRun::orbit_change`]) and the run engine refuses a LL2 or N-body result in
+//! which it is above a small fraction (`crate::simulate`). The forced-precession option is refused
 //! with tides (a forced rate does not follow the rotation). Forward runs only.
 
 use super::driver::{check_inputs, SpinEquations, SpinSystem};

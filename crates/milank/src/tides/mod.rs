@@ -43,8 +43,10 @@
 //! it (the case reader, `crate::case::tides`, builds one).
 //!
 //! The planet's tide acting on a spin driven by an orbit model is
-//! [`crate::spin::integrate_spin_tidal`] (run by `crate::simulate::run_with_tides`); the
-//! tides' `da/dt` and `de/dt` are not fed back into the orbit models.
+//! [`crate::spin::integrate_spin_tidal`] (run by `crate::simulate::run_with_tides`). The
+//! tides' `da/dt` and `de/dt` act on the secular orbit in the tidal RD4 orbit
+//! ([`crate::orbit::rd4_tidal`]: several tidal planets and the star's tide, each planet-star
+//! pair by these rates); LL2 and N-body orbits do not feel them.
 
 pub mod cpl;
 pub mod ctl;
