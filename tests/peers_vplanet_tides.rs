@@ -125,18 +125,16 @@ fn max_differences(v: &[Vec<f64>], m: &[Vec<f64>], span: f64) -> (f64, f64) {
     (d_obl, d_spin)
 }
 
-/// The import maps b's eqtide onto `[tides]`/`[body.tides]` and lists what it cannot map:
-/// the star's eqtide (the tide on the star and the tides' change of the orbit) and b's
-/// dRadGyra (0.25 against the moi 0.33).
+/// The import maps b's eqtide onto `[tides]`/`[body.tides]` and the star's onto
+/// `[star.tides]` (the run is RD4: the tidal RD4 orbit takes the star's tide, and the star
+/// has `dRadius` and no `stellar`), and lists what it cannot map: b's dRadGyra (0.25 against
+/// the moi 0.33).
 #[test]
 fn cassini_states_imports_as_a_spin_run_with_tides() {
     let e = import(&vpl_in(), false).unwrap_err();
     assert_eq!(e.exit_code(), 2);
     let msg = e.to_string();
-    assert!(
-        msg.contains("star.in: saModules eqtide") && msg.contains("orbit"),
-        "{msg}"
-    );
+    assert!(!msg.contains("saModules eqtide"), "{msg}");
     assert!(
         msg.contains("b.in: dRadGyra") && msg.contains("0.7576"),
         "{msg}"
@@ -154,14 +152,15 @@ fn cassini_states_imports_as_a_spin_run_with_tides() {
         })
         .collect();
     dropped.sort();
-    let want = [
-        "b.in dRadGyra",
-        "star.in dK2",
-        "star.in dTidalQ",
-        "star.in saModules eqtide",
-        "star.in saTidePerts",
-    ];
-    assert_eq!(dropped, want);
+    assert_eq!(dropped, ["b.in dRadGyra"]);
+    for line in [
+        "[star.tides]",
+        "tidal_q = 1000000.0    # dTidalQ",
+        "k2 = 0.299    # dK2",
+        "rad_gyra = 0.5    # dRadGyra",
+    ] {
+        assert!(imp.toml.contains(line), "{line}\n{}", imp.toml);
+    }
     for line in [
         "[body.tides]",
         "k2 = 0.3    # dK2",

@@ -70,8 +70,8 @@ fn every_shipped_example_imports() {
 
 #[test]
 fn examples_with_other_modules_fail_unless_dropped() {
+    // (CassiniStates: its star's eqtide is imported under RD4, `tests/peers_vplanet_tides.rs`.)
     for rel in [
-        "examples/CassiniStates",
         "examples/CassiniMulti/LL2",
         "examples/CassiniMulti/RD4",
         "examples/ApseLock",
@@ -408,7 +408,8 @@ fn import_command_exit_codes_and_messages() {
     let dir = std::env::temp_dir().join(format!("milank_vpl_cli_{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let out = dir.join("case.toml");
-    let vpl_in = vpl("examples/CassiniStates");
+    // ApseLock: its star has stellar, so the star's eqtide is not imported.
+    let vpl_in = vpl("examples/ApseLock");
     let run = |extra: &[&str]| {
         let mut c = std::process::Command::new(exe);
         c.arg("import")

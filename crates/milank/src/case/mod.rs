@@ -291,7 +291,11 @@ impl Case {
         if planets.iter().all(|p| p.tide.k2 == 0.0) && star.is_none() {
             return Ok(None);
         }
-        Ok(Some(crate::simulate::SystemTides { planets, star }))
+        Ok(Some(crate::simulate::SystemTides {
+            planets,
+            star,
+            alpha_rel_tol: t.alpha_rel_tol,
+        }))
     }
 
     /// Runs the case under LL2, RD4 and N-body and compares them

@@ -477,7 +477,7 @@ fn body_tides(parent: &mut Table, cpl: bool) -> Result<Parsed> {
 }
 
 /// Keys of `[tides]` in a run case (a case with `[run]`).
-pub(crate) const RUN_TIDES_KEYS: &str = "model, dynamic_j2";
+pub(crate) const RUN_TIDES_KEYS: &str = "model, dynamic_j2, alpha_rel_tol";
 /// Keys of `[body.tides]` in a run case.
 pub(crate) const RUN_BODY_TIDE_KEYS: &str =
     "k2, tidal_q | tidal_tau_s, max_lock_diff, force_eq_spin";
@@ -497,6 +497,9 @@ pub struct RunTides {
     /// `[star.tides]`: the star's tide, its lag in the model's unit (`Q`, or the time lag
     /// in years), its spin and radius.
     pub star: Option<crate::orbit::rd4_tidal::TideParams>,
+    /// `[tides] alpha_rel_tol`: when the tidal RD4 orbit recomputes its pair functions
+    /// (default [`crate::orbit::rd4_tidal::DEFAULT_ALPHA_REL_TOL`]).
+    pub alpha_rel_tol: f64,
 }
 
 /// Whether a case with `[tides]` is a run case with a tide (it has `[run]` too).
@@ -504,8 +507,8 @@ pub fn is_run_with_tides(root: &toml::Table) -> bool {
     is_tides_case(root) && root.contains_key("run")
 }
 
-/// `[tides]` of a run case: `(cpl, dynamic_j2)`.
-fn read_run_tides_table(ctx: &Ctx, tt: &toml::Table) -> Result<(bool, bool)> {
+/// `[tides]` of a run case: `(cpl, dynamic_j2, alpha_rel_tol)`.
+fn read_run_tides_table(ctx: &Ctx, tt: &toml::Table) -> Result<(bool, bool, f64)> {
     let mut t = Table::new(ctx, "tides", tt);
     let cpl = match t.req_str("model")? {
         "cpl" => true,
@@ -520,13 +523,17 @@ fn read_run_tides_table(ctx: &Ctx, tt: &toml::Table) -> Result<(bool, bool)> {
         }
     };
     let dynamic_j2 = t.opt_bool("dynamic_j2")?.unwrap_or(false);
+    let alpha_rel_tol = match t.opt_f64("alpha_rel_tol")? {
+        Some(x) => t.check("alpha_rel_tol", x, &limits::ALPHA_REL_TOL)?,
+        None => crate::orbit::rd4_tidal::DEFAULT_ALPHA_REL_TOL,
+    };
     for k in ["years", "output_years", "tolerance", "constants"] {
         if t.has(k) {
             return Err(t.err(k, "a run case takes it from [run]; remove it from [tides]"));
         }
     }
     t.finish(RUN_TIDES_KEYS)?;
-    Ok((cpl, dynamic_j2))
+    Ok((cpl, dynamic_j2, alpha_rel_tol))
 }
 
 /// Splits a run case with `[tides]` into the case without its tide tables (read as any run
@@ -536,7 +543,7 @@ pub(crate) fn split_run_tides(ctx: &Ctx, root: &toml::Table) -> Result<(toml::Ta
     let Some(toml::Value::Table(tt)) = rest.remove("tides") else {
         return Err(ctx.err("tides", "expected a table [tides] (model, dynamic_j2)"));
     };
-    let (cpl, dynamic_j2) = read_run_tides_table(ctx, &tt)?;
+    let (cpl, dynamic_j2, alpha_rel_tol) = read_run_tides_table(ctx, &tt)?;
     let mut star = None;
     if let Some(toml::Value::Table(st)) = rest.get_mut("star") {
         if let Some(v) = st.remove("tides") {
@@ -583,6 +590,7 @@ pub(crate) fn split_run_tides(ctx: &Ctx, root: &toml::Table) -> Result<(toml::Ta
         RunTides {
             bodies: bodies_found,
             star,
+            alpha_rel_tol,
         },
     ))
 }

@@ -64,26 +64,31 @@
 //! - Any other module in `saModules` (EqTide, POISE, stellar, ...) and any option this
 //!   reader does not know are [`Unsupported`]: [`import`] fails unless they are dropped.
 //!
-//! # EqTide with DistOrb and DistRot: a spin run with tides
-//! When exactly one body has `eqtide`, `distorb` and `distrot` (VPLanet's CassiniStates), its
-//! tide on its spin is imported as `[tides]` and `[body.tides]` of the run case
-//! (`docs/case-file.md`, "Spin runs with tides"): `sTideModel` (the body's or the star's
-//! file, once; default `p2`) -> `[tides] model`; `bCalcDynEllip` -> `dynamic_j2`; `dK2`,
-//! `dTidalQ` / `dTidalTau`, `dMaxLockDiff`, `bForceEqSpin` as for EqTide alone (below);
-//! `saTidePerts` must name the star alone. The rotation and obliquity stay in
-//! `[body.spin]`. These are [`Unsupported`] (listed; the import needs dropping allowed):
-//! - the star's `eqtide` and its options (`dTidalQ`, `dK2`, `saTidePerts`, ...): the tide
-//!   the planets raise on the star, hence the star's spin and that tide's change of the
-//!   orbit, are not modelled (milank's orbits are DistOrb's alone; a spin run refuses a
-//!   tide that would change `a` by more than 1% or `e` by more than 0.01);
-//! - the body's `dRadGyra` when `dRadGyra^2` is not `dSpecMomInertia`: VPLanet's EqTide
+//! # EqTide with DistOrb (and DistRot): a run with tides
+//! Under RD4 (`sOrbitModel rd4`) every body with `eqtide` gets `[body.tides]` and the run
+//! runs on the tidal RD4 orbit (`docs/case-file.md`, "Spin runs with tides"; VPLanet's
+//! ApseLock, CassiniMulti/RD4); under LL2 only the one body with `eqtide`, `distorb` and
+//! `distrot` does (VPLanet's CassiniStates is RD4), its tide acting on its spin alone.
+//! `sTideModel` (any file, once; default `p2`) -> `[tides] model`; `bCalcDynEllip` ->
+//! `dynamic_j2`; `dK2`, `dTidalQ` / `dTidalTau`, `dMaxLockDiff`, `bForceEqSpin` as for
+//! EqTide alone (below); `saTidePerts` must name the star alone. A body with `distrot` keeps
+//! its rotation and obliquity in `[body.spin]`; a body with `eqtide` and no `distrot` gets a
+//! `[body.spin]` of EqTide's spin (`dRotPeriod`, `dObliquity`, `moi = dRadGyra^2`; milank
+//! also precesses that axis, which VPLanet does not). The star's `eqtide` becomes
+//! `[star.tides]` (`dK2`, the lag, `dRadGyra`, `dRotPeriod`, `dObliquity`, `dRadius`, held
+//! fixed; its `saTidePerts` must name the tidal bodies) under RD4 when the star gives
+//! `dRadius` and has no `stellar` (milank has no stellar evolution). These are
+//! [`Unsupported`] (listed; the import needs dropping allowed):
+//! - the star's `eqtide` and its options otherwise (`stellar` on the star, no `dRadius`,
+//!   or LL2): the tide the planets raise on the star;
+//! - a distrot body's `dRadGyra` when `dRadGyra^2` is not `dSpecMomInertia`: VPLanet's EqTide
 //!   puts `C/MR^2 = dRadGyra^2` in the spin's angular momentum and DistRot
 //!   `dSpecMomInertia` in the precession constant; milank's spin has one `moi` (imported
 //!   from `dSpecMomInertia`), so its tidal rates are `dRadGyra^2 / moi` times VPLanet's
 //!   (scaling `k2` by `moi / dRadGyra^2` gives VPLanet's rates: `tests/peers_vplanet_tides.rs`).
 //!
-//! Eqtide on a body without distrot, or on two distrot bodies (the run case has one tidal
-//! spin), stays an unsupported module.
+//! Under LL2, eqtide on a body without distrot, or on two distrot bodies, stays an
+//! unsupported module.
 //!
 //! # EqTide alone: a tides case
 //! A system whose body files use `eqtide` and neither `distorb` nor `distrot` (VPLanet's
@@ -175,7 +180,7 @@ pub struct Import {
 /// What each module that milank does not have would have done.
 fn module_loss(m: &str) -> String {
     let what = match m {
-        "eqtide" => "tidal evolution of rotation, semi-major axis and eccentricity (tidal locking, tidal heating): imported only as the tide of the star on the spin of the one body with eqtide and distrot (`[tides]`), or as an EqTide system of a star and one planet alone (a tides case, for `milank tides`); the tide on a body without distrot, on two spin bodies, and every tide's change of the orbit are not modelled",
+        "eqtide" => "tidal evolution of rotation, semi-major axis and eccentricity (tidal locking, tidal heating): imported under RD4 for every body with eqtide (`[tides]`, `[body.tides]`; the tidal RD4 orbit), under LL2 only as the tide of the star on the spin of the one body with eqtide and distrot, or as an EqTide system of a star and one planet alone (a tides case, for `milank tides`); under LL2 the tides on several bodies and on a body without distrot, and every tide's change of the orbit, are not modelled",
         "stellar" => "stellar evolution (radius, luminosity, rotation of the star)",
         "poise" => "the energy-balance climate and ice sheets",
         "atmesc" => "atmospheric escape",
@@ -501,10 +506,13 @@ struct Body {
     tides: Option<(&'static str, bool)>,
 }
 
-/// The central body of a run whose one eqtide + distrot body gets `[body.tides]`.
+/// The central body of a run whose eqtide bodies get `[body.tides]`: its file and name,
+/// the tidal bodies' names and the tide model of the run.
 struct TideStar<'a> {
     file: &'a InFile,
     name: String,
+    bodies: Vec<String>,
+    model: &'static str,
 }
 
 /// What the body files say about the run as a whole.
@@ -544,7 +552,7 @@ fn read_body(
     let radius = length(f, u, "dRadius", REARTH_M, REARTH_M)?;
     let period = rot_period_days(f, u)?;
     let obliquity = angle_deg(f, u, "dObliquity", 180.0)?;
-    if has_rot {
+    if has_rot || tide.is_some() {
         let r = radius.unwrap_or(1.0);
         l.push(format!(
             "radius_rearth = {}{}",
@@ -555,7 +563,11 @@ fn read_body(
                 ""
             }
         ));
-        l.extend(spin_lines(f, u, obliquity, period)?);
+        if has_rot {
+            l.extend(spin_lines(f, u, obliquity, period)?);
+        } else {
+            l.extend(eqtide_spin_lines(f, obliquity, period)?);
+        }
         if let Some(ts) = tide {
             let (lines, model) = spin_tide_lines(f, u, ts, out)?;
             l.extend(lines);
@@ -726,6 +738,40 @@ fn rot_period_days(f: &InFile, u: &Units) -> Result<(f64, String)> {
     }
 }
 
+/// The `[body.spin]` table of a body with eqtide and without distrot (its tide needs a
+/// spin): EqTide's rotation period and obliquity, `moi = dRadGyra^2` (EqTide's `C/MR^2`),
+/// `J2` hydrostatic. milank's spin solver also precesses this axis (DistRot), which VPLanet
+/// does not; at zero obliquity on coplanar orbits the axis stays on the orbit normal.
+fn eqtide_spin_lines(
+    f: &InFile,
+    obliquity: Option<f64>,
+    (period, period_note): (f64, String),
+) -> Result<Vec<String>> {
+    let Some((rg, o)) = f.num("dRadGyra")? else {
+        return Err(file_err(
+            f,
+            "dRadGyra",
+            "missing: the radius of gyration of a tidal body (the import does not assume a \
+             default)",
+        ));
+    };
+    if !(rg > 0.0 && rg <= 1.0) {
+        return Err(f.err(o, format!("{rg} is outside (0, 1]")));
+    }
+    Ok(vec![
+        String::new(),
+        "[body.spin]    # EqTide's spin (no distrot in VPLanet: milank also precesses the axis)"
+            .to_string(),
+        format!(
+            "obliquity_deg = {}    # dObliquity",
+            fv(obliquity.unwrap_or(0.0))
+        ),
+        "precession_angle_deg = 0.0".to_string(),
+        format!("rot_period_days = {}    # {period_note}", fv(period)),
+        format!("moi = {}    # dRadGyra^2 (EqTide's C/MR^2)", fv(rg * rg)),
+    ])
+}
+
 /// The `[body.spin]` table of a DistRot body.
 fn spin_lines(
     f: &InFile,
@@ -867,17 +913,32 @@ pub fn import(vpl_in: &Path, drop_unsupported: bool) -> Result<Import> {
             drop_unsupported,
         );
     }
-    let tidal = tidal_body(&all[1..]);
-    let star = read_star(
-        &dir.join(&files[0]),
-        units,
-        tidal.as_deref(),
-        &mut unsupported,
-    )?;
-    let ts = tidal.as_ref().map(|_| TideStar {
+    let rd4 = all[1..].iter().any(orbit_model_is_rd4);
+    let tidal = tidal_bodies(&all[1..], rd4);
+    let star = read_star(&dir.join(&files[0]), units, &tidal, &mut unsupported)?;
+    let body_refs: Vec<&InFile> = all[1..]
+        .iter()
+        .filter(|f| tidal.contains(&body_name(f)))
+        .collect();
+    let model = if tidal.is_empty() {
+        "cpl"
+    } else {
+        tide_model_of(
+            &std::iter::once(&star.file)
+                .chain(body_refs)
+                .collect::<Vec<_>>(),
+        )?
+    };
+    let ts = (!tidal.is_empty()).then(|| TideStar {
         file: &star.file,
         name: star.name.clone(),
+        bodies: tidal.clone(),
+        model,
     });
+    let star_tide = match &ts {
+        Some(ts) if rd4 => star_tide_lines(ts, units, &mut unsupported)?,
+        _ => None,
+    };
     let first = (star.name.clone(), files[0].clone());
     let (run, mut bodies, body_files, names) =
         read_bodies(vpl_in, &files, units, first, ts.as_ref(), &mut unsupported)?;
@@ -892,6 +953,7 @@ pub fn import(vpl_in: &Path, drop_unsupported: bool) -> Result<Import> {
     t.push(String::new());
     t.push("[star]".into());
     t.push(format!("mass_msun = {}", fv(star.mass_msun)));
+    t.extend(star_tide.unwrap_or_default());
     for b in &bodies {
         t.extend(b.lines.iter().cloned());
     }
@@ -936,7 +998,7 @@ fn read_bodies(
     for fname in &files[1..] {
         let f = InFile::read(&dir.join(fname))?;
         let u = Units::read(&f, units)?;
-        let tide = ts.filter(|_| is_tidal_spin(&f));
+        let tide = ts.filter(|t| t.bodies.contains(&body_name(&f)));
         let b = read_body(&f, &u, &mut run, tide, unsupported)?;
         check_new_body(vpl_in, &names, fname, &b.name)?;
         names.push((b.name.clone(), fname.clone()));
@@ -953,7 +1015,7 @@ fn tides_table_lines(bodies: &[Body]) -> Vec<String> {
     };
     vec![
         String::new(),
-        "[tides]    # the tide the star raises on the body with [body.tides], on its spin".into(),
+        "[tides]    # the tides of the bodies with [body.tides] (and [star.tides])".into(),
         format!("model = {model:?}    # sTideModel"),
         format!("dynamic_j2 = {dynamic}    # bCalcDynEllip"),
     ]
@@ -965,28 +1027,121 @@ fn is_tidal_spin(f: &InFile) -> bool {
     m.iter().any(|x| x == "eqtide") && m.iter().any(|x| x == "distrot")
 }
 
-/// The name of the one body with eqtide and distrot (none if zero or several: the tides of
-/// two spins are not modelled).
-fn tidal_body(bodies: &[InFile]) -> Option<String> {
+/// The bodies whose tides are imported: under RD4 every body with eqtide (the tidal RD4
+/// orbit takes several tidal planets, with or without distrot); under LL2 the one body
+/// with eqtide and distrot (none if zero or several: LL2 takes one planet's tide on its
+/// spin).
+fn tidal_bodies(bodies: &[InFile], rd4: bool) -> Vec<String> {
+    if rd4 {
+        return bodies
+            .iter()
+            .filter(|f| modules_of(f).iter().any(|x| x == "eqtide"))
+            .map(body_name)
+            .collect();
+    }
     let tidal: Vec<&InFile> = bodies.iter().filter(|f| is_tidal_spin(f)).collect();
     match tidal.as_slice() {
-        [f] => Some(
-            f.opts
-                .iter()
-                .find(|o| o.name == "sName")
-                .and_then(|o| o.values.first().cloned())
-                .unwrap_or_default(),
-        ),
-        _ => None,
+        [f] => vec![body_name(f)],
+        _ => Vec::new(),
     }
+}
+
+/// A body file's `sName` (empty if absent; [`read_body`] refuses that), without marking it
+/// read.
+fn body_name(f: &InFile) -> String {
+    f.opts
+        .iter()
+        .find(|o| o.name == "sName")
+        .and_then(|o| o.values.first().cloned())
+        .unwrap_or_default()
+}
+
+/// Whether a body file's `sOrbitModel` is `rd4` (peeked, not marked read).
+fn orbit_model_is_rd4(f: &InFile) -> bool {
+    f.opts
+        .iter()
+        .find(|o| o.name == "sOrbitModel")
+        .and_then(|o| o.values.first())
+        .is_some_and(|m| m.to_ascii_lowercase().starts_with("rd4"))
+}
+
+/// `[star.tides]` of a run under RD4 whose planets' tides are imported: the star's eqtide
+/// (`dK2`, `dTidalQ` / `dTidalTau`, `dRadGyra`, `dRotPeriod`, `dObliquity`, `dRadius`) when
+/// the star carries eqtide, gives `dRadius` and has no `stellar` (milank holds the star's
+/// radius and has no stellar evolution); its `saTidePerts` must name the tidal bodies.
+/// `None` (and the star's eqtide stays unsupported, [`read_star`]) otherwise.
+fn star_tide_lines(
+    ts: &TideStar,
+    units: Units,
+    unsupported: &mut Vec<Unsupported>,
+) -> Result<Option<Vec<String>>> {
+    let sf = ts.file;
+    let mods = modules_of(sf);
+    let has_radius = sf.opts.iter().any(|o| o.name == "dRadius");
+    if !mods.iter().any(|m| m == "eqtide") || mods.iter().any(|m| m == "stellar") || !has_radius {
+        return Ok(None);
+    }
+    let su = Units::read(sf, units)?;
+    let mut l = vec![
+        String::new(),
+        "[star.tides]    # the star's eqtide: the tide every planet raises on it".to_string(),
+    ];
+    l.extend(tide_strength_lines(sf, &su, ts.model == "cpl")?);
+    let Some((rg, _)) = sf.num("dRadGyra")? else {
+        return Err(file_err(
+            sf,
+            "dRadGyra",
+            "missing: the radius of gyration of a tidal star (the import does not assume a \
+             default)",
+        ));
+    };
+    l.push(format!("rad_gyra = {}    # dRadGyra", fv(rg)));
+    let (period, note) = rot_period_days(sf, &su)?;
+    l.push(format!("rot_period_days = {}    # {note}", fv(period)));
+    let obl = angle_deg(sf, &su, "dObliquity", 180.0)?.unwrap_or(0.0);
+    l.push(format!("obliquity_deg = {}    # dObliquity", fv(obl)));
+    let r = length(sf, &su, "dRadius", REARTH_M, AU_M)?.expect("checked above");
+    l.push(format!("radius_au = {}    # dRadius (held fixed)", fv(r)));
+    match sf.get("saTidePerts")? {
+        Some(o) => {
+            let mut named = o.values.clone();
+            let mut want = ts.bodies.clone();
+            named.sort();
+            want.sort();
+            if named != want {
+                return Err(sf.err(
+                    o,
+                    format!(
+                        "{}: must name the bodies with eqtide ({}), each once",
+                        o.values.join(" "),
+                        ts.bodies.join(" ")
+                    ),
+                ));
+            }
+        }
+        None => {
+            return Err(file_err(
+                sf,
+                "saTidePerts",
+                format!(
+                    "missing: the star's tide needs its perturbers ({})",
+                    ts.bodies.join(" ")
+                ),
+            ))
+        }
+    }
+    // The star's eqtide is imported: it is no longer an unsupported module.
+    unsupported.retain(|u| !(u.file == sf.path && u.item == "saModules eqtide"));
+    Ok(Some(l))
 }
 
 /// The star's eqtide when a body's tide on its spin is imported (`tidal`, that body).
 fn star_eqtide_loss(tidal: &str) -> String {
     format!(
         "module eqtide on the star: the tide the planets raise on the star, and so the star's \
-         spin and the tidal change of {tidal}'s orbit (a, e), are not modelled in a milank spin \
-         run; {tidal}'s own tide acts on its spin only ([tides]), and the orbits are DistOrb's"
+         spin and that tide's change of {tidal}'s orbit (a, e), are imported only under RD4 \
+         for a star with dRadius and without stellar (milank holds the star's radius); here \
+         {tidal}'s own tide acts on its spin ([tides]) and, under RD4, on its orbit"
     )
 }
 
@@ -1004,7 +1159,7 @@ const STAR_EQTIDE_OPTS: &[&str] = &[
 fn read_star(
     path: &Path,
     units: Units,
-    tidal: Option<&str>,
+    tidal: &[String],
     unsupported: &mut Vec<Unsupported>,
 ) -> Result<StarFile> {
     let file = InFile::read(path)?;
@@ -1026,13 +1181,14 @@ fn read_star(
         .unwrap_or_else(|| "star".into());
     if let Some(o) = file.get("saModules")? {
         for m in &o.values {
-            match tidal {
-                Some(b) if m.eq_ignore_ascii_case("eqtide") => unsupported.push(Unsupported {
+            if !tidal.is_empty() && m.eq_ignore_ascii_case("eqtide") {
+                unsupported.push(Unsupported {
                     file: file.path.clone(),
                     item: "saModules eqtide".into(),
-                    lost: star_eqtide_loss(b),
-                }),
-                _ => out_module(&file, m, unsupported),
+                    lost: star_eqtide_loss(&tidal.join(", ")),
+                })
+            } else {
+                out_module(&file, m, unsupported)
             }
         }
     }
@@ -1437,11 +1593,17 @@ fn spin_tide_lines(
     ts: &TideStar,
     out: &mut Vec<Unsupported>,
 ) -> Result<(Vec<String>, &'static str)> {
-    let model = tide_model(ts.file, f)?;
+    let model = ts.model;
+    // Read for the run's model above (`tide_model_of`, on another reading of this file).
+    f.string("sTideModel")?;
     let mut l = vec![String::new(), "[body.tides]".to_string()];
     l.extend(tide_strength_lines(f, u, model == "cpl")?);
     l.extend(lock_lines(f)?);
     check_tide_perts(f, &ts.name)?;
+    if !modules_of(f).iter().any(|m| m == "distrot") {
+        // Its [body.spin] is EqTide's spin, moi = dRadGyra^2 (eqtide_spin_lines).
+        return Ok((l, model));
+    }
     let moi = f.num("dSpecMomInertia")?.map(|(m, _)| m).unwrap_or(0.33);
     if let Some((rg, _)) = f.num("dRadGyra")? {
         if (rg * rg - moi).abs() > 1e-12 {
@@ -1486,8 +1648,13 @@ fn eqtide_modules(sf: &InFile, pf: &InFile, unsupported: &mut Vec<Unsupported>) 
 
 /// `sTideModel` (once, in either body file): "cpl" (p2, VPLanet's default) or "ctl" (t8).
 fn tide_model(sf: &InFile, pf: &InFile) -> Result<&'static str> {
+    tide_model_of(&[sf, pf])
+}
+
+/// `sTideModel` (once, in any of `files`): "cpl" (p2, VPLanet's default) or "ctl" (t8).
+fn tide_model_of(files: &[&InFile]) -> Result<&'static str> {
     let mut model: Option<(&'static str, &InFile)> = None;
-    for f in [sf, pf] {
+    for &f in files {
         if let Some((m, o)) = f.string("sTideModel")? {
             if let Some((_, prev)) = model {
                 return Err(f.err(

@@ -114,7 +114,7 @@ impl Rd4Model {
     /// Moves the bodies to the semi-major axes `a_au` (au, in the order of [`Rd4Model::new`],
     /// the same radial order): `n a^2`, the GR coefficients and each pair's mass factors
     /// `mu / a'` follow exactly; a pair's functions f1..f26 are recomputed only when its
-    /// `alpha` has moved by more than `alpha_rel_tol` (relative) from the `alpha` they were
+    /// `alpha` has moved by `alpha_rel_tol` or more (relative) from the `alpha` they were
     /// computed at (`0`: at every call in which `alpha` changed at all). Returns the number
     /// of pairs whose functions were recomputed. Used by the tidal RD4 orbit
     /// ([`super::rd4_tidal`]); a tide-free run never calls it.

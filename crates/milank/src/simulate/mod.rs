@@ -101,6 +101,9 @@ pub struct SystemTides {
     /// The star's tide (RD4 only), its lag in the planets' model (`Q`, or the time lag in
     /// years).
     pub star: Option<crate::orbit::rd4_tidal::TideParams>,
+    /// The relative change of a pair's `alpha` before the tidal RD4 orbit recomputes its
+    /// functions ([`crate::orbit::rd4_tidal::DEFAULT_ALPHA_REL_TOL`]).
+    pub alpha_rel_tol: f64,
 }
 
 impl SystemTides {
@@ -109,6 +112,7 @@ impl SystemTides {
         SystemTides {
             planets: vec![tide],
             star: None,
+            alpha_rel_tol: crate::orbit::rd4_tidal::DEFAULT_ALPHA_REL_TOL,
         }
     }
 }

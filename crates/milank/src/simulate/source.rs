@@ -16,9 +16,7 @@
 use crate::error::{Error, Result};
 use crate::orbit::ll2::LaplaceLagrange;
 use crate::orbit::rd4::Rd4History;
-use crate::orbit::rd4_tidal::{
-    LagModel, PlanetTide, TidalOrbitSpec, TidalRd4History, TideParams, DEFAULT_ALPHA_REL_TOL,
-};
+use crate::orbit::rd4_tidal::{LagModel, PlanetTide, TidalOrbitSpec, TidalRd4History, TideParams};
 use crate::orbit::sampled::SampledHistory;
 use crate::orbit::OrbitHistory;
 use crate::spin::{SpinParams, SpinState};
@@ -130,7 +128,7 @@ pub fn tidal_orbit_spec(sys: &System, tides: &SystemTides) -> Result<TidalOrbitS
         lag,
         planets,
         star: tides.star,
-        alpha_rel_tol: DEFAULT_ALPHA_REL_TOL,
+        alpha_rel_tol: tides.alpha_rel_tol,
     })
 }
 

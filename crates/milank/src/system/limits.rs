@@ -177,6 +177,11 @@ limit!(
     /// locks by itself; 1 or more would lock any prograde spin below twice the equilibrium).
     MAX_LOCK_DIFF, "[0, 1)", |x| (0.0..1.0).contains(&x));
 limit!(
+    /// The relative change of a pair's `a / a'` before the tidal RD4 orbit recomputes its
+    /// Laplace-coefficient functions (`crate::orbit::rd4_tidal`; 0: always; 1: in effect
+    /// never in a run that keeps its planets).
+    ALPHA_REL_TOL, "[0, 1]", |x| (0.0..=1.0).contains(&x));
+limit!(
     /// Star radius, solar radii (the largest stars are ~1500).
     STAR_RADIUS_RSUN, "(0, 2000] solar radii", |x| x > 0.0 && x <= 2000.0);
 limit!(
