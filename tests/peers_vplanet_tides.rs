@@ -16,8 +16,8 @@
 //!   defect 1): on this example without tides it alone gives VPLanet - milank 0.089 deg in
 //!   obliquity and 0.016 in e over 20 kyr (0.6e-6 deg with the term fixed).
 //! - The tides' change of the orbit (b's tide and the star's: VPLanet's a moves by at most
-//!   8.9e-7 relative over 1 Myr) is not in milank's spin run (its summary's `orbit_change_*`,
-//!   1.3e-6 in a/a and 3.4e-7 in e over 436 kyr, say it is negligible).
+//!   8.9e-7 relative over 1 Myr) is in milank's run too (RD4: the tidal RD4 orbit, with the
+//!   star's tide imported as `[star.tides]`); it is negligible here.
 //! - VPLanet steps with RK4 at `dEta` 0.001 of the fastest timescale; milank's integrators
 //!   have their own error control.
 
