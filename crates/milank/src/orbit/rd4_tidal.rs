@@ -56,14 +56,18 @@
 //!
 //! # Angular momentum
 //!
-//! The tidal terms of a pair conserve `mu sqrt(G (M + m) a (1 - e^2)) + C_star Omega_star
-//! + C Omega` (aligned spins, [`crate::tides::PairState::orbital_angular_momentum`]); the
-//! secular equations conserve `sum_j m_j sqrt(G (M + m_j) a_j (1 - e_j^2))` for coplanar
-//! orbits (the `R_D` of a pair is invariant under a common rotation of the apses, and
-//! Lagrange's equations are used exactly in `h, k`). The two orbital momenta differ by the
-//! factor `kappa_j = 1 + m_j / M`; the sum `sum_j m_j sqrt(G (M + m_j) a_j (1 - e_j^2)) +
-//! sum_j kappa_j C_j Omega_j` is conserved exactly by the coupled equations when the star
-//! has no tide, or when it has one and every `kappa_j` is equal (module tests).
+//! The tidal terms of a pair conserve `mu sqrt(G (M + m) a (1 - e^2))` plus the spin
+//! momenta `C_star Omega_star` and `C Omega` (aligned spins,
+//! [`crate::tides::PairState::orbital_angular_momentum`]); the secular equations conserve
+//! `sum_j m_j sqrt(G (M + m_j) a_j (1 - e_j^2))` for coplanar orbits (the `R_D` of a pair is
+//! invariant under a common rotation of the apses, and Lagrange's equations are used
+//! exactly in `h, k`). The two orbital momenta differ by the factor `kappa_j = 1 + m_j / M`;
+//! the sum of `sum_j m_j sqrt(G (M + m_j) a_j (1 - e_j^2))` and of `kappa_j C_j Omega_j`
+//! over the planets (and `kappa C_star Omega_star`) is conserved exactly by the coupled
+//! equations when the star has no tide, or when it has one and every `kappa_j` is the same
+//! `kappa` (otherwise the star's spin change from each planet carries that planet's
+//! `kappa_j`, and no one such sum is exact); module tests:
+//! `coupled_equations_conserve_angular_momentum`.
 //!
 //! # Validity
 //!
