@@ -155,3 +155,31 @@ fn a_strong_tide_under_ll2_is_refused_naming_rd4() {
         .run()
         .is_ok());
 }
+
+/// `[star.tides]` of a run case: a missing radius and a key of the other model are refused
+/// naming the key.
+#[test]
+fn bad_star_tides_name_the_key() {
+    let tides = "[body.tides]\nk2 = 0.3\ntidal_tau_s = 600.0\n";
+    let body = planet("b", 8.0, 1.58, 0.0188, 0.1, 0.0, tides);
+    let no_radius =
+        "[star.tides]\nk2 = 0.5\ntidal_tau_s = 10.0\nrad_gyra = 0.45\nrot_period_days = 0.5\n";
+    let e = case(&run_case(&body, no_radius, "rd4", 1.0e3))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("star.tides.radius_rsun"), "{e}");
+    let q_in_ctl = STAR_TIDE.replace("tidal_tau_s = 10.0", "tidal_q = 1e6");
+    let e = case(&run_case(&body, &q_in_ctl, "rd4", 1.0e3))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("star.tides.tidal_q") && e.contains("CPL"), "{e}");
+    let e = case(&run_case(
+        &body,
+        &(STAR_TIDE.to_string() + "max_lock_diff = 0.1\n"),
+        "rd4",
+        1.0e3,
+    ))
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("max_lock_diff"), "{e}");
+}
