@@ -48,11 +48,12 @@
 //! Omega_eq| / Omega_eq < d` and the spin rate points towards `Omega_eq` on both sides
 //! (`(1 +- 2d) Omega_eq`); from then on its rotation rate is the equilibrium rate of its
 //! current orbit ([`equilibrium_rotation_rate_rad_yr`]) and, under CPL, its tide's `da/dt`
-//! is Fleming et al.'s (2018) locked form ([`locked_rates`]). The test is made at the end
-//! of every accepted step, as EqTide makes it after each of its steps (EqTide records the
-//! time at the start of the step; here the end), and the integration restarts from the
-//! step's end with the spin at equilibrium. `force_eq_spin` locks from the start. The
-//! star does not lock.
+//! is Fleming et al.'s (2018) locked form ([`locked_rates`]). As in
+//! [`crate::tides::evolve`], the entry into the band is located by bisection on the dense
+//! output of the step in which it happens (EqTide tests after each of its steps and records
+//! the time at the start of that step), the lock test is made there, and the integration
+//! restarts from that time with the spin at equilibrium. `force_eq_spin` locks from the
+//! start. The star does not lock.
 //!
 //! # Angular momentum
 //!
@@ -421,24 +422,33 @@ impl TidalRd4Model {
         Ok(())
     }
 
-    /// Whether unlocked tidal planet `k` passes EqTide's lock test at `y`, and its
-    /// equilibrium rate there.
-    fn lock_test(&self, y: &[f64], k: usize) -> Result<Option<f64>> {
-        let p = &self.spec.planets[k];
-        let Some(d) = p.max_lock_diff.filter(|&d| d > 0.0) else {
-            return Ok(None);
-        };
-        if self.locked[k] {
-            return Ok(None);
-        }
-        let j = p.body;
+    /// The lock threshold of tidal planet `k` when it can still lock (unlocked, `d > 0`).
+    fn open_threshold(&self, k: usize) -> Option<f64> {
+        let d = self.spec.planets[k].max_lock_diff.filter(|&d| d > 0.0)?;
+        (!self.locked[k]).then_some(d)
+    }
+
+    /// `(Omega - Omega_eq) / Omega_eq` of unlocked tidal planet `k` at `y`, with the pair
+    /// there and `Omega_eq`.
+    fn detuning(&self, y: &[f64], k: usize) -> Result<(f64, PairState, f64)> {
+        let j = self.spec.planets[k].body;
         let e = y[4 * j].hypot(y[4 * j + 1]);
         let s = self.pair_state(y, k, e)?;
-        let model = self.pair_model(k);
-        let w_eq = equilibrium_rotation_rate_rad_yr(&model, &s, true)?;
-        if ((s.planet.rot_rate_rad_yr - w_eq) / w_eq).abs() >= d {
+        let w_eq = equilibrium_rotation_rate_rad_yr(&self.pair_model(k), &s, true)?;
+        Ok(((s.planet.rot_rate_rad_yr - w_eq) / w_eq, s, w_eq))
+    }
+
+    /// Whether unlocked tidal planet `k` passes EqTide's lock test at `y` (inside its band
+    /// and attracted there), and its equilibrium rate there.
+    fn lock_test(&self, y: &[f64], k: usize) -> Result<Option<f64>> {
+        let Some(d) = self.open_threshold(k) else {
+            return Ok(None);
+        };
+        let (x, s, w_eq) = self.detuning(y, k)?;
+        if x.abs() >= d {
             return Ok(None);
         }
+        let model = self.pair_model(k);
         let rate_at = |w: f64| -> Result<f64> {
             let mut t = s;
             t.planet.rot_rate_rad_yr = w;
@@ -451,9 +461,71 @@ impl TidalRd4Model {
         Ok(attracted.then_some(w_eq))
     }
 
+    /// The first time in the step `seg` (start state `y0`, end state `y1`) at which an
+    /// unlocked planet with a threshold enters its band, with that planet (as
+    /// [`crate::tides::evolve`] finds it): bracketed by the step's end when it is inside, or
+    /// by the zero of the detuning when it changed sign within the step, and located by
+    /// bisection on the dense output. A planet already inside at the start is tested at the
+    /// end.
+    fn band_entry(
+        &self,
+        seg: &DenseSegment,
+        y0: &[f64],
+        y1: &[f64],
+    ) -> Result<Option<(f64, usize)>> {
+        let mut best: Option<(f64, usize)> = None;
+        let mut y = vec![0.0; y0.len()];
+        for k in 0..self.spec.planets.len() {
+            let Some(d) = self.open_threshold(k) else {
+                continue;
+            };
+            let x0 = self.detuning(y0, k)?.0;
+            let x1 = self.detuning(y1, k)?.0;
+            if x0.abs() < d {
+                if x1.abs() < d && best.is_none_or(|(t, _)| seg.t1() < t) {
+                    best = Some((seg.t1(), k));
+                }
+                continue;
+            }
+            let mut detuning_at = |t: f64| -> Result<f64> {
+                seg.eval(t, &mut y);
+                Ok(self.detuning(&y, k)?.0)
+            };
+            let mut hi = seg.t1();
+            if x1.abs() >= d {
+                if x0.signum() == x1.signum() {
+                    continue;
+                }
+                let (mut a, mut b) = (seg.t0, seg.t1());
+                while bisect_continues(a, b) {
+                    let m = 0.5 * (a + b);
+                    if detuning_at(m)?.signum() == x0.signum() {
+                        a = m;
+                    } else {
+                        b = m;
+                    }
+                }
+                hi = b;
+            }
+            let mut lo = seg.t0;
+            while bisect_continues(lo, hi) {
+                let m = 0.5 * (lo + hi);
+                if detuning_at(m)?.abs() < d {
+                    hi = m;
+                } else {
+                    lo = m;
+                }
+            }
+            if best.is_none_or(|(t, _)| hi < t) {
+                best = Some((hi, k));
+            }
+        }
+        Ok(best)
+    }
+
     /// Locks, at state `y`, every planet that passes the lock test (its rate set to the
     /// equilibrium); returns the planets locked.
-    pub fn lock_where_attracted(&mut self, y: &mut [f64]) -> Result<Vec<usize>> {
+    fn lock_where_attracted(&mut self, y: &mut [f64]) -> Result<Vec<usize>> {
         let mut done = Vec::new();
         for k in 0..self.spec.planets.len() {
             if let Some(w) = self.lock_test(y, k)? {
@@ -671,6 +743,7 @@ impl TidalRd4History {
                     ),
                 });
             }
+            let y_prev = self.ig.y().to_vec();
             self.ig
                 .step(&mut self.model, self.t_end)
                 .map_err(|e| with_cause(&mut self.model, e))?;
@@ -685,37 +758,51 @@ impl TidalRd4History {
                 self.recorded.push((tr, v));
                 self.record_next += 1;
             }
-            let h_last = seg.t1() - seg.t0;
+            self.lock_in_step(&seg, &y_prev)?;
             self.segs.push_back(seg);
-            self.lock_after_step(h_last)?;
         }
         Ok(())
     }
 
-    /// EqTide's lock test at the end of the last step; on a lock the integration restarts
-    /// there with the spin at equilibrium.
-    fn lock_after_step(&mut self, h_last: f64) -> Result<()> {
-        let t1 = self.ig.t();
-        if t1 >= self.t_end {
+    /// EqTide's lock in the last step `seg` (start state `y_prev`): where a planet enters
+    /// its band and is attracted there, it locks; the outputs recorded past that time are
+    /// dropped and the integration restarts there with the spin at equilibrium (module
+    /// docs).
+    fn lock_in_step(&mut self, seg: &DenseSegment, y_prev: &[f64]) -> Result<()> {
+        let y_end = self.ig.y().to_vec();
+        let Some((te, k)) = self.model.band_entry(seg, y_prev, &y_end)? else {
             return Ok(());
-        }
-        let mut y = self.ig.y().to_vec();
-        let locked = self.model.lock_where_attracted(&mut y)?;
-        if locked.is_empty() {
+        };
+        let mut y = vec![0.0; y_end.len()];
+        seg.eval(te, &mut y);
+        let Some(w) = self.model.lock_test(&y, k)? else {
             return Ok(());
+        };
+        self.model.locked[k] = true;
+        self.sampler.locked[k] = true;
+        self.lock_time_yr[k] = Some(te);
+        y[self.model.rot_index(k)] = w;
+        while self.recorded.last().is_some_and(|(t, _)| *t > te) {
+            self.recorded.pop();
+            self.record_next -= 1;
         }
-        for k in locked {
-            self.lock_time_yr[k] = Some(t1);
-            self.sampler.locked[k] = true;
+        if te >= self.t_end {
+            return Ok(());
         }
         let opts = Options {
-            h_init: Some(h_last),
+            h_init: Some(seg.t1() - seg.t0),
             ..self.opts
         };
-        self.ig = Integrator::new(&mut self.model, t1, &y, 1.0, opts)
+        self.ig = Integrator::new(&mut self.model, te, &y, 1.0, opts)
             .map_err(|e| with_cause(&mut self.model, e))?;
         Ok(())
     }
+}
+
+/// Whether a bisection on `[lo, hi]` can still halve the interval in `f64`.
+fn bisect_continues(lo: f64, hi: f64) -> bool {
+    let mid = 0.5 * (lo + hi);
+    mid > lo && mid < hi
 }
 
 /// An integration error with the cause the right-hand side recorded.

@@ -427,3 +427,80 @@ fn recomputing_every_rhs_costs_and_gains() {
         assert!(n_held * 10 < n_exact);
     }
 }
+
+/// (a, locking) One planet that locks during the run (CPL, `max_lock_diff` 0.01, CoRoT-7 b
+/// alone with the star's tide: its 1-day spin is drawn to its 0.98-day orbit): the lock
+/// time is `tides::evolve`'s (both locate the entry into the band by bisection on their
+/// dense output, to the resolution of `f64`; the two integrations reach it with their
+/// global errors, relative 1e-9 or less at tolerance 1e-12), and `a`, `e` after it agree as
+/// in the test without a lock (bound 1e-9).
+#[test]
+fn one_planet_locks_when_the_two_body_evolution_does() {
+    let (m_star, m_p) = (0.93, 8.0 * MEARTH_MSUN);
+    let star = star_tide(1e6);
+    let planet = planet_tide(1.58, 100.0, 1.0);
+    let spec = TidalOrbitSpec {
+        lag: LagModel::Cpl(CplEquilibrium::Discrete),
+        planets: vec![PlanetTide {
+            body: 0,
+            params: planet,
+            max_lock_diff: Some(0.01),
+            force_eq_spin: false,
+        }],
+        star: Some(star),
+        alpha_rel_tol: DEFAULT_ALPHA_REL_TOL,
+    };
+    let (a0, e0) = (0.0188, 0.05);
+    let model = TidalRd4Model::new(m_star, &[m_p], &[a0], &[false], &spec).unwrap();
+    let mut y0 = vec![0.0, e0, 0.0, 0.0, a0];
+    y0.extend([planet.rot_rate_rad_yr, 0.0, star.rot_rate_rad_yr, 0.0]);
+    let years = 1.0e5;
+    let times: Vec<f64> = (0..=20).map(|i| years * i as f64 / 20.0).collect();
+    let mut hist = TidalRd4History::new(model, y0, years, options(1e-12)).unwrap();
+    hist.record_at(times.clone());
+    let rows: Vec<Vec<f64>> = times
+        .iter()
+        .map(|&t| hist.state_at(t).unwrap().to_vec())
+        .collect();
+    hist.run_to_end().unwrap();
+    let recorded = hist.take_recorded();
+    let body = |t: &TideParams, m: f64| TidalBody {
+        mass_msun: m,
+        radius_au: t.radius_au,
+        k2: t.k2,
+        rad_gyra: t.rad_gyra,
+        rot_rate_rad_yr: t.rot_rate_rad_yr,
+        obliquity_rad: t.obliquity_rad,
+    };
+    let pair = PairState {
+        star: body(&star, m_star),
+        planet: body(&planet, m_p),
+        a_au: a0,
+        e: e0,
+    };
+    let lock = LockRule {
+        max_lock_diff: PerBody {
+            star: None,
+            planet: Some(0.01),
+        },
+        ..Default::default()
+    };
+    let want = evolve(pair, &hist.model().pair_model(0), &lock, &times, 1e-12).unwrap();
+    let (t_mine, t_want) = (
+        hist.lock_time_yr()[0].unwrap(),
+        want.lock_time_yr.planet.unwrap(),
+    );
+    println!("lock at {t_mine} yr vs tides::evolve {t_want} yr");
+    assert!((t_mine / t_want - 1.0).abs() < 1e-9, "{t_mine} vs {t_want}");
+    let mut worst: f64 = 0.0;
+    for (i, y) in rows.iter().enumerate() {
+        worst = worst
+            .max((y[4] / want.a_au[i] - 1.0).abs())
+            .max((y[0].hypot(y[1]) / want.e[i] - 1.0).abs());
+        // The recorded rows (the run's output) are the sampled states.
+        assert_eq!(recorded[i].0, times[i]);
+        assert!((recorded[i].1[4] / y[4] - 1.0).abs() < 1e-13);
+    }
+    println!("worst relative a, e difference {worst:e}");
+    assert!(want.a_au[20] != a0 && worst < 1e-9, "{worst:e}");
+}
