@@ -1255,8 +1255,8 @@ fn sort_unread(
                 unsupported.push(Unsupported {
                     file: f.path.clone(),
                     item: o.name.clone(),
-                    lost: "an option of the star's eqtide (its tide on the orbits and its \
-                           spin are not modelled)"
+                    lost: "an option of the star's eqtide, which is not imported (its \
+                           saModules eqtide entry says why)"
                         .into(),
                 });
             } else {
