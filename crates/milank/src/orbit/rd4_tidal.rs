@@ -41,6 +41,20 @@
 //! numbers; VPLanet's default 0.1 errs by ~0.1). A threshold makes the right-hand side a
 //! step function of `alpha`, with steps of ~1e-6 relative in the secular rates; the mass
 //! factors `mu/a'` and `n a^2` follow `a` exactly at every right-hand side.
+//! Over VPLanet's ApseLock example (alpha moves by 3%) VPLanet's `dDfcrit` never triggered:
+//! it held the coefficients at their start, which `alpha_rel_tol = 1` reproduces (the
+//! locked mode's `e_b / e_c` then agrees with VPLanet's to 6.5e-5, and with the default it
+//! is the Laplace-Lagrange eigenvector of the current orbits instead:
+//! `tests/peers_vplanet_apselock.rs`).
+//!
+//! # The spins
+//!
+//! The rotation rates and obliquities in this state are EqTide's (no precession of the
+//! axis), used for the tidal rates of the orbit. A run's spin outputs are the spin
+//! solver's ([`crate::spin::integrate_spin_tidal`] on this orbit as its history: DISTROT
+//! with the planet's tide), which integrates its own copy of the planet's spin; the two
+//! share the tidal equations and the locking rule, and differ where the spin axis's
+//! precession moves the obliquity (the orbit's copy does not follow it).
 //!
 //! # Locking
 //!
@@ -180,7 +194,8 @@ pub struct TidalRd4Model {
 }
 
 impl TidalRd4Model {
-    /// The model of `sys` with the tides of `spec` (checked: [`TidalRd4Model::check`]).
+    /// The model of `sys` with the tides of `spec` (checked: at least one planet, each a body
+    /// once, lock thresholds and `alpha_rel_tol` finite and >= 0).
     pub fn from_system(sys: &System, spec: &TidalOrbitSpec) -> Result<Self> {
         let m: Vec<f64> = sys.bodies.iter().map(|b| b.mass_msun).collect();
         let a: Vec<f64> = sys.bodies.iter().map(|b| b.elements.a_au).collect();
