@@ -465,7 +465,16 @@ pub fn run_on_with_tides(
                 tide: t.tide,
                 init,
             };
-            let run = integrate_spin_tidal(hist.as_mut(), j, &start, 0.0, &times, opts)?;
+            let run = if k == 0 && track {
+                let mut tracked = Tracked {
+                    inner: hist.as_mut(),
+                    progress: &mut *progress,
+                    years: settings.years,
+                };
+                integrate_spin_tidal(&mut tracked, j, &start, 0.0, &times, opts)?
+            } else {
+                integrate_spin_tidal(hist.as_mut(), j, &start, 0.0, &times, opts)?
+            };
             if !tidal_orbit {
                 check_tidal_orbit_change(&sys.bodies[j].name, &run)?;
             }
