@@ -16,8 +16,8 @@
 //!   defect 1): on this example without tides it alone gives VPLanet - milank 0.089 deg in
 //!   obliquity and 0.016 in e over 20 kyr (0.6e-6 deg with the term fixed).
 //! - The tides' change of the orbit (b's tide and the star's: VPLanet's a moves by at most
-//!   8.9e-7 relative over 1 Myr) is not in milank's spin run (its summary's `orbit_change_*`,
-//!   1.3e-6 in a/a and 3.4e-7 in e over 436 kyr, say it is negligible).
+//!   8.9e-7 relative over 1 Myr) is in milank's run too (RD4: the tidal RD4 orbit, with the
+//!   star's tide imported as `[star.tides]`); it is negligible here.
 //! - VPLanet steps with RK4 at `dEta` 0.001 of the fastest timescale; milank's integrators
 //!   have their own error control.
 
@@ -125,18 +125,16 @@ fn max_differences(v: &[Vec<f64>], m: &[Vec<f64>], span: f64) -> (f64, f64) {
     (d_obl, d_spin)
 }
 
-/// The import maps b's eqtide onto `[tides]`/`[body.tides]` and lists what it cannot map:
-/// the star's eqtide (the tide on the star and the tides' change of the orbit) and b's
-/// dRadGyra (0.25 against the moi 0.33).
+/// The import maps b's eqtide onto `[tides]`/`[body.tides]` and the star's onto
+/// `[star.tides]` (the run is RD4: the tidal RD4 orbit takes the star's tide, and the star
+/// has `dRadius` and no `stellar`), and lists what it cannot map: b's dRadGyra (0.25 against
+/// the moi 0.33).
 #[test]
 fn cassini_states_imports_as_a_spin_run_with_tides() {
     let e = import(&vpl_in(), false).unwrap_err();
     assert_eq!(e.exit_code(), 2);
     let msg = e.to_string();
-    assert!(
-        msg.contains("star.in: saModules eqtide") && msg.contains("orbit"),
-        "{msg}"
-    );
+    assert!(!msg.contains("saModules eqtide"), "{msg}");
     assert!(
         msg.contains("b.in: dRadGyra") && msg.contains("0.7576"),
         "{msg}"
@@ -154,14 +152,15 @@ fn cassini_states_imports_as_a_spin_run_with_tides() {
         })
         .collect();
     dropped.sort();
-    let want = [
-        "b.in dRadGyra",
-        "star.in dK2",
-        "star.in dTidalQ",
-        "star.in saModules eqtide",
-        "star.in saTidePerts",
-    ];
-    assert_eq!(dropped, want);
+    assert_eq!(dropped, ["b.in dRadGyra"]);
+    for line in [
+        "[star.tides]",
+        "tidal_q = 1000000.0    # dTidalQ",
+        "k2 = 0.299    # dK2",
+        "rad_gyra = 0.5    # dRadGyra",
+    ] {
+        assert!(imp.toml.contains(line), "{line}\n{}", imp.toml);
+    }
     for line in [
         "[body.tides]",
         "k2 = 0.3    # dK2",
