@@ -659,7 +659,12 @@ mod tests {
             let a: Vec<f64> = (0..n).map(|j| 0.1 * 1.6f64.powi(j as i32)).collect();
             let gr: Vec<bool> = (0..n).map(|j| j == 0).collect();
             let mut model = Rd4Model::new(1.0, &m, &a, &gr);
-            for _ in 0..20 {
+            for round in 0..20 {
+                if round == 10 {
+                    // Moved semi-major axes (the tidal orbit's): the blocks follow the pairs.
+                    let moved: Vec<f64> = a.iter().map(|x| x * (1.0 + 0.01 * x)).collect();
+                    assert_eq!(model.set_semi_major_axes(&moved, 0.0), n * (n - 1) / 2);
+                }
                 let y: Vec<f64> = (0..4 * n).map(|_| draw()).collect();
                 for &k in &kernels {
                     model.kernels = k;
