@@ -94,6 +94,14 @@ fn one_planet_run_case_equals_the_tides_case() {
         end.split(',').nth(1),
         "a_au column moves"
     );
+    // The summary's orbital change is the orbit's own (the tidal RD4 orbit feels the tide),
+    // not the spin run's estimate of it.
+    let t = b.tides.as_ref().unwrap();
+    let (da, de) = t.orbit_change;
+    let e0 = b.orbit[0].elements().0;
+    assert!(t.orbit_includes_tides);
+    assert_eq!(da, (last.a_au - b.orbit[0].a_au).abs() / b.orbit[0].a_au);
+    assert_eq!(de, (last.elements().0 - e0).abs());
 }
 
 /// Two tidal planets and the star's tide under RD4 (planets spinning faster than they

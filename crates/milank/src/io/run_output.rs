@@ -318,6 +318,7 @@ fn tides_json(
         "heating_final_w": t.heating_w.last(),
         "orbit_change_da_over_a": t.orbit_change.0,
         "orbit_change_de": t.orbit_change.1,
+        "orbit_includes_tides": t.orbit_includes_tides,
         "cassini_capture": capture,
         "rate_jump_holds": jump_holds_json(t),
     })

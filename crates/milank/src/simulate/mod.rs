@@ -497,6 +497,17 @@ pub fn run_on_with_tides(
     let rows = source.rows(&times, !spin_bodies.is_empty(), progress)?;
     for (s, r) in series.iter_mut().zip(rows) {
         s.orbit = r;
+        if let (true, Some(t), Some(first), Some(last)) = (
+            tidal_orbit,
+            s.tides.as_mut(),
+            s.orbit.first(),
+            s.orbit.last(),
+        ) {
+            // The orbit feels the tides: its own change, not the spin run's estimate.
+            let (e0, e1) = (first.elements().0, last.elements().0);
+            t.orbit_change = ((last.a_au - first.a_au).abs() / first.a_au, (e1 - e0).abs());
+            t.orbit_includes_tides = true;
+        }
     }
     let (stop, nbody) = match &*source {
         OrbitSource::Nbody(nb) => (nb.stop.clone(), Some(nb.diagnostics.clone())),

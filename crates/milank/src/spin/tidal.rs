@@ -178,8 +178,13 @@ pub struct TidalSpinRun {
     pub jump_holds: Vec<JumpHold>,
     /// `(|Delta a| / a, |Delta e|)`: the change of the orbit the planet's tide would have
     /// made over the run (the trapezoid sum of `|da/dt| / a` and `|de/dt|` over the
-    /// outputs), which the orbit model does not include.
+    /// outputs), which the orbit model does not include; on an orbit that includes the
+    /// tides, the orbit's own change ([`TidalSpinRun::orbit_includes_tides`]).
     pub orbit_change: (f64, f64),
+    /// Whether the orbit the spin ran on includes the tides (the tidal RD4 orbit): then the
+    /// run engine replaces [`TidalSpinRun::orbit_change`] by the orbit's own change over
+    /// the run, `(|a_end - a_0| / a_0, |e_end - e_0|)` (`crate::simulate`).
+    pub orbit_includes_tides: bool,
 }
 
 /// The coupled equations (module docs).
@@ -873,6 +878,7 @@ impl TidalRecorder {
                 lock_time_yr: None,
                 jump_holds: Vec::new(),
                 orbit_change: (0.0, 0.0),
+                orbit_includes_tides: false,
             },
             last_rates: None,
         }
