@@ -191,3 +191,57 @@ fn bad_star_tides_name_the_key() {
     .to_string();
     assert!(e.contains("max_lock_diff"), "{e}");
 }
+
+/// `--set star.tides.KEY=VALUE` edits `[star.tides]` as the case file would: the same
+/// orbit rows bit for bit; a case without `[star.tides]` refuses the key, naming the table.
+#[test]
+fn set_edits_star_tides_as_the_case_file_would() {
+    let tides = "[body.tides]\nk2 = 0.3\ntidal_tau_s = 600.0\n";
+    let text = run_case(
+        &planet("b", 8.0, 1.58, 0.0188, 0.1, 30.0, tides),
+        STAR_TIDE,
+        "rd4",
+        2.0e4,
+    );
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("case.toml");
+    std::fs::write(&file, &text).unwrap();
+    let edited = tmp.path().join("edited.toml");
+    assert!(text.contains("tidal_tau_s = 10.0"));
+    std::fs::write(
+        &edited,
+        text.replace("tidal_tau_s = 10.0", "tidal_tau_s = 40.0"),
+    )
+    .unwrap();
+    let sets = vec![("star.tides.tidal_tau_s".to_string(), "40.0".to_string())];
+    let a = Case::from_file_with_sets(&file, &RunOverrides::default(), &sets)
+        .unwrap()
+        .run()
+        .unwrap();
+    let b = Case::from_file(&edited, &RunOverrides::default())
+        .unwrap()
+        .run()
+        .unwrap();
+    let c = Case::from_file(&file, &RunOverrides::default())
+        .unwrap()
+        .run()
+        .unwrap();
+    let rows =
+        |r: &milank::simulate::RunResult| milank::io::run_output::body_csv(r.body("b").unwrap());
+    assert_eq!(rows(&a), rows(&b));
+    assert_ne!(rows(&a), rows(&c), "the star's lag changes the orbit");
+    let no_star = run_case(
+        &planet("b", 8.0, 1.58, 0.0188, 0.1, 30.0, tides),
+        "",
+        "rd4",
+        2.0e4,
+    );
+    std::fs::write(&file, no_star).unwrap();
+    let e = Case::from_file_with_sets(&file, &RunOverrides::default(), &sets)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("star.tides.tidal_tau_s") && e.contains("[star.tides]"),
+        "{e}"
+    );
+}

@@ -1,6 +1,7 @@
-//! Case keys by path: `star.<key>`, `run.<key>`, `body.<name>.<key>`,
-//! `body.<name>.spin.<key>` and `body.<name>.tides.<key>` (the `[body.tides]` of a run case
-//! with `[tides]`) resolved against a case's TOML table and set there. Used by
+//! Case keys by path: `star.<key>`, `star.tides.<key>` (the `[star.tides]` of a run case),
+//! `run.<key>`, `body.<name>.<key>`, `body.<name>.spin.<key>` and `body.<name>.tides.<key>`
+//! (the `[body.tides]` of a run case with `[tides]`) resolved against a case's TOML table
+//! and set there. Used by
 //! `milank sweep` (axes and `[set]`) and by `--set KEY=VALUE` of `run`, `map` and `compare`.
 //!
 //! A key the case does not have is refused with the nearest valid key; setting one of a set
@@ -84,6 +85,8 @@ pub fn case_tables() -> Vec<(&'static str, Vec<&'static str>)> {
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) enum Target {
     Star(String),
+    /// A key of `[star.tides]` (a run case's star tide).
+    StarTides(String),
     Run(String),
     Body {
         index: usize,
@@ -206,6 +209,21 @@ pub(crate) fn resolve(
     numeric_only: bool,
 ) -> std::result::Result<Target, String> {
     let rules = Settable { numeric_only };
+    if let Some(k) = key.strip_prefix("star.tides.") {
+        let has = root
+            .get("star")
+            .and_then(|s| s.get("tides"))
+            .is_some_and(|t| t.is_table());
+        if !has {
+            return Err(format!(
+                "`{key}`: the case has no [star.tides] table (the star's tide of a run case \
+                 under RD4) to set it in"
+            ));
+        }
+        return rules
+            .pick("star.tides.", k, &keys_of(super::tides::RUN_STAR_TIDE_KEYS))
+            .map(Target::StarTides);
+    }
     if let Some(k) = key.strip_prefix("star.") {
         if root.contains_key("states") {
             return Err("a state-vector case takes the star from [states]: no star.* keys".into());
@@ -293,6 +311,11 @@ pub(crate) fn apply(
     let target = resolve(root, key, numeric_only)?;
     let (table, k, hint): (&mut toml::Table, String, &str) = match target {
         Target::Star(k) => (sub_table(root, "star")?, k, STAR_KEYS),
+        Target::StarTides(k) => (
+            sub_table(sub_table(root, "star")?, "tides")?,
+            k,
+            super::tides::RUN_STAR_TIDE_KEYS,
+        ),
         Target::Run(k) => (sub_table(root, "run")?, k, RUN_KEYS),
         Target::Body { index, table, key } => {
             let states_case = root.contains_key("states");
