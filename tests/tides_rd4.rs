@@ -51,6 +51,16 @@ fn one_planet_run_case_equals_the_tides_case() {
     );
     let res = case(&text).unwrap().run().unwrap();
     let b = res.body("b").unwrap();
+    // Its spin (0.7 d, J2 fixed) slows to ~0.97 d, past the gyroscopic limit alpha / Omega =
+    // 1e-2 near synchronism: reported as a warning of the run, which goes on.
+    assert!(
+        res.warnings.iter().any(|w| matches!(
+            w,
+            milank::warning::Warning::SpinLeftGyroscopicRegime { body, .. } if body == "b"
+        )),
+        "{:?}",
+        res.warnings
+    );
     let tides_case = format!(
         "name = \"pair\"\n[tides]\nmodel = \"ctl\"\nyears = {years}\noutput_years = {}\n\
          tolerance = 1e-12\n[star]\nmass_msun = 0.93\nradius_rsun = 0.87\n[star.tides]\n\

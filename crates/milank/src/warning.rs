@@ -85,6 +85,19 @@ pub enum Warning {
         /// Their separation a2 - a1 in mutual Hill radii.
         separation_hill: f64,
     },
+    /// A spin the tide slowed out of the gyroscopic regime DISTROT assumes during the run
+    /// (`alpha / Omega` above [`crate::spin::MAX_ALPHA_OVER_SPIN`], the limit a case is
+    /// refused at before it starts).
+    SpinLeftGyroscopicRegime {
+        /// The body.
+        body: String,
+        /// The first output time at which it was outside, yr.
+        t_yr: f64,
+        /// Its rotation period then, days.
+        rot_period_days: f64,
+        /// `alpha / Omega` then.
+        ratio: f64,
+    },
     /// A peers file (reference values of another code) could not be used, or one of its
     /// values looks like another mode numbering.
     Peers(String),
@@ -111,7 +124,8 @@ impl Warning {
         match self {
             Warning::SlowSecularConvergence { .. }
             | Warning::MassiveCompanion { .. }
-            | Warning::HillUnstable { .. } => Concerns::Case,
+            | Warning::HillUnstable { .. }
+            | Warning::SpinLeftGyroscopicRegime { .. } => Concerns::Case,
             Warning::NearMeanMotionResonance { .. } => Concerns::Secular,
             Warning::HighEccentricity { .. } | Warning::HighMutualInclination { .. } => {
                 Concerns::Rd4
@@ -196,6 +210,21 @@ impl fmt::Display for Warning {
                 "bodies \"{inner}\" and \"{outer}\" are {separation_hill:.2} mutual Hill radii \
                  apart, fewer than 2 sqrt(3): Hill-unstable (Gladman 1993); expect close \
                  encounters, which no secular model describes"
+            ),
+            Warning::SpinLeftGyroscopicRegime {
+                body,
+                t_yr,
+                rot_period_days,
+                ratio,
+            } => write!(
+                f,
+                "the tide slowed the spin of \"{body}\" to {rot_period_days:.4} d by t = \
+                 {t_yr:.6e} yr, where its precession constant is {ratio:.2e} of the rotation \
+                 rate (above {:e}, the limit a case is refused at): DISTROT averages the torque \
+                 over the rotation, so its obliquity from there on is outside the model's \
+                 validity (a fixed J2 makes alpha grow as 1/Omega; dynamic_j2 = true keeps \
+                 alpha / Omega near its start)",
+                crate::spin::MAX_ALPHA_OVER_SPIN
             ),
             Warning::Peers(m) => f.write_str(m),
         }

@@ -442,7 +442,7 @@ pub fn run_on_with_tides(
 ) -> Result<RunResult> {
     let start = Instant::now();
     let times = settings.output_times();
-    let warnings = preflight_warnings(sys, settings);
+    let mut warnings = preflight_warnings(sys, settings);
     let times = source.usable_times(&times);
     let mut series = empty_series(sys);
     let spin_bodies: Vec<usize> = (0..sys.bodies.len())
@@ -477,6 +477,14 @@ pub fn run_on_with_tides(
             };
             if !tidal_orbit {
                 check_tidal_orbit_change(&sys.bodies[j].name, &run)?;
+            }
+            if let Some((t_yr, rot_period_days, ratio)) = run.left_gyroscopic {
+                warnings.push(Warning::SpinLeftGyroscopicRegime {
+                    body: sys.bodies[j].name.clone(),
+                    t_yr,
+                    rot_period_days,
+                    ratio,
+                });
             }
             series[j].spin = Some(run.samples.clone());
             series[j].tides = Some(run);

@@ -185,6 +185,11 @@ pub struct TidalSpinRun {
     /// run engine replaces [`TidalSpinRun::orbit_change`] by the orbit's own change over
     /// the run, `(|a_end - a_0| / a_0, |e_end - e_0|)` (`crate::simulate`).
     pub orbit_includes_tides: bool,
+    /// The first output at which the spin left the gyroscopic regime DISTROT assumes
+    /// (`alpha / Omega` above [`super::MAX_ALPHA_OVER_SPIN`], the start's limit), as the tide
+    /// slowed it: `(t_yr, rotation period in days, alpha / Omega)`; the run goes on and the
+    /// run engine reports it as a warning (`Warning::SpinLeftGyroscopicRegime`).
+    pub left_gyroscopic: Option<(f64, f64, f64)>,
 }
 
 /// The coupled equations (module docs).
@@ -858,6 +863,16 @@ fn bisect_continues(lo: f64, hi: f64) -> bool {
     mid > lo && mid < hi
 }
 
+/// The start's check of the spin model's validity ([`SpinParams::check_rotation`]: the
+/// precession constant at most [`super::MAX_ALPHA_OVER_SPIN`] of the rotation rate), made
+/// again at every output as the tide changes the rotation: `(alpha / Omega, period in days)`
+/// when a spin slowed (or, with a fixed `J2`, its `alpha ~ 1/Omega` grown) past it.
+fn gyroscopic_excess(p: &SpinParams, orbit: &OrbitSample, omega: f64) -> Option<(f64, f64)> {
+    let ratio = p.precession_constant_rad_yr(orbit.a_au, orbit.e()) / omega;
+    (ratio.is_nan() || ratio > super::MAX_ALPHA_OVER_SPIN)
+        .then_some((ratio, p.physics.rot_period_days))
+}
+
 /// The outputs of a coupled run as they are reached.
 struct TidalRecorder {
     next: usize,
@@ -879,6 +894,7 @@ impl TidalRecorder {
                 jump_holds: Vec::new(),
                 orbit_change: (0.0, 0.0),
                 orbit_includes_tides: false,
+                left_gyroscopic: None,
             },
             last_rates: None,
         }
@@ -900,6 +916,10 @@ impl TidalRecorder {
             let eq = &sys.equations;
             let omega = eq.rotation_rate(&orbit, &y)?;
             let p = eq.params_at(omega);
+            if self.run.left_gyroscopic.is_none() {
+                self.run.left_gyroscopic =
+                    gyroscopic_excess(&p, &orbit, omega).map(|(r, days)| (t, days, r));
+            }
             let sample = SpinSample::at(t, &y, &p, orbit.a_au, orbit.e());
             let r = eq.tide_rates(&orbit, sample.obliquity_rad, omega)?;
             let run = &mut self.run;

@@ -546,3 +546,46 @@ fn held_at_the_3n_over_2_jump_as_chattering_rk4() {
         "{d1:e}, {d2:e}"
     );
 }
+
+/// (g) The spin model's validity is checked as the tide slows the spin, not only at the
+/// start: a planet spun from 0.3 d with `J2` fixed at its hydrostatic value there (~0.012;
+/// `alpha ~ 1/Omega` as it slows) reaches `alpha / Omega = 1.5 (n/Omega)^2 J2 / C` = 1e-2
+/// (`MAX_ALPHA_OVER_SPIN`) at `Omega ~ 2.3 n`, a period of ~3.2 d, before it synchronises
+/// (7.4 d): the run records the first output past it (measured: 3.2006 d at 86.65 kyr
+/// against the predicted 3.1972 d, outputs every 50 yr; bound: within one output's
+/// spin-down, 2%) and goes on to lock (at 93.3 kyr). With `J2` following the rotation (`alpha ~ Omega`) it stays inside.
+#[test]
+fn a_spin_slowed_out_of_the_gyroscopic_regime_is_recorded() {
+    let start = |dynamic_j2: bool| TidalStart {
+        params: params(0.3),
+        tide: tide(Some(0.01), false, dynamic_j2),
+        init: SpinState::from_angles(0.2, 0.5),
+    };
+    let run = |dynamic_j2: bool| {
+        integrate_spin_tidal(
+            &mut FixedOrbit { a_au: A_AU },
+            0,
+            &start(dynamic_j2),
+            0.0,
+            &times(1.0e5, 2000),
+            opts(1e-10),
+        )
+        .unwrap()
+    };
+    let fixed = run(false);
+    let (t, period, ratio) = fixed.left_gyroscopic.expect("left the regime");
+    let p = start(false).params;
+    let n = (G_AU3_MSUN_YR2 * (STAR_MSUN + MEARTH_MSUN) / A_AU.powi(3)).sqrt();
+    // alpha / Omega = 1.5 (n / Omega)^2 J2 / C at e = 0 (seed paper Eq. 29 with S0 = 1).
+    let omega_at_limit = n * (1.5 * p.j2_effective() / MOI / 1e-2).sqrt();
+    let p_limit = TAU / omega_at_limit * DAYS_PER_YEAR;
+    eprintln!("left at {t} yr, {period} d (predicted {p_limit} d), alpha/Omega {ratio}");
+    assert!(
+        period >= p_limit && period < 1.02 * p_limit,
+        "{period} d vs {p_limit} d"
+    );
+    assert!((1e-2..1.05e-2).contains(&ratio), "{ratio}");
+    assert!(fixed.lock_time_yr.is_some_and(|tl| tl > t));
+    let dynamic = run(true);
+    assert!(dynamic.left_gyroscopic.is_none() && dynamic.lock_time_yr.is_some());
+}
