@@ -255,3 +255,64 @@ fn set_edits_star_tides_as_the_case_file_would() {
         "{e}"
     );
 }
+
+/// The star's tide under N-body: REBOUNDx's constant-time-lag force on the N-body orbit
+/// (`simulate::source::nbody_star_tide`, the star's spin held fixed), against the tidal RD4
+/// orbit of the same case (Hut's orbit-averaged rates, the star's spin evolving): a planet
+/// at 0.0188 au raising the tide on a 0.93-Msun star with a 1e4-s lag (scaled up so that a
+/// falls measurably in 1e3 yr). The N-body orbit rows are block means (the filter), the RD4
+/// rows secular (and RD4 lets the star's spin evolve, N-body holds it): measured, a falls by
+/// 7.8041e-2 (RD4) and 7.8046e-2 (N-body), 6.5e-5 apart relative (bound 1e-3); without the
+/// star's tide the N-body a moves by 1.8e-15 (bound: a tenth of the tidal fall).
+#[test]
+fn the_stars_tide_acts_on_the_nbody_orbit() {
+    let star = "[star.tides]\nk2 = 0.5\ntidal_tau_s = 1.0e4\nrad_gyra = 0.45\n\
+rot_period_days = 20.0\nradius_rsun = 0.87\n";
+    let tides = "[body.tides]\nk2 = 0.0\ntidal_tau_s = 0.0\n";
+    let body = planet("b", 8.0, 1.58, 0.0188, 0.0, 0.0, tides);
+    let fall = |model: &str, star: &str| {
+        let text = run_case(&body, star, model, 1.0e3);
+        let res = case(&text).unwrap().run().unwrap();
+        let o = &res.body("b").unwrap().orbit;
+        (o[0].a_au - o.last().unwrap().a_au) / o[0].a_au
+    };
+    let rd4 = fall("rd4", star);
+    let nbody = fall("nbody", star);
+    let nbody_free = fall("nbody", "");
+    println!("a falls by {rd4:e} (RD4), {nbody:e} (N-body), {nbody_free:e} (N-body, no tide)");
+    assert!(rd4 > 1e-4, "{rd4}");
+    assert!((nbody / rd4 - 1.0).abs() < 1e-3, "{nbody} vs {rd4}");
+    assert!(nbody_free.abs() < 0.1 * rd4, "{nbody_free}");
+}
+
+/// The star's tide under N-body is refused, naming the key, where the force cannot carry
+/// it: a CPL tide (the force is Hut's constant time lag), a star spin off the pole.
+#[test]
+fn the_stars_tide_under_nbody_refuses_cpl_and_a_tilted_star() {
+    let tides = "[body.tides]\nk2 = 0.0\ntidal_tau_s = 0.0\n";
+    let body = planet("b", 8.0, 1.58, 0.0188, 0.0, 0.0, tides);
+    let tilted = STAR_TIDE.to_string() + "obliquity_deg = 5.0\n";
+    let e = case(&run_case(&body, &tilted, "nbody", 10.0))
+        .unwrap()
+        .run()
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("star.tides.obliquity_deg"), "{e}");
+    let cpl = run_case(
+        &planet(
+            "b",
+            8.0,
+            1.58,
+            0.0188,
+            0.0,
+            0.0,
+            "[body.tides]\nk2 = 0.0\ntidal_q = 100.0\n",
+        ),
+        &STAR_TIDE.replace("tidal_tau_s = 10.0", "tidal_q = 1.0e6"),
+        "nbody",
+        10.0,
+    )
+    .replace("model = \"ctl\"", "model = \"cpl\"");
+    let e = case(&cpl).unwrap().run().unwrap_err().to_string();
+    assert!(e.contains("tides.model") && e.contains("ctl"), "{e}");
+}

@@ -56,6 +56,17 @@ pub struct NbodyRun {
 /// Builds the N-body simulation of a prepared system: from its barycentric states when it
 /// has them, else from its elements read as `settings.nbody.elements` says.
 pub fn build_simulation(sys: &System, settings: &RunSettings) -> Result<Simulation> {
+    build_simulation_with_star_tide(sys, settings, None)
+}
+
+/// [`build_simulation`] with the constant-time-lag tide raised on the star by every planet
+/// (`crate::nbody::tides`, REBOUNDx's `tides_constant_time_lag`, the star's spin held
+/// fixed), when `star_tide` is given.
+pub fn build_simulation_with_star_tide(
+    sys: &System,
+    settings: &RunSettings,
+    star_tide: Option<crate::nbody::tides::CtlTide>,
+) -> Result<Simulation> {
     let nb = &settings.nbody;
     if let Some(max) = nb.map.max_planets() {
         if sys.bodies.len() > max {
@@ -71,6 +82,9 @@ pub fn build_simulation(sys: &System, settings: &RunSettings) -> Result<Simulati
     }
     let mut opts = WhOptions::new(nb.dt_yr(sys)).with_map(nb.map);
     opts.gr = sys.bodies.iter().map(|b| b.gr).collect();
+    if let Some(t) = star_tide {
+        opts = opts.with_tide(0, t);
+    }
     let names: Vec<&str> = std::iter::once("star")
         .chain(sys.bodies.iter().map(|b| b.name.as_str()))
         .collect();
@@ -108,7 +122,18 @@ impl NbodyRun {
         times: &[f64],
         progress: &mut dyn FnMut(f64),
     ) -> Result<NbodyRun> {
-        let sim = build_simulation(sys, settings)?;
+        NbodyRun::run_with_star_tide(sys, settings, times, None, progress)
+    }
+
+    /// [`NbodyRun::run`] with the star's tide as a force ([`build_simulation_with_star_tide`]).
+    pub fn run_with_star_tide(
+        sys: &System,
+        settings: &RunSettings,
+        times: &[f64],
+        star_tide: Option<crate::nbody::tides::CtlTide>,
+        progress: &mut dyn FnMut(f64),
+    ) -> Result<NbodyRun> {
+        let sim = build_simulation_with_star_tide(sys, settings, star_tide)?;
         let dt = sim.dt_yr();
         let periods: Vec<f64> = (0..sys.bodies.len()).map(|i| period_yr(sys, i)).collect();
         let warnings = step_warning(sys, settings).into_iter().collect();

@@ -70,8 +70,15 @@ pub(super) fn check_tides(sys: &System, settings: &RunSettings, t: &SystemTides)
             )));
         }
     }
-    if settings.model != Model::Rd4 && (t.planets.len() > 1 || t.star.is_some()) {
-        let what = if t.star.is_some() {
+    if settings.model == Model::Nbody && t.star.is_some() {
+        // The star's tide acts on the N-body orbit as a force (`nbody_star_tide`).
+        nbody_star_tide(t)?;
+    }
+    let star_refused = t.star.is_some() && settings.model != Model::Nbody;
+    if settings.model != Model::Rd4
+        && (t.planets.iter().filter(|p| p.tide.k2 > 0.0).count() > 1 || star_refused)
+    {
+        let what = if star_refused {
             "the star's tide ([star.tides])"
         } else {
             "tides on several planets"
@@ -86,6 +93,44 @@ pub(super) fn check_tides(sys: &System, settings: &RunSettings, t: &SystemTides)
         });
     }
     Ok(())
+}
+
+/// The star's tide of an N-body run as the N-body force (`crate::nbody::tides::CtlTide`,
+/// REBOUNDx's `tides_constant_time_lag`): constant time lag only (the force is Hut's), the
+/// star's spin held fixed at its initial rate along the pole of the run's reference plane
+/// (`[star.tides] obliquity_deg` must be 0). The star's angular momentum is large, so its
+/// spin changes little while it drains the orbit's; the planets' own tides still act on
+/// their spins only (their orbital effect is held to `MAX_TIDAL_ORBIT_CHANGE`).
+pub(super) fn nbody_star_tide(t: &SystemTides) -> Result<crate::nbody::tides::CtlTide> {
+    let star = t.star.ok_or_else(|| Error::Usage("no star tide".into()))?;
+    let refuse = |key: &str, message: &str| Error::Invalid {
+        key: key.into(),
+        message: message.into(),
+    };
+    let ctl = t
+        .planets
+        .first()
+        .is_some_and(|p| matches!(p.tide.model, TideModel::Ctl { .. }));
+    if !ctl {
+        return Err(refuse(
+            "tides.model",
+            "under model = \"nbody\" the star's tide is the constant-time-lag force \
+             (REBOUNDx's tides_constant_time_lag): use model = \"ctl\", or run = \"rd4\"",
+        ));
+    }
+    if star.obliquity_rad != 0.0 {
+        return Err(refuse(
+            "star.tides.obliquity_deg",
+            "under model = \"nbody\" the star's spin is along the reference plane's pole: \
+             must be 0",
+        ));
+    }
+    Ok(crate::nbody::tides::CtlTide::new(
+        star.radius_au,
+        star.k2,
+        star.lag,
+        [0.0, 0.0, star.rot_rate_rad_yr],
+    ))
 }
 
 /// The tidal orbit of `sys` under `tides`: each planet's tide with its spin from
@@ -208,6 +253,16 @@ impl OrbitSource {
         match (tides, settings.model) {
             (Some(t), Model::Rd4) => {
                 OrbitSource::tidal_rd4(sys, settings, &tidal_orbit_spec(sys, t)?)
+            }
+            (Some(t), Model::Nbody) if t.star.is_some() => {
+                let star = nbody_star_tide(t)?;
+                Ok(OrbitSource::Nbody(Box::new(NbodyRun::run_with_star_tide(
+                    sys,
+                    settings,
+                    &settings.output_times(),
+                    Some(star),
+                    progress,
+                )?)))
             }
             _ => OrbitSource::new(sys, settings, Reuse::Once, progress),
         }
