@@ -86,8 +86,7 @@ pub enum Warning {
         separation_hill: f64,
     },
     /// A spin the tide slowed out of the gyroscopic regime DISTROT assumes during the run
-    /// (`alpha / Omega` above [`crate::spin::MAX_ALPHA_OVER_SPIN`], the limit a case is
-    /// refused at before it starts).
+    /// (`alpha / Omega` above the limit a case is refused at before it starts, `limit`).
     SpinLeftGyroscopicRegime {
         /// The body.
         body: String,
@@ -97,6 +96,8 @@ pub enum Warning {
         rot_period_days: f64,
         /// `alpha / Omega` then.
         ratio: f64,
+        /// The limit (the spin model's `MAX_ALPHA_OVER_SPIN`).
+        limit: f64,
     },
     /// A peers file (reference values of another code) could not be used, or one of its
     /// values looks like another mode numbering.
@@ -216,15 +217,15 @@ impl fmt::Display for Warning {
                 t_yr,
                 rot_period_days,
                 ratio,
+                limit,
             } => write!(
                 f,
                 "the tide slowed the spin of \"{body}\" to {rot_period_days:.4} d by t = \
                  {t_yr:.6e} yr, where its precession constant is {ratio:.2e} of the rotation \
-                 rate (above {:e}, the limit a case is refused at): DISTROT averages the torque \
-                 over the rotation, so its obliquity from there on is outside the model's \
-                 validity (a fixed J2 makes alpha grow as 1/Omega; dynamic_j2 = true keeps \
-                 alpha / Omega near its start)",
-                crate::spin::MAX_ALPHA_OVER_SPIN
+                 rate (above {limit:e}, the limit a case is refused at): DISTROT averages the \
+                 torque over the rotation, so its obliquity from there on is outside the \
+                 model's validity (a fixed J2 makes alpha grow as 1/Omega; dynamic_j2 = true \
+                 keeps alpha / Omega near its start)"
             ),
             Warning::Peers(m) => f.write_str(m),
         }

@@ -484,6 +484,7 @@ pub fn run_on_with_tides(
                     t_yr,
                     rot_period_days,
                     ratio,
+                    limit: crate::spin::MAX_ALPHA_OVER_SPIN,
                 });
             }
             series[j].spin = Some(run.samples.clone());
