@@ -232,6 +232,39 @@ fn kernels(c: &mut Criterion) {
     });
 }
 
+/// A 20000-row body figure (three panels, SVG and PNG; a curve that zig-zags across every
+/// pixel column, drawn as a band): what `milank run` spends per body on its figure. Was
+/// the timed test `tests/figures.rs::a_20000_row_figure_is_fast` (0.17 s on the 2-core CI
+/// machine before bands).
+fn figure(c: &mut Criterion) {
+    use milank::simulate::Model;
+    use milank_report::{render_both, Curve, Panel};
+    let pts: Vec<(f64, f64)> = (0..20000)
+        .map(|i| {
+            let x = i as f64;
+            (x * 0.05, (x * 0.013).sin() + 0.1 * (x * 0.9).sin())
+        })
+        .collect();
+    let panel = |y: &str| Panel {
+        x_label: "time (kyr)".into(),
+        y_label: y.into(),
+        curves: vec![Curve {
+            label: "RD4".into(),
+            model: Model::Rd4,
+            points: pts.clone(),
+        }],
+        vlines: Vec::new(),
+        x_range: None,
+    };
+    let panels = [panel("obliquity (deg)"), panel("e"), panel("i (deg)")];
+    let mut g = c.benchmark_group("figures");
+    g.sample_size(10);
+    g.bench_function("body figure, 20000 rows, 3 panels, SVG + PNG", |bch| {
+        bch.iter(|| render_both("timing", black_box(&panels), 1000, 300).unwrap())
+    });
+    g.finish();
+}
+
 fn runs(c: &mut Criterion) {
     let mut g = c.benchmark_group("runs");
     g.sample_size(10).measurement_time(Duration::from_secs(40));
@@ -403,7 +436,7 @@ fn wh_step(c: &mut Criterion<ThreadCpu>) {
     g.finish();
 }
 
-criterion_group!(benches, kernels, runs);
+criterion_group!(benches, kernels, figure, runs);
 criterion_group! {
     name = cpu_benches;
     config = Criterion::default().with_measurement(ThreadCpu);

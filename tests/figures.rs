@@ -352,11 +352,12 @@ fn run_writes_a_figure_per_body_unless_no_plots() {
     );
 }
 
-/// Drawing a 20000-row body (three panels, SVG and PNG) takes well under a second: min of 3
-/// in a release-mode test build, asserted below 0.5 s (measured 0.17 s on the 2-core CI
-/// machine, with a curve that zigzags across every pixel column).
+/// A 20000-row body (three panels, SVG and PNG) whose curve zig-zags across every pixel
+/// column is drawn as the band it fills (`plot::draw_curve`): one filled path per panel,
+/// no 20000-point polyline; its cost is measured in `benches/kernels.rs` (`figures`), not
+/// here.
 #[test]
-fn a_20000_row_figure_is_fast() {
+fn a_20000_row_figure_draws_its_zigzag_as_a_band() {
     use milank::simulate::Model;
     use milank_report::{render_both, Curve, Panel};
     let pts: Vec<(f64, f64)> = (0..20000)
@@ -379,16 +380,21 @@ fn a_20000_row_figure_is_fast() {
         x_range: None,
     };
     let panels = [panel("ε (°)"), panel("e"), panel("i (°)")];
-    let mut best = f64::INFINITY;
-    for _ in 0..3 {
-        let t = std::time::Instant::now();
-        let fig = render_both("timing", &panels, 1000, 300).unwrap();
-        best = best.min(t.elapsed().as_secs_f64());
-        // The curve zig-zags in every column: drawn as the band it fills.
-        assert!(fig.png.len() > 1000 && fig.svg.contains("<path d=\"M"));
-    }
-    eprintln!("20000-row, 3-panel figure: {best:.3} s (min of 3)");
-    assert!(best < 0.5, "{best} s");
+    let fig = render_both("bands", &panels, 1000, 300).unwrap();
+    assert!(fig.png.len() > 1000);
+    assert_eq!(
+        fig.svg.matches("<path d=\"M").count(),
+        3,
+        "one band per panel"
+    );
+    // The curve's own polylines: none (the legend sample is the one left).
+    let curve_polylines = fig
+        .svg
+        .split("<polyline points=\"")
+        .skip(1)
+        .filter(|p| p.split('"').next().unwrap_or("").split(' ').count() > 2)
+        .count();
+    assert_eq!(curve_polylines, 0, "{}", fig.svg.len());
 }
 
 /// A dense heatmap (400 x 181 cells, the insolation figure's most) is one embedded image and
