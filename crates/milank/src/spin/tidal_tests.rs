@@ -105,6 +105,29 @@ fn pair(rot_period_days: f64, obliquity_rad: f64) -> PairState {
     }
 }
 
+/// The fixed orbit's mean motion, rad/yr.
+fn mean_motion_rad_yr() -> f64 {
+    (G_AU3_MSUN_YR2 * (STAR_MSUN + MEARTH_MSUN) / A_AU.powi(3)).sqrt()
+}
+
+/// The CPL obliquity damping rate of a planet held at `Omega = n` on the fixed circular
+/// orbit, 1/yr: `Z (1 + X) / (2 C n^2)` with `Z = 3 G^2 k2 M*^2 (M* + m) R^5 / (n a^9 Q)`,
+/// `X = rg^2 R^2 n a n / (G M*)` (Heller et al. 2011's `dpsi/dt` with `eps_0 = 0`, `eps_8 =
+/// -1`, `eps_9 = 1`), written out from the paper, not from the module.
+fn locked_damping_rate_per_yr() -> f64 {
+    let n = mean_motion_rad_yr();
+    let z = 3.0
+        * G_AU3_MSUN_YR2.powi(2)
+        * K2
+        * STAR_MSUN.powi(2)
+        * (STAR_MSUN + MEARTH_MSUN)
+        * REARTH_AU.powi(5)
+        / (n * A_AU.powi(9) * Q);
+    let c = MOI * MEARTH_MSUN * REARTH_AU * REARTH_AU;
+    let x = MOI * REARTH_AU * REARTH_AU * n * A_AU * n / (G_AU3_MSUN_YR2 * STAR_MSUN);
+    z * (1.0 + x) / (2.0 * c * n * n)
+}
+
 fn times(years: f64, n: usize) -> Vec<f64> {
     (0..=n).map(|i| years * i as f64 / n as f64).collect()
 }
@@ -187,14 +210,9 @@ fn check_against_tides_alone(model: TideModel) {
 #[test]
 fn obliquity_damping_rate_of_a_locked_planet() {
     let eps0 = 1e-3;
-    let n = (G_AU3_MSUN_YR2 * (STAR_MSUN + MEARTH_MSUN) / A_AU.powi(3)).sqrt();
+    let n = mean_motion_rad_yr();
     let p_sync = TAU / n * DAYS_PER_YEAR;
-    let r5 = REARTH_AU.powi(5);
-    let z = 3.0 * G_AU3_MSUN_YR2.powi(2) * K2 * STAR_MSUN.powi(2) * (STAR_MSUN + MEARTH_MSUN) * r5
-        / (n * A_AU.powi(9) * Q);
-    let c = MOI * MEARTH_MSUN * REARTH_AU * REARTH_AU;
-    let x = MOI * REARTH_AU * REARTH_AU * n * A_AU * n / (G_AU3_MSUN_YR2 * STAR_MSUN);
-    let rate = z * (1.0 + x) / (2.0 * c * n * n);
+    let rate = locked_damping_rate_per_yr();
     let tau = 1.0 / rate;
     let t = times(3.0 * tau, 30);
     let start = TidalStart {
@@ -367,14 +385,9 @@ fn refuses_what_it_cannot_couple() {
 #[test]
 fn held_at_a_rate_jump_damps_as_the_closed_form_and_as_chattering_rk4() {
     let eps0 = 1e-3;
-    let n = (G_AU3_MSUN_YR2 * (STAR_MSUN + MEARTH_MSUN) / A_AU.powi(3)).sqrt();
+    let n = mean_motion_rad_yr();
     let p_sync = TAU / n * DAYS_PER_YEAR;
-    let r5 = REARTH_AU.powi(5);
-    let z = 3.0 * G_AU3_MSUN_YR2.powi(2) * K2 * STAR_MSUN.powi(2) * (STAR_MSUN + MEARTH_MSUN) * r5
-        / (n * A_AU.powi(9) * Q);
-    let c = MOI * MEARTH_MSUN * REARTH_AU * REARTH_AU;
-    let x = MOI * REARTH_AU * REARTH_AU * n * A_AU * n / (G_AU3_MSUN_YR2 * STAR_MSUN);
-    let rate = z * (1.0 + x) / (2.0 * c * n * n);
+    let rate = locked_damping_rate_per_yr();
     let tau = 1.0 / rate;
     let t = times(3.0 * tau, 300);
     let start = TidalStart {
@@ -495,7 +508,7 @@ impl OrbitHistory for EccentricOrbit {
 #[test]
 fn held_at_the_3n_over_2_jump_as_chattering_rk4() {
     let e = 0.2;
-    let n = (G_AU3_MSUN_YR2 * (STAR_MSUN + MEARTH_MSUN) / A_AU.powi(3)).sqrt();
+    let n = mean_motion_rad_yr();
     let p_jump = TAU / (1.5 * n) * DAYS_PER_YEAR;
     let start = TidalStart {
         params: params(p_jump / 1.001),
@@ -575,7 +588,7 @@ fn a_spin_slowed_out_of_the_gyroscopic_regime_is_recorded() {
     let fixed = run(false);
     let (t, period, ratio) = fixed.left_gyroscopic.expect("left the regime");
     let p = start(false).params;
-    let n = (G_AU3_MSUN_YR2 * (STAR_MSUN + MEARTH_MSUN) / A_AU.powi(3)).sqrt();
+    let n = mean_motion_rad_yr();
     // alpha / Omega = 1.5 (n / Omega)^2 J2 / C at e = 0 (seed paper Eq. 29 with S0 = 1).
     let omega_at_limit = n * (1.5 * p.j2_effective() / MOI / 1e-2).sqrt();
     let p_limit = TAU / omega_at_limit * DAYS_PER_YEAR;
