@@ -266,24 +266,44 @@ fn tide_free_state_fnv(map: NbodyMap) -> u64 {
 
 /// Runs without tides are bit-identical to those before the tides existed: the hashes
 /// below were printed by this same function on commit 73a359c (before
-/// crates/milank/src/nbody/tides.rs), and reprinted unchanged after it, for all four maps.
+/// crates/milank/src/nbody/tides.rs), and reprinted unchanged after it. The lane maps' bits
+/// depend on the CPU's kernels (AVX-512 differs from AVX2 at rounding,
+/// src/nbody/lanes.rs), so theirs are pinned for AVX-512 only, and were re-pinned when the
+/// AVX-512 lane drift (sixth-order step) and the fused Jacobi kick changed their rounding
+/// (tests/nbody_lanes.rs holds them to the scalar maps); on other CPUs the check is reported
+/// as not made.
 #[test]
 fn tide_free_runs_keep_their_bits() {
-    let pinned = [
+    let scalar = [
         (jacobi(), 0xb4f4_a368_1839_0055_u64),
+        (NbodyMap::Democratic, 0xd4d9_d707_68f1_40d8),
+    ];
+    for (map, h) in scalar {
+        assert_eq!(tide_free_state_fnv(map), h, "{}", map.as_str());
+    }
+    let lanes = [
         (
             NbodyMap::JacobiLanes {
                 corrector: Corrector::Order11,
             },
-            0xfc9e_2c21_d128_7231,
+            JACOBI_LANES_AVX512,
         ),
-        (NbodyMap::Democratic, 0xd4d9_d707_68f1_40d8),
-        (NbodyMap::DemocraticLanes, 0xe7ab_6b3c_3bf1_df6a),
+        (NbodyMap::DemocraticLanes, DEMOCRATIC_LANES_AVX512),
     ];
-    for (map, h) in pinned {
-        assert_eq!(tide_free_state_fnv(map), h, "{}", map.as_str());
+    if milank::nbody::lanes::kernels_for_cpu() != milank::nbody::lanes::LaneIsa::Avx512 {
+        println!("lane maps' pinned bits: NOT CHECKED (they are pinned for AVX-512 kernels only)");
+        return;
+    }
+    for (map, h) in lanes {
+        let got = tide_free_state_fnv(map);
+        println!("{}: {got:#018x}", map.as_str());
+        assert_eq!(got, h, "{}", map.as_str());
     }
 }
+
+/// The lane maps' pinned hashes on AVX-512 ([`tide_free_runs_keep_their_bits`]).
+const JACOBI_LANES_AVX512: u64 = 0xa746_e209_682b_d74e;
+const DEMOCRATIC_LANES_AVX512: u64 = 0x0698_cbc6_69b9_919f;
 
 /// The peer file's rows: (t, a_ias15, e_ias15, a_whfast, e_whfast).
 fn rebound_rows() -> Vec<[f64; 5]> {

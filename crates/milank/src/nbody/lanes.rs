@@ -23,11 +23,14 @@
 //!   massless dummies on wide circular orbits (10^4 au apart), so every lane always computes
 //!   and nothing is masked.
 //! - Drift: each lane solves its own universal Kepler equation (equations in
-//!   [`super::kepler`]) from a fourth-order series guess, by lock-step Newton steps (the
-//!   rearranged, cancellation-free form) with Danby's quartic correction, until every lane's
-//!   Newton change is below [`LANE_ACCEPT`] of s (at most [`LANE_NEWTON_MAX_ITER`] passes;
-//!   about 2 for the Sun + 8 planets at 8 d); the accepted lane's G functions are carried to
-//!   the final s by Taylor series. Stumpff functions by their series (Estrin's scheme; valid
+//!   [`super::kepler`]) from a fourth-order series guess, by lock-step passes of a
+//!   sixth-order step (the Newton change, from the rearranged, cancellation-free form, put
+//!   through the reversion of Kepler's equation's Taylor series, `reversion`; error
+//!   O(dn^7)), until every lane's Newton change is below [`LANE_ACCEPT`] of s (at most
+//!   [`LANE_NEWTON_MAX_ITER`] passes; one for the Sun + 8 planets at 8 d, whose series
+//!   guesses are within 2.0e-3); the accepted lane's G functions are carried to the final s
+//!   by the addition theorems (`short_g`) and its radius by the Taylor series of `t'`
+//!   (`radius_after`). Stumpff functions by their series (Estrin's scheme; valid
 //!   for `|beta s^2| <= 1`, i.e. steps up to about a sixth of an orbit). A lane that does not
 //!   converge, leaves the series range, or is not finite is redone by the scalar staged
 //!   solver [`super::kepler::kepler_drift`], so robustness is the scalar solver's.
@@ -55,9 +58,12 @@ pub const LANES: usize = 8;
 pub const LANE_NEWTON_MAX_ITER: usize = 8;
 /// Radius (au) of the first dummy lane's circular orbit; dummy `l` sits at `(l + 1)` times it.
 const DUMMY_RADIUS_AU: f64 = 1.0e4;
-/// A lane is accepted when its Newton change is below this fraction of `s`: the quartic
-/// update then leaves an error ~ (2e-5)^4 = 1.6e-19 of `s`, below rounding.
-pub const LANE_ACCEPT: f64 = 2.0e-5;
+/// A lane is accepted when its Newton change is below this fraction of `s`: the
+/// sixth-order reversion step (`reversion`) then leaves an error below about
+/// 3e-3 (4e-3)^7 = 5e-20 of `s` (the constant 3e-3 measured on orbits with e <= 0.5 and
+/// `|beta s^2| <= 1`), below rounding. The series guess is this close for the Sun + 8 at 8 d
+/// (Mercury: 2.0e-3), so one pass suffices there.
+pub const LANE_ACCEPT: f64 = 4.0e-3;
 
 /// 1/n! for the series coefficients.
 const fn inv_fact(n: usize) -> f64 {
@@ -103,6 +109,63 @@ fn c2c3(z: f64) -> (f64, f64) {
         (d0 + d1 * w4) + b4 * w8
     }
     (estrin(&C2, w, w2, w4, w8), estrin(&C3, w, w2, w4, w8))
+}
+
+/// The factor `d / dn` of the root step `d` solving `t(s + d) = h` from the Newton step
+/// `dn = (h - t(s)) / t'(s)`: the reversion of `t(s + d) - t(s) = t' (d + A2 d^2 + ... +
+/// A6 d^6)` to sixth order, `d = dn (1 + b2 dn + ... + b6 dn^5)` (the coefficients of the
+/// reversion of a power series, Abramowitz & Stegun 1964, 3.6.25; checked in
+/// tests/nbody_lanes.rs), with `A_k = t^(k) / (k! t')` and the derivatives of Kepler's
+/// equation `t'' = eta G0 + zeta G1`, `t''' = zeta G0 - beta eta G1`,
+/// `t^(k+2) = -beta t^(k)`. Here `t2 = t''/t'`, `t3 = t'''/t'`. The step's error is
+/// O(dn^7): at `|dn| <= LANE_ACCEPT |s|` below 1e-19 of `s` for `|beta s^2| <= 1`.
+#[inline(always)]
+fn reversion(beta: f64, t2: f64, t3: f64, dn: f64) -> f64 {
+    let a2 = 0.5 * t2;
+    let a3 = (1.0 / 6.0) * t3;
+    let a4 = -(1.0 / 12.0) * beta * a2;
+    let a5 = -(1.0 / 20.0) * beta * a3;
+    let a6 = (1.0 / 360.0) * beta * beta * a2;
+    let a22 = a2 * a2;
+    let b3 = 2.0 * a22 - a3;
+    let b4 = a2 * (5.0 * a3 - 5.0 * a22) - a4;
+    let b5 = a22 * (14.0 * a22 - 21.0 * a3) + 6.0 * a2 * a4 + 3.0 * a3 * a3 - a5;
+    let b6 = a2 * (a22 * (84.0 * a3 - 42.0 * a22) - 28.0 * a2 * a4 - 28.0 * a3 * a3 + 7.0 * a5)
+        + 7.0 * a3 * a4
+        - a6;
+    // Estrin's scheme in dn (latency, as in c2c3).
+    let dn2 = dn * dn;
+    let p01 = 1.0 - a2 * dn;
+    let p23 = b3 + b4 * dn;
+    let p45 = b5 + b6 * dn;
+    p01 + dn2 * (p23 + dn2 * p45)
+}
+
+/// `(G0(d), G1(d), G2(d))` of a short step `d` (`|beta d^2| <= 1e-4`), by their series to
+/// `(beta d^2)^3`: the G functions at `s + d` follow from those at `s` by the addition
+/// theorems `G1(s + d) = G1(s) G0(d) + G0(s) G1(d)`, `G2(s + d) = G2(s) + G1(s) G1(d) +
+/// G0(s) G2(d)` (they follow from `G_k' = G_{k-1}`, `G0' = -beta G1`; Stumpff 1959).
+#[inline(always)]
+fn short_g(beta: f64, d: f64) -> (f64, f64, f64) {
+    let z = beta * d * d;
+    let g0 = 1.0 - z * (0.5 - z * (1.0 / 24.0 - z * (1.0 / 720.0)));
+    let g1 = d * (1.0 - z * (1.0 / 6.0 - z * (1.0 / 120.0)));
+    let g2 = d * d * (0.5 - z * (1.0 / 24.0 - z * (1.0 / 720.0)));
+    (g0, g1, g2)
+}
+
+/// The radius `r(s + d) = t'(s + d)` after a short step `d` from `s`, by the Taylor series of
+/// `t'` to `d^5` (`t1, t2, t3` = `t', t'', t'''` at `s`; `t^(k+2) = -beta t^(k)`; the first
+/// neglected term is below 1e-20 of r for `|d| <= LANE_ACCEPT |s|`, `|beta s^2| <= 1`).
+/// Equal to `r0 G0 + eta G1 + mu G2` at `s + d` to rounding.
+#[inline(always)]
+fn radius_after(beta: f64, t1: f64, t2: f64, t3: f64, d: f64) -> f64 {
+    let c2 = 0.5 * t3;
+    let c3 = -(1.0 / 6.0) * beta * t2;
+    let c4 = -(1.0 / 24.0) * beta * t3;
+    let c5 = (1.0 / 120.0) * beta * beta * t2;
+    let d2 = d * d;
+    (t1 + t2 * d) + d2 * ((c2 + c3 * d) + d2 * (c4 + c5 * d))
 }
 
 /// One f64 per lane, aligned for a 512-bit load.
@@ -188,6 +251,15 @@ pub struct DriftReport {
     pub failed_body: Option<usize>,
 }
 
+/// What the lanes' Newton passes give at the new `s`: G1, G2, the radius, and which lanes
+/// converged.
+struct NewtonLanes {
+    g1: [f64; LANES],
+    g2: [f64; LANES],
+    rn: [f64; LANES],
+    done: [bool; LANES],
+}
+
 /// The invariants of each lane's orbit at the start of a drift and its universal anomaly
 /// `s` (the series guess, then Newton's).
 struct LaneOrbits {
@@ -200,22 +272,20 @@ struct LaneOrbits {
 }
 
 impl LaneOrbits {
-    /// Newton in lock-step, with Danby's quartic correction (Danby 1988, Sect. 6.6): the
-    /// Newton change dN (from the rearranged, cancellation-free step) is divided by
-    /// 1 + a, a = (d2 t2 / 2 + d2^2 t3 / 6) / t1, d2 = dN / (1 + dN t2 / (2 t1)), with t1,
-    /// t2, t3 the first three derivatives of t(s). Both divisions are taken as series
-    /// (the neglected terms are O(dN^4), so the order, four, is kept without their
-    /// latency). A lane whose Newton change is below LANE_ACCEPT of s takes its last
-    /// update and is done: its G functions are carried to the new s by Taylor series
-    /// (G1' = G0, G2' = G1, G0' = -beta G1; the delta^4 terms are below 1e-20), which
-    /// saves the pass that would only confirm convergence. Returns G1 and G2 at the new `s`
-    /// and which lanes converged.
+    /// Newton in lock-step with a sixth-order step: from the Newton change dn (the
+    /// rearranged, cancellation-free form) the root step is `d = dn reversion(..)`
+    /// (`reversion`, error O(dn^7)). A lane whose Newton change is below [`LANE_ACCEPT`]
+    /// of s takes this step and is done: its G1, G2 are carried to the new s by the
+    /// addition theorems (`short_g`) and its new radius `r = t'(s + d)` is the Taylor
+    /// series of `t'` (`radius_after`), which saves the pass that would only confirm
+    /// convergence. Returns G1, G2 and r at the new `s` and which lanes converged.
     #[inline(always)]
-    fn newton(&mut self, h: f64) -> ([f64; LANES], [f64; LANES], [bool; LANES]) {
+    fn newton(&mut self, h: f64) -> NewtonLanes {
         let (r0, eta0, zeta0, beta) = (&self.r0, &self.eta0, &self.zeta0, &self.beta);
         let s = &mut self.s;
         let mut g1 = [0.0; LANES];
         let mut g2 = [0.0; LANES];
+        let mut rn = [0.0; LANES];
         let mut done = [false; LANES];
         for _ in 0..LANE_NEWTON_MAX_ITER {
             let mut all = true;
@@ -229,21 +299,21 @@ impl LaneOrbits {
                 let gg1 = sl - b * gg3;
                 let gg0 = 1.0 - b * gg2;
                 let q = eta0[l] * gg1 + zeta0[l] * gg2;
-                let inv_t1 = 1.0 / (r0[l] + q);
+                let t1 = r0[l] + q;
+                let inv_t1 = 1.0 / t1;
                 let dn = (sl * q - eta0[l] * gg2 - zeta0[l] * gg3 + h) * inv_t1 - sl;
                 let t2 = eta0[l] * gg0 + zeta0[l] * gg1;
                 let t3 = zeta0[l] * gg0 - b * eta0[l] * gg1;
-                let d2 = dn * (1.0 - 0.5 * dn * t2 * inv_t1);
-                let a = (0.5 * d2 * t2 + d2 * d2 * t3 * (1.0 / 6.0)) * inv_t1;
-                let d = dn * (1.0 - a + a * a);
+                let d = dn * reversion(b, t2 * inv_t1, t3 * inv_t1, dn);
                 let accept = dn.abs() <= LANE_ACCEPT * sl.abs();
-                let half_d2 = 0.5 * d * d;
-                let sixth_d3 = half_d2 * d * (1.0 / 3.0);
-                let g1n = gg1 + d * gg0 - b * (half_d2 * gg1 + sixth_d3 * gg0);
-                let g2n = gg2 + d * gg1 + half_d2 * gg0 - b * sixth_d3 * gg1;
+                let (g0d, g1d, g2d) = short_g(b, d);
+                let g1n = gg1 * g0d + gg0 * g1d;
+                let g2n = gg2 + gg1 * g1d + gg0 * g2d;
+                let rnn = radius_after(b, t1, t2, t3, d);
                 let was = done[l];
                 g1[l] = if was { g1[l] } else { g1n };
                 g2[l] = if was { g2[l] } else { g2n };
+                rn[l] = if was { rn[l] } else { rnn };
                 s[l] = if was { sl } else { sl + d };
                 let now = was | accept;
                 done[l] = now;
@@ -253,7 +323,7 @@ impl LaneOrbits {
                 break;
             }
         }
-        (g1, g2, done)
+        NewtonLanes { g1, g2, rn, done }
     }
 }
 
@@ -321,6 +391,15 @@ impl Lanes8 {
         l8.gm2[..n].copy_from_slice(&gm[..n]);
         l8.gm2[LANES..LANES + n].copy_from_slice(&gm[..n]);
         l8
+    }
+
+    /// The lanes' positions and (mutable) velocities with the pair constants (`G m` per
+    /// lane, twice over, and the thresholds per shift): what the fused Jacobi kick of
+    /// [`super::jacobi_lanes`] works on in place.
+    pub(crate) fn kick_view(
+        &mut self,
+    ) -> (&[Lane; 3], &mut [Lane; 3], &[f64; 2 * LANES], &[Lane; 4]) {
+        (&self.x, &mut self.u, &self.gm2, &self.thr2)
     }
 
     /// The kernels in use (by default [`kernels_for_cpu`]).
@@ -509,8 +588,11 @@ impl Lanes8 {
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f")]
     unsafe fn drift_avx512(&mut self, h: f64) -> DriftReport {
-        let ok = avx512::drift(self, h);
-        self.scalar_fallback(&ok, h)
+        let good = avx512::drift(self, h);
+        if good == 0xff {
+            return DriftReport::default();
+        }
+        self.scalar_fallback(&core::array::from_fn(|l| good & (1 << l) != 0), h)
     }
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
@@ -535,7 +617,7 @@ impl Lanes8 {
     #[inline(always)]
     fn drift_body(&mut self, h: f64) -> DriftReport {
         let mut st = self.drift_setup(h);
-        let (g1, g2, done) = st.newton(h);
+        let NewtonLanes { g1, g2, rn, done } = st.newton(h);
         // Update the converged lanes in place; the others are redone below.
         let muk = self.mu_k.0;
         let mut ok = [false; LANES];
@@ -543,8 +625,7 @@ impl Lanes8 {
             let mu = muk[l];
             let sl = st.s[l];
             let z = st.beta[l] * sl * sl;
-            let g0 = 1.0 - st.beta[l] * g2[l];
-            let rn = st.r0[l] * g0 + st.eta0[l] * g1[l] + mu * g2[l];
+            let rn = rn[l];
             let fm1 = -mu * g2[l] * st.inv_r0[l];
             let g = st.r0[l] * g1[l] + st.eta0[l] * g2[l];
             // gdot - 1 as in the scalar solver (from the Lagrange identity while f > 0.5),
@@ -746,7 +827,7 @@ fn shift_pass<const K: usize>(
 /// multiply: about an ulp, like sqrt and division), which
 /// replaces a square root and a division, the two slowest instructions of the kick.
 #[cfg(target_arch = "x86_64")]
-mod avx512 {
+pub(crate) mod avx512 {
     use super::{Lane, Lanes8, C2, C3, LANES, LANE_ACCEPT, LANE_NEWTON_MAX_ITER};
     use std::arch::x86_64::*;
 
@@ -774,7 +855,7 @@ mod avx512 {
     /// The three coordinates of a lane group into registers.
     #[inline]
     #[target_feature(enable = "avx512f")]
-    fn load3(v: &[Lane; 3]) -> [__m512d; 3] {
+    pub(crate) fn load3(v: &[Lane; 3]) -> [__m512d; 3] {
         // SAFETY: `Lane` is 64-byte aligned and holds 8 f64.
         unsafe { [0, 1, 2].map(|c| _mm512_load_pd(v[c].0.as_ptr())) }
     }
@@ -782,7 +863,7 @@ mod avx512 {
     /// Registers back into a lane group.
     #[inline]
     #[target_feature(enable = "avx512f")]
-    fn store3(v: &mut [Lane; 3], r: &[__m512d; 3]) {
+    pub(crate) fn store3(v: &mut [Lane; 3], r: &[__m512d; 3]) {
         for c in 0..3 {
             // SAFETY: as in load3.
             unsafe { _mm512_store_pd(v[c].0.as_mut_ptr(), r[c]) }
@@ -792,7 +873,7 @@ mod avx512 {
     /// `a . b` lane by lane.
     #[inline]
     #[target_feature(enable = "avx512f")]
-    fn dot3(a: &[__m512d; 3], b: &[__m512d; 3]) -> __m512d {
+    pub(crate) fn dot3(a: &[__m512d; 3], b: &[__m512d; 3]) -> __m512d {
         _mm512_fmadd_pd(
             a[2],
             b[2],
@@ -802,7 +883,7 @@ mod avx512 {
 
     #[inline]
     #[target_feature(enable = "avx512f")]
-    fn inv_sqrt(x: __m512d) -> __m512d {
+    pub(crate) fn inv_sqrt(x: __m512d) -> __m512d {
         let half_x = _mm512_mul_pd(_mm512_set1_pd(0.5), x);
         let three_halves = _mm512_set1_pd(1.5);
         let mut y = _mm512_rsqrt14_pd(x);
@@ -841,6 +922,85 @@ mod avx512 {
         let d0 = _mm512_fmadd_pd(b1, w2, b0);
         let d1 = _mm512_fmadd_pd(b3, w2, b2);
         _mm512_fmadd_pd(b4, w8, _mm512_fmadd_pd(d1, w4, d0))
+    }
+
+    /// [`super::reversion`] lane by lane.
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    fn reversion(beta: __m512d, t2: __m512d, t3: __m512d, dn: __m512d) -> __m512d {
+        let s = |v: f64| _mm512_set1_pd(v);
+        let (mul, fma, fms) = (_mm512_mul_pd, _mm512_fmadd_pd, _mm512_fmsub_pd);
+        let a2 = mul(s(0.5), t2);
+        let a3 = mul(s(1.0 / 6.0), t3);
+        let a4 = mul(mul(s(-1.0 / 12.0), beta), a2);
+        let a5 = mul(mul(s(-1.0 / 20.0), beta), a3);
+        let a6 = mul(mul(s(1.0 / 360.0), mul(beta, beta)), a2);
+        let a22 = mul(a2, a2);
+        let b3 = fms(s(2.0), a22, a3);
+        let b4 = fms(a2, mul(s(5.0), _mm512_sub_pd(a3, a22)), a4);
+        let b5 = _mm512_sub_pd(
+            fma(
+                mul(s(3.0), a3),
+                a3,
+                fma(
+                    mul(s(6.0), a2),
+                    a4,
+                    mul(a22, fms(s(14.0), a22, mul(s(21.0), a3))),
+                ),
+            ),
+            a5,
+        );
+        let inner = fma(
+            s(7.0),
+            a5,
+            fma(
+                mul(s(-28.0), a3),
+                a3,
+                fma(
+                    mul(s(-28.0), a2),
+                    a4,
+                    mul(a22, fms(s(84.0), a3, mul(s(42.0), a22))),
+                ),
+            ),
+        );
+        let b6 = _mm512_sub_pd(fma(a2, inner, mul(mul(s(7.0), a3), a4)), a6);
+        let dn2 = mul(dn, dn);
+        let p01 = _mm512_fnmadd_pd(a2, dn, s(1.0));
+        let p23 = fma(b4, dn, b3);
+        let p45 = fma(b6, dn, b5);
+        fma(dn2, fma(dn2, p45, p23), p01)
+    }
+
+    /// [`super::radius_after`] lane by lane.
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    fn radius_after(beta: __m512d, t1: __m512d, t2: __m512d, t3: __m512d, d: __m512d) -> __m512d {
+        let s = |v: f64| _mm512_set1_pd(v);
+        let (mul, fma) = (_mm512_mul_pd, _mm512_fmadd_pd);
+        let c2 = mul(s(0.5), t3);
+        let c3 = mul(mul(s(-1.0 / 6.0), beta), t2);
+        let c4 = mul(mul(s(-1.0 / 24.0), beta), t3);
+        let c5 = mul(mul(s(1.0 / 120.0), mul(beta, beta)), t2);
+        let d2 = mul(d, d);
+        fma(d2, fma(d2, fma(c5, d, c4), fma(c3, d, c2)), fma(t2, d, t1))
+    }
+
+    /// [`super::short_g`] lane by lane.
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    fn short_g(beta: __m512d, d: __m512d) -> (__m512d, __m512d, __m512d) {
+        let s = |v: f64| _mm512_set1_pd(v);
+        let (mul, fnm) = (_mm512_mul_pd, _mm512_fnmadd_pd);
+        let dd = mul(d, d);
+        let z = mul(beta, dd);
+        let g0 = fnm(
+            z,
+            fnm(z, fnm(z, s(1.0 / 720.0), s(1.0 / 24.0)), s(0.5)),
+            s(1.0),
+        );
+        let g1 = mul(d, fnm(z, fnm(z, s(1.0 / 120.0), s(1.0 / 6.0)), s(1.0)));
+        let g2 = mul(dd, fnm(z, fnm(z, s(1.0 / 720.0), s(1.0 / 24.0)), s(0.5)));
+        (g0, g1, g2)
     }
 
     /// The invariants of each lane's orbit and the first guess of its universal anomaly.
@@ -895,10 +1055,12 @@ mod avx512 {
         s: __m512d,
         g1: __m512d,
         g2: __m512d,
+        rn: __m512d,
         done: __mmask8,
     }
 
-    /// Lock-step Newton with Danby's correction and acceptance (as in drift_body).
+    /// Lock-step Newton with the sixth-order reversion step and acceptance (as in
+    /// drift_body).
     #[inline]
     #[target_feature(enable = "avx512f")]
     fn newton(st: &Setup, hv: __m512d) -> Solved {
@@ -908,6 +1070,7 @@ mod avx512 {
         let mut s = st.s;
         let mut g1 = _mm512_setzero_pd();
         let mut g2 = _mm512_setzero_pd();
+        let mut rn = _mm512_setzero_pd();
         let mut done: __mmask8 = 0;
         for _ in 0..LANE_NEWTON_MAX_ITER {
             let s2 = _mm512_mul_pd(s, s);
@@ -922,7 +1085,8 @@ mod avx512 {
             let gg1 = _mm512_fnmadd_pd(beta, gg3, s);
             let gg0 = _mm512_fnmadd_pd(beta, gg2, one);
             let q = _mm512_fmadd_pd(zeta, gg2, _mm512_mul_pd(eta, gg1));
-            let inv_t1 = _mm512_div_pd(one, _mm512_add_pd(r0, q));
+            let t1 = _mm512_add_pd(r0, q);
+            let inv_t1 = _mm512_div_pd(one, t1);
             let num = _mm512_sub_pd(
                 _mm512_fmsub_pd(s, q, _mm512_fmadd_pd(zeta, gg3, _mm512_mul_pd(eta, gg2))),
                 _mm512_sub_pd(_mm512_setzero_pd(), hv),
@@ -930,51 +1094,43 @@ mod avx512 {
             let dn = _mm512_fmsub_pd(num, inv_t1, s);
             let t2 = _mm512_fmadd_pd(zeta, gg1, _mm512_mul_pd(eta, gg0));
             let t3 = _mm512_fmsub_pd(zeta, gg0, _mm512_mul_pd(_mm512_mul_pd(beta, eta), gg1));
-            let d2 = _mm512_mul_pd(
+            let f = reversion(
+                beta,
+                _mm512_mul_pd(t2, inv_t1),
+                _mm512_mul_pd(t3, inv_t1),
                 dn,
-                _mm512_fnmadd_pd(_mm512_mul_pd(_mm512_mul_pd(s1(0.5), dn), t2), inv_t1, one),
             );
-            let aa = _mm512_mul_pd(
-                _mm512_fmadd_pd(
-                    _mm512_mul_pd(d2, d2),
-                    _mm512_mul_pd(t3, s1(1.0 / 6.0)),
-                    _mm512_mul_pd(_mm512_mul_pd(s1(0.5), d2), t2),
-                ),
-                inv_t1,
-            );
-            let d = _mm512_mul_pd(dn, _mm512_fmadd_pd(aa, aa, _mm512_sub_pd(one, aa)));
+            let d = _mm512_mul_pd(dn, f);
             let accept = _mm512_cmp_pd_mask::<_CMP_LE_OQ>(
                 _mm512_abs_pd(dn),
                 _mm512_mul_pd(s1(LANE_ACCEPT), _mm512_abs_pd(s)),
             );
-            let half_d2 = _mm512_mul_pd(_mm512_mul_pd(s1(0.5), d), d);
-            let sixth_d3 = _mm512_mul_pd(_mm512_mul_pd(half_d2, d), s1(1.0 / 3.0));
-            let g1n = _mm512_fnmadd_pd(
-                beta,
-                _mm512_fmadd_pd(half_d2, gg1, _mm512_mul_pd(sixth_d3, gg0)),
-                _mm512_fmadd_pd(d, gg0, gg1),
-            );
-            let g2n = _mm512_fnmadd_pd(
-                _mm512_mul_pd(beta, sixth_d3),
-                gg1,
-                _mm512_fmadd_pd(half_d2, gg0, _mm512_fmadd_pd(d, gg1, gg2)),
-            );
+            let (g0d, g1d, g2d) = short_g(beta, d);
+            let g1n = _mm512_fmadd_pd(gg0, g1d, _mm512_mul_pd(gg1, g0d));
+            let g2n = _mm512_fmadd_pd(gg0, g2d, _mm512_fmadd_pd(gg1, g1d, gg2));
             let todo = !done;
             g1 = _mm512_mask_mov_pd(g1, todo, g1n);
             g2 = _mm512_mask_mov_pd(g2, todo, g2n);
+            rn = _mm512_mask_mov_pd(rn, todo, radius_after(beta, t1, t2, t3, d));
             s = _mm512_mask_add_pd(s, todo, s, d);
             done |= accept;
             if done == 0xff {
                 break;
             }
         }
-        Solved { s, g1, g2, done }
+        Solved {
+            s,
+            g1,
+            g2,
+            rn,
+            done,
+        }
     }
 
     /// The vector part of [`Lanes8::drift`]: returns which lanes were advanced; the others
     /// are left unchanged for the scalar fallback.
     #[target_feature(enable = "avx512f")]
-    pub(super) fn drift(l8: &mut Lanes8, h: f64) -> [bool; LANES] {
+    pub(super) fn drift(l8: &mut Lanes8, h: f64) -> u8 {
         let s1 = |v: f64| _mm512_set1_pd(v);
         let (x, u) = (load3(&l8.x), load3(&l8.u));
         // SAFETY: `Lane` is 64-byte aligned and holds 8 f64.
@@ -982,32 +1138,27 @@ mod avx512 {
         let hv = s1(h);
         let one = s1(1.0);
         let st = setup(&x, &u, mu, hv);
-        let Solved { s, g1, g2, done } = newton(&st, hv);
+        let Solved {
+            s,
+            g1,
+            g2,
+            rn,
+            done,
+        } = newton(&st, hv);
         let (r0, inv_r, eta, beta) = (st.r0, st.inv_r, st.eta, st.beta);
-        // Final update of the accepted lanes in place (as in drift_body).
+        // Final update (as in drift_body), computed on every lane; the lanes that are not
+        // good keep their state (blended at the end, off the critical path).
         let z = _mm512_mul_pd(beta, _mm512_mul_pd(s, s));
-        let g0 = _mm512_fnmadd_pd(beta, g2, one);
-        let rn = _mm512_fmadd_pd(mu, g2, _mm512_fmadd_pd(eta, g1, _mm512_mul_pd(r0, g0)));
-        let fm1 = _mm512_mul_pd(
-            _mm512_sub_pd(_mm512_setzero_pd(), _mm512_mul_pd(mu, g2)),
-            inv_r,
-        );
+        let neg_mu_inv_r = _mm512_sub_pd(_mm512_setzero_pd(), _mm512_mul_pd(mu, inv_r));
+        let neg_mu = _mm512_sub_pd(_mm512_setzero_pd(), mu);
+        let fm1 = _mm512_mul_pd(neg_mu_inv_r, g2);
         let g = _mm512_fmadd_pd(eta, g2, _mm512_mul_pd(r0, g1));
         let f = _mm512_add_pd(one, fm1);
         let inv_rn = _mm512_div_pd(one, rn);
         let inv_f = _mm512_div_pd(one, f);
-        let fdot = _mm512_mul_pd(
-            _mm512_sub_pd(
-                _mm512_setzero_pd(),
-                _mm512_mul_pd(_mm512_mul_pd(mu, g1), inv_r),
-            ),
-            inv_rn,
-        );
+        let fdot = _mm512_mul_pd(_mm512_mul_pd(neg_mu_inv_r, g1), inv_rn);
         let gd_identity = _mm512_mul_pd(_mm512_fmsub_pd(fdot, g, fm1), inv_f);
-        let gd_direct = _mm512_mul_pd(
-            _mm512_sub_pd(_mm512_setzero_pd(), _mm512_mul_pd(mu, g2)),
-            inv_rn,
-        );
+        let gd_direct = _mm512_mul_pd(_mm512_mul_pd(neg_mu, g2), inv_rn);
         let use_f = _mm512_cmp_pd_mask::<_CMP_GT_OQ>(f, s1(0.5));
         let gdm1 = _mm512_mask_mov_pd(gd_direct, use_f, gd_identity);
         let sum = _mm512_add_pd(_mm512_add_pd(fm1, g), _mm512_add_pd(fdot, gdm1));
@@ -1015,37 +1166,37 @@ mod avx512 {
         let finite = _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(_mm512_sub_pd(sum, sum), _mm512_setzero_pd());
         let in_range = _mm512_cmp_pd_mask::<_CMP_LE_OQ>(_mm512_abs_pd(z), one);
         let good = done & finite & in_range;
-        let fm1 = _mm512_maskz_mov_pd(good, fm1);
-        let g = _mm512_maskz_mov_pd(good, g);
-        let fdot = _mm512_maskz_mov_pd(good, fdot);
-        let gdm1 = _mm512_maskz_mov_pd(good, gdm1);
         let mut xn = x;
         let mut un = u;
         for c in 0..3 {
-            xn[c] = _mm512_add_pd(x[c], _mm512_fmadd_pd(fm1, x[c], _mm512_mul_pd(g, u[c])));
-            un[c] = _mm512_add_pd(u[c], _mm512_fmadd_pd(fdot, x[c], _mm512_mul_pd(gdm1, u[c])));
+            let xc = _mm512_add_pd(x[c], _mm512_fmadd_pd(fm1, x[c], _mm512_mul_pd(g, u[c])));
+            let uc = _mm512_add_pd(u[c], _mm512_fmadd_pd(fdot, x[c], _mm512_mul_pd(gdm1, u[c])));
+            xn[c] = _mm512_mask_mov_pd(x[c], good, xc);
+            un[c] = _mm512_mask_mov_pd(u[c], good, uc);
         }
         store3(&mut l8.x, &xn);
         store3(&mut l8.u, &un);
-        core::array::from_fn(|l| good & (1 << l) != 0)
+        good
     }
 
-    /// Jump, kick, jump on the lanes (see [`Lanes8::interaction`]).
+    /// The planet-pair accelerations `sum_{j != i} G m_j (x_j - x_i) / |x_j - x_i|^3` of the
+    /// lanes at positions `x` (any frame: only differences enter), `gm` = `G m` per lane, by
+    /// the four lane shifts (module docs), and the largest `threshold^2 / r^2` per lane
+    /// (`thr2` per shift, [`Lanes8::load_thresholds`]).
+    #[inline]
     #[target_feature(enable = "avx512f")]
-    pub(super) fn interaction(l8: &mut Lanes8, h_jump: f64, h_kick: f64) -> f64 {
-        let (mut x, mut u) = (load3(&l8.x), load3(&l8.u));
-        // SAFETY: gm2 holds 16 f64; unaligned load of the first 8.
-        let gm = unsafe { _mm512_loadu_pd(l8.gm2.as_ptr()) };
-        let f = h_jump / l8.mu;
-        jump(&mut x, &u, gm, f);
-
+    pub(crate) fn pair_pass(
+        x: &[__m512d; 3],
+        gm: __m512d,
+        thr2: &[Lane; 4],
+    ) -> ([__m512d; 3], __m512d) {
         let zero = _mm512_setzero_pd();
         let mut a = [zero; 3];
         let mut worst = zero;
         for k in 1..=4usize {
             let ia = idx(&AHEAD[k]);
             // SAFETY: `Lane` is 64-byte aligned and holds 8 f64.
-            let thr2 = unsafe { _mm512_load_pd(l8.thr2[k - 1].0.as_ptr()) };
+            let thr2 = unsafe { _mm512_load_pd(thr2[k - 1].0.as_ptr()) };
             let d = [
                 _mm512_sub_pd(_mm512_permutexvar_pd(ia, x[0]), x[0]),
                 _mm512_sub_pd(_mm512_permutexvar_pd(ia, x[1]), x[1]),
@@ -1073,6 +1224,19 @@ mod avx512 {
                 }
             }
         }
+        (a, worst)
+    }
+
+    /// Jump, kick, jump on the lanes (see [`Lanes8::interaction`]).
+    #[target_feature(enable = "avx512f")]
+    pub(super) fn interaction(l8: &mut Lanes8, h_jump: f64, h_kick: f64) -> f64 {
+        let (mut x, mut u) = (load3(&l8.x), load3(&l8.u));
+        // SAFETY: gm2 holds 16 f64; unaligned load of the first 8.
+        let gm = unsafe { _mm512_loadu_pd(l8.gm2.as_ptr()) };
+        let f = h_jump / l8.mu;
+        jump(&mut x, &u, gm, f);
+
+        let (mut a, worst) = pair_pass(&x, gm, &l8.thr2);
         // SAFETY: `Lane` is 64-byte aligned and holds 8 f64.
         let kgr = unsafe { _mm512_load_pd(l8.kgr.0.as_ptr()) };
         if l8.kgr.0.iter().any(|&k| k != 0.0) {
@@ -1090,5 +1254,82 @@ mod avx512 {
         store3(&mut l8.x, &x);
         store3(&mut l8.u, &u);
         _mm512_reduce_max_pd(worst)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{c2c3, radius_after, reversion, short_g};
+
+    /// `t(s + d) - t(s)` over `t'(s)` for Kepler's equation from the derivatives at `s`
+    /// (`t2 = t''/t'`, `t3 = t'''/t'`, `t^(k+2) = -beta t^(k)`), summed to `d^12`.
+    fn forward(beta: f64, t2: f64, t3: f64, d: f64) -> f64 {
+        let mut der = [1.0, t2, t3];
+        let (mut sum, mut dk, mut fact) = (0.0, 1.0, 1.0);
+        for k in 1..=12 {
+            dk *= d;
+            fact *= k as f64;
+            sum += der[0] * dk / fact;
+            der = [der[1], der[2], -beta * der[1]];
+        }
+        sum
+    }
+
+    /// The sixth-order step inverts the series: from `dn` = the Newton step of a root at
+    /// `d0`, `dn reversion(..)` returns `d0` with an error of order `d0^7` (halving `d0`
+    /// divides it by ~2^7 = 128), the coefficients of series reversion (Abramowitz &
+    /// Stegun 1964, 3.6.25). Orbit-like derivatives of either sign.
+    #[test]
+    fn reversion_is_of_seventh_order() {
+        for &(beta, t2, t3) in &[(1.0, 0.8, -0.6), (0.3, -1.5, 0.9), (-0.5, 2.0, 1.2)] {
+            let err = |d0: f64| {
+                let dn = forward(beta, t2, t3, d0);
+                (dn * reversion(beta, t2, t3, dn) - d0).abs()
+            };
+            let (e1, e2) = (err(0.04), err(0.02));
+            let ratio = e1 / e2;
+            println!("beta {beta} t2 {t2} t3 {t3}: error {e1:.3e} at 0.04, {e2:.3e} at 0.02, ratio {ratio:.1}");
+            assert!((90.0..180.0).contains(&ratio), "order: ratio {ratio}");
+            // With these O(1) derivatives (larger than an orbit's in units of s, see
+            // validation/kepler/lane_step_error.py) the step is exact to rounding at 1e-3.
+            assert!(err(1e-3) <= 4e-16 * 1e-3, "{:.3e}", err(1e-3));
+        }
+    }
+
+    /// `short_g` and the addition theorems give the G functions at `s + d` as the full
+    /// Stumpff series there does, and `radius_after` the radius `r0 G0 + eta G1 + mu G2`.
+    #[test]
+    fn short_step_g_functions_and_radius_match_the_full_series() {
+        let g = |beta: f64, s: f64| {
+            let (c2, c3) = c2c3(beta * s * s);
+            let g2 = c2 * s * s;
+            let g3 = c3 * s * s * s;
+            (1.0 - beta * g2, s - beta * g3, g2)
+        };
+        let (beta, r0, eta, mu) = (39.0, 0.35, 0.4, 39.5);
+        let zeta = mu - beta * r0;
+        for s in [0.01, 0.05, 0.12] {
+            let d = 3e-3 * s;
+            let (g0, g1, g2) = g(beta, s);
+            let (g0e, g1e, g2e) = g(beta, s + d);
+            let (a0, a1, a2) = short_g(beta, d);
+            let g1n = g1 * a0 + g0 * a1;
+            let g2n = g2 + g1 * a1 + g0 * a2;
+            let t1 = r0 + eta * g1 + zeta * g2;
+            let t2 = eta * g0 + zeta * g1;
+            let t3 = zeta * g0 - beta * eta * g1;
+            let rn = radius_after(beta, t1, t2, t3, d);
+            let rn_exact = r0 * g0e + eta * g1e + mu * g2e;
+            let e = [
+                (g1n - g1e).abs() / g1e.abs(),
+                (g2n - g2e).abs() / g2e.abs(),
+                (rn - rn_exact).abs() / rn_exact,
+            ];
+            println!(
+                "s {s}: relative errors G1 {:.2e} G2 {:.2e} r {:.2e}",
+                e[0], e[1], e[2]
+            );
+            assert!(e.iter().all(|&x| x < 1e-15), "{e:?}");
+        }
     }
 }

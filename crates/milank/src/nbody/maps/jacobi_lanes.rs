@@ -26,13 +26,18 @@
 //! drift groups, each lane about its own `G eta_i`), the kick's star-planet, GR and Jacobi
 //! terms ([`crate::nbody::jacobi_lanes`]) and, for one group, the planet-pair forces
 //! ([`crate::nbody::lanes::Lanes8::pair_accelerations`], the four lane shifts of WHFast512,
-//! Javaheri, Rein & Tamayo 2023). The Jacobi transforms and the corrector's bookkeeping are
-//! scalar and shared with [`super::jacobi`]; only the order of the sums differs.
+//! Javaheri, Rein & Tamayo 2023). For one group on AVX-512 the whole kick is one fused
+//! kernel (`JacobiKickLanes::fused_kick` in [`crate::nbody::jacobi_lanes`]: the Jacobi transforms as prefix sums across the
+//! lanes, no scalar pass), and the steps between synchronisations keep the state on the
+//! lanes (`JacobiLanes::resident_step`, as the democratic lanes do): Sun + 8 at 8 d,
+//! AVX-512, 353 -> 152 ns per step, energy error unchanged (5.3e-11 over 1e3 yr). Otherwise
+//! the Jacobi transforms are scalar and shared with [`super::jacobi`]. The corrector's
+//! bookkeeping is shared with [`super::jacobi`]; only the order of the sums differs.
 
 use crate::elements::Vec3;
 use crate::nbody::coords::{inertial_to_jacobi, jacobi_to_inertial};
 use crate::nbody::jacobi_lanes::JacobiKickLanes;
-use crate::nbody::lanes::{Lanes8, LANES};
+use crate::nbody::lanes::{Lane, Lanes8, LANES};
 
 use super::corrector::{
     corrected_step, corrected_synchronize, corrector_stages, Corrector, DriftKick,
@@ -54,10 +59,17 @@ pub(crate) struct JacobiLanes {
     kick: JacobiKickLanes,
     /// The encounter thresholds changed: reload them into the group before the next kick.
     thresholds_stale: bool,
+    /// The one lane group holds a newer state than `b.x`, `b.v` (planets 1..): the
+    /// resident steps ([`JacobiLanes::resident_step`]); store it before they are read.
+    ahead: bool,
+    /// `b.x`, `b.v` changed outside the lanes: reload them before the next resident step.
+    stale: bool,
     /// Scratch: inertial positions and accelerations, Jacobi accelerations.
     pos: Vec<Vec3>,
     acc: Vec<Vec3>,
     accj: Vec<Vec3>,
+    /// Scratch of the fused kick: the heliocentric separations of the planets.
+    sep: Box<[Lane; 3]>,
 }
 
 impl JacobiLanes {
@@ -74,9 +86,12 @@ impl JacobiLanes {
             groups,
             kick: JacobiKickLanes::new(&b.masses, &b.gm, &b.gr_k, &b.mu_kep),
             thresholds_stale: true,
+            ahead: false,
+            stale: true,
             pos: vec![[0.0; 3]; n],
             acc: vec![[0.0; 3]; n],
             accj: vec![[0.0; 3]; n],
+            sep: Box::new([Lane::default(); 3]),
         }
     }
 
@@ -91,23 +106,85 @@ impl JacobiLanes {
         }
         let worst = self.groups[0].pair_accelerations(&self.pos, &mut self.acc);
         if worst >= 1.0 {
-            // Some pair is inside its threshold: find it (rare; the run stops).
-            for i in 1..n {
-                for j in (i + 1)..n {
-                    let d = sub3(self.pos[j], self.pos[i]);
-                    let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-                    if r2 < b.thr2[i * n + j] {
-                        b.note_pair(i, j, r2);
-                    }
-                }
+            let pos = &self.pos;
+            note_encounters(b, |i| pos[i]);
+        }
+    }
+
+    /// The fused kick (`JacobiKickLanes::fused_kick` in [`crate::nbody::jacobi_lanes`]: one lane group on AVX-512 kernels)
+    /// of the state in `b` by `h`; false (nothing done) when it does not apply.
+    fn fused_kick(&mut self, b: &mut Bodies, h: f64) -> bool {
+        if self.groups.len() != 1 || !self.kick.fuses(&self.groups[0]) {
+            return false;
+        }
+        if self.thresholds_stale {
+            self.groups[0].load_thresholds(&b.thr2, b.n());
+            self.thresholds_stale = false;
+        }
+        self.groups[0].load_state(&b.x, &b.v);
+        self.kick_resident(b, h);
+        self.groups[0].store_state(&mut b.x, &mut b.v);
+        true
+    }
+
+    /// The fused kick of the state on the lane group (which it must hold), with the
+    /// encounter scan when a pair is inside its threshold.
+    fn kick_resident(&mut self, b: &mut Bodies, h: f64) {
+        let worst = self.kick.fused_kick(&mut self.groups[0], h, &mut self.sep);
+        if worst >= 1.0 {
+            let sep = &self.sep;
+            note_encounters(b, |i| [sep[0].0[i - 1], sep[1].0[i - 1], sep[2].0[i - 1]]);
+        }
+    }
+
+    /// A lazy step `D(dt) K(dt)` on the lane group's own state (one group, fused kick): the
+    /// state stays on the lanes between steps (loaded after [`WhMap::invalidate`], stored
+    /// by [`WhMap::pull`]), as in [`super::democratic_lanes`]; the barycentre (slot 0) moves
+    /// in `b`.
+    fn resident_step(&mut self, b: &mut Bodies, dt: f64) {
+        if self.stale || self.thresholds_stale {
+            self.groups[0].load_state(&b.x, &b.v);
+            self.groups[0].load_thresholds(&b.thr2, b.n());
+            self.stale = false;
+            self.thresholds_stale = false;
+        }
+        let rep = self.groups[0].drift(dt);
+        if let Some(i) = rep.failed_body {
+            b.kepler_failure.get_or_insert(i);
+        }
+        b.drift_barycentre(dt);
+        self.kick_resident(b, dt);
+        self.ahead = true;
+    }
+}
+
+/// Some pair is inside its threshold: find it by a scalar scan of the planets' positions
+/// `pos(i)` (any frame: only differences enter; rare, the run stops).
+fn note_encounters(b: &mut Bodies, pos: impl Fn(usize) -> Vec3) {
+    let n = b.n();
+    for i in 1..n {
+        for j in (i + 1)..n {
+            let d = sub3(pos(j), pos(i));
+            let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+            if r2 < b.thr2[i * n + j] {
+                b.note_pair(i, j, r2);
             }
         }
     }
 }
 
 impl WhMap for JacobiLanes {
+    /// A step between synchronisations runs on the lanes' own state when the fused kick
+    /// applies ([`JacobiLanes::resident_step`]); the first step (with the corrector) and
+    /// every other case run on `b.x`, `b.v`.
     #[inline]
     fn step(&mut self, b: &mut Bodies, dt: f64, first: bool) {
+        if !first && self.groups.len() == 1 && self.kick.fuses(&self.groups[0]) {
+            self.resident_step(b, dt);
+            return;
+        }
+        self.pull(b);
+        self.stale = true;
         corrected_step(self, b, dt, first);
     }
 
@@ -116,8 +193,17 @@ impl WhMap for JacobiLanes {
     }
 
     #[inline]
+    fn pull(&mut self, b: &mut Bodies) {
+        if self.ahead {
+            self.groups[0].store_state(&mut b.x, &mut b.v);
+            self.ahead = false;
+        }
+    }
+
+    #[inline]
     fn invalidate(&mut self) {
         self.thresholds_stale = true;
+        self.stale = true;
     }
 }
 
@@ -144,6 +230,9 @@ impl DriftKick for JacobiLanes {
     /// The interaction kick by `h`: star terms, GR and the Jacobi term on lanes; the planet
     /// pairs on lanes too for one lane group (at most [`LANES`] planets), else scalar.
     fn kick(&mut self, b: &mut Bodies, h: f64) {
+        if self.fused_kick(b, h) {
+            return;
+        }
         jacobi_to_inertial(&b.masses, &b.x, &mut self.pos);
         for a in self.acc.iter_mut() {
             *a = [0.0; 3];
