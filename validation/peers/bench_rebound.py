@@ -187,6 +187,25 @@ def time_whfast512(make, corrector, repeats, seconds):
         return None, f"unavailable: {type(exc).__name__}: {exc}"
 
 
+def whfast512_energy_error(make, years, samples=200):
+    """max |E - E0| / |E0| of WHFast512 (no corrector) sampled `samples` times over `years`
+    (yr; the G = 1 copy runs in its own time unit), or None if it does not run here."""
+    try:
+        base = make()
+        sim = to_g1(base)
+        scale = sim.dt / base.dt  # G = 1 time units per yr
+        sim.integrator = "whfast512"
+        sim.integrator.corrector = 0
+        e0 = sim.energy()
+        worst = 0.0
+        for k in range(1, samples + 1):
+            sim.integrate(years * scale * k / samples, exact_finish_time=0)
+            worst = max(worst, abs((sim.energy() - e0) / e0))
+        return worst
+    except Exception:  # unavailability is a result, not a failure
+        return None
+
+
 # ------------------------------------------------------------------ milank
 
 def criterion_estimate(cdir, bench_id):
@@ -358,6 +377,37 @@ def main():
     else:
         print(f"not made: milank maps table ({a.maps_example} missing)", file=sys.stderr)
 
+    # The default map (jacobi_lanes, corrector 11) against WHFast512 (democratic heliocentric,
+    # no corrector: REBOUND 5.2 has none for it) in one run, interleaved per system: WHFast512
+    # timed just before and just after milank (its best of both kept), milank's min of
+    # --repeats; each with its energy error over the maps' span.
+    side = {}
+    if os.path.exists(a.maps_example):
+        for item in a.maps_years.split(","):
+            sid, yrs = item.split("=")
+            make = SYSTEMS[sid][0]
+            print(f"side by side {sid}: WHFast512, milank jacobi_lanes, WHFast512 ...",
+                  file=sys.stderr, flush=True)
+            before, note = time_whfast512(make, 0, a.repeats, a.seconds)
+            out = subprocess.run([a.maps_example, "--systems", sid, "--years", yrs, "--maps",
+                                  "jacobi_lanes", "--repeats", str(a.repeats),
+                                  "--timing-steps", "100000"],
+                                 capture_output=True, text=True, check=True).stdout
+            mil = json.loads(out.splitlines()[0])
+            after, _ = time_whfast512(make, 0, a.repeats, a.seconds)
+            if before is None or after is None:
+                side[sid] = {"status": note, "milank_jacobi_lanes": mil}
+                continue
+            best = min(before["cpu_ns_per_step_best"], after["cpu_ns_per_step_best"])
+            side[sid] = {
+                "status": note,
+                "whfast512_before": before, "whfast512_after": after,
+                "whfast512_best_ns": best,
+                "whfast512_energy_rel_error_max": whfast512_energy_error(make, float(yrs)),
+                "milank_jacobi_lanes": mil,
+                "ratio_milank_over_whfast512": round(mil["ns_per_step"] / best, 3),
+            }
+
     # Each Jacobi map against REBOUND WHFast (Jacobi, corrector 11, lazy) on the same system,
     # fastest against fastest (milank: min of --repeats; REBOUND: best of --repeats).
     reb_best = {r["system"]: r["rebound_whfast"]["cpu_ns_per_step_best"] for r in rows
@@ -387,6 +437,7 @@ def main():
         "rows": rows,
         "whfast512": w512,
         "milank_maps": maps,
+        "default_map_vs_whfast512": side,
         "milank_cli_end_to_end": cli,
         "notes": [
             "milank criterion ids: wh_step/<system>_corr<order>_<mode>; corrector in lazy mode "
@@ -434,6 +485,19 @@ def main():
             print(f"| {mp['system']} | {mp['map']} | {mp['ns_per_step']:.0f} | "
                   f"{mp['energy_rel_error_max']:.1e} ({mp['years']:g}) | "
                   f"{f'{rb:.0f}' if rb else '-'} | {ra if ra is not None else '-'} |")
+    if side:
+        print("\n| system | WHFast512 CPU ns/step (best of before/after) | its max \\|dE/E\\| | milank jacobi_lanes (default, corr 11) CPU ns/step (min) | its max \\|dE/E\\| | span yr | milank / WHFast512 |")
+        print("|---|---:|---:|---:|---:|---:|---:|")
+        for sid, w in side.items():
+            mil = w["milank_jacobi_lanes"]
+            if "whfast512_best_ns" not in w:
+                print(f"| {sid} | not made: {w['status']} | | {mil['ns_per_step']:.0f} | "
+                      f"{mil['energy_rel_error_max']:.1e} | {mil['years']:g} | - |")
+                continue
+            ew = w["whfast512_energy_rel_error_max"]
+            print(f"| {sid} | {w['whfast512_best_ns']:.0f} | {f'{ew:.1e}' if ew is not None else '-'} | "
+                  f"{mil['ns_per_step']:.0f} | {mil['energy_rel_error_max']:.1e} | {mil['years']:g} | "
+                  f"{w['ratio_milank_over_whfast512']:.2f} |")
     if cli:
         print("\n| system | milank run --model nbody: CPU ns/step (best / median) | wall ns/step (median) | steps |")
         print("|---|---:|---:|---:|")

@@ -202,6 +202,15 @@ pub struct Lanes8 {
     isa: LaneIsa,
 }
 
+/// The planets `(i, j)`, `i < j` (body indices), of lane `l`'s pair in shift `s` (0..4,
+/// partner lane `l + s + 1` mod 8), if both lanes hold planets (`n` of them).
+#[inline]
+fn pair_of_shift(s: usize, l: usize, n: usize) -> Option<(usize, usize)> {
+    let j = (l + s + 1) % LANES;
+    let (a, b) = (l.min(j), l.max(j));
+    (b < n).then_some((a + 1, b + 1))
+}
+
 /// Which compiled version of the kernels runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum LaneIsa {
@@ -441,12 +450,9 @@ impl Lanes8 {
     pub fn load_thresholds(&mut self, thr2: &[f64], nb: usize) {
         for s in 0..4 {
             for l in 0..LANES {
-                let j = (l + s + 1) % LANES;
-                let (a, b) = (l.min(j), l.max(j));
-                self.thr2[s].0[l] = if b < self.n {
-                    thr2[(a + 1) * nb + (b + 1)]
-                } else {
-                    0.0
+                self.thr2[s].0[l] = match pair_of_shift(s, l, self.n) {
+                    Some((i, j)) => thr2[i * nb + j],
+                    None => 0.0,
                 };
             }
         }

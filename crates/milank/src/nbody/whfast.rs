@@ -749,7 +749,7 @@ impl Simulation {
     pub fn check(&mut self) -> Result<()> {
         self.map.pull(&mut self.bodies);
         // The thresholds are refreshed below: the lanes reload them before the next step.
-        self.map.invalidate();
+        self.map.thresholds_changed();
         self.steps_since_check = 0;
         self.check_failures()?;
         self.check_tidal_contact()?;

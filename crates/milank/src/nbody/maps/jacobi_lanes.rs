@@ -142,10 +142,12 @@ impl JacobiLanes {
     /// by [`WhMap::pull`]), as in [`super::democratic_lanes`]; the barycentre (slot 0) moves
     /// in `b`.
     fn resident_step(&mut self, b: &mut Bodies, dt: f64) {
-        if self.stale || self.thresholds_stale {
+        if self.stale {
             self.groups[0].load_state(&b.x, &b.v);
-            self.groups[0].load_thresholds(&b.thr2, b.n());
             self.stale = false;
+        }
+        if self.thresholds_stale {
+            self.groups[0].load_thresholds(&b.thr2, b.n());
             self.thresholds_stale = false;
         }
         let rep = self.groups[0].drift(dt);
@@ -204,6 +206,11 @@ impl WhMap for JacobiLanes {
     fn invalidate(&mut self) {
         self.thresholds_stale = true;
         self.stale = true;
+    }
+
+    #[inline]
+    fn thresholds_changed(&mut self) {
+        self.thresholds_stale = true;
     }
 }
 

@@ -258,6 +258,13 @@ pub(crate) trait WhMap {
     /// next step.
     #[inline]
     fn invalidate(&mut self) {}
+    /// Only `b.thr2` changed (the periodic check refreshed the encounter thresholds; the
+    /// state is the map's own): reload them before the next step. By default as
+    /// [`WhMap::invalidate`].
+    #[inline]
+    fn thresholds_changed(&mut self) {
+        self.invalidate();
+    }
 }
 
 /// The map of a simulation: one of the four types, dispatched statically.
@@ -303,6 +310,11 @@ impl WhMap for Map {
     #[inline]
     fn invalidate(&mut self) {
         each_map!(self, m => m.invalidate())
+    }
+
+    #[inline]
+    fn thresholds_changed(&mut self) {
+        each_map!(self, m => m.thresholds_changed())
     }
 }
 
