@@ -302,8 +302,8 @@ fn tide_free_runs_keep_their_bits() {
 }
 
 /// The lane maps' pinned hashes on AVX-512 ([`tide_free_runs_keep_their_bits`]).
-const JACOBI_LANES_AVX512: u64 = 0xa746_e209_682b_d74e;
-const DEMOCRATIC_LANES_AVX512: u64 = 0x0698_cbc6_69b9_919f;
+const JACOBI_LANES_AVX512: u64 = 0x89bc_c9b9_0244_3bbc;
+const DEMOCRATIC_LANES_AVX512: u64 = 0xe762_dc55_e936_43f0;
 
 /// The peer file's rows: (t, a_ias15, e_ias15, a_whfast, e_whfast).
 fn rebound_rows() -> Vec<[f64; 5]> {

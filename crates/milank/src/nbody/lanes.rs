@@ -114,31 +114,27 @@ fn c2c3(z: f64) -> (f64, f64) {
 /// The factor `d / dn` of the root step `d` solving `t(s + d) = h` from the Newton step
 /// `dn = (h - t(s)) / t'(s)`: the reversion of `t(s + d) - t(s) = t' (d + A2 d^2 + ... +
 /// A6 d^6)` to sixth order, `d = dn (1 + b2 dn + ... + b6 dn^5)` (the coefficients of the
-/// reversion of a power series, Abramowitz & Stegun 1964, 3.6.25; checked in
-/// tests/nbody_lanes.rs), with `A_k = t^(k) / (k! t')` and the derivatives of Kepler's
+/// reversion of a power series, Abramowitz & Stegun 1964, 3.6.25; checked in this file's
+/// tests and end to end in tests/nbody_lanes.rs), with `A_k = t^(k) / (k! t')` and the derivatives of Kepler's
 /// equation `t'' = eta G0 + zeta G1`, `t''' = zeta G0 - beta eta G1`,
 /// `t^(k+2) = -beta t^(k)`. Here `t2 = t''/t'`, `t3 = t'''/t'`. The step's error is
 /// O(dn^7): at `|dn| <= LANE_ACCEPT |s|` below 1e-19 of `s` for `|beta s^2| <= 1`.
 #[inline(always)]
 fn reversion(beta: f64, t2: f64, t3: f64, dn: f64) -> f64 {
-    let a2 = 0.5 * t2;
-    let a3 = (1.0 / 6.0) * t3;
-    let a4 = -(1.0 / 12.0) * beta * a2;
-    let a5 = -(1.0 / 20.0) * beta * a3;
-    let a6 = (1.0 / 360.0) * beta * beta * a2;
-    let a22 = a2 * a2;
-    let b3 = 2.0 * a22 - a3;
-    let b4 = a2 * (5.0 * a3 - 5.0 * a22) - a4;
-    let b5 = a22 * (14.0 * a22 - 21.0 * a3) + 6.0 * a2 * a4 + 3.0 * a3 * a3 - a5;
-    let b6 = a2 * (a22 * (84.0 * a3 - 42.0 * a22) - 28.0 * a2 * a4 - 28.0 * a3 * a3 + 7.0 * a5)
-        + 7.0 * a3 * a4
-        - a6;
-    // Estrin's scheme in dn (latency, as in c2c3).
+    // In the variables p = A2 dn, q = A3 dn^2, r = beta dn^2 (A4 dn^3 = -p r / 12,
+    // A5 dn^4 = -q r / 20, A6 dn^5 = p r^2 / 360) the series is a polynomial of degree 5 in
+    // p whose coefficients need only q and r: a short dependency chain after dn.
     let dn2 = dn * dn;
-    let p01 = 1.0 - a2 * dn;
-    let p23 = b3 + b4 * dn;
-    let p45 = b5 + b6 * dn;
-    p01 + dn2 * (p23 + dn2 * p45)
+    let p = 0.5 * t2 * dn;
+    let q = (1.0 / 6.0) * t3 * dn2;
+    let r = beta * dn2;
+    let c0 = 1.0 + q * (-1.0 + 3.0 * q + r * (1.0 / 20.0));
+    let c1 = -1.0 + r * (1.0 / 12.0 - r * (1.0 / 360.0)) + q * (5.0 - 28.0 * q - (14.0 / 15.0) * r);
+    let c2 = 2.0 - 21.0 * q - 0.5 * r;
+    let c3 = -5.0 + 84.0 * q + (7.0 / 3.0) * r;
+    let p2 = p * p;
+    // Estrin's scheme in p (latency, as in c2c3).
+    (c0 + c1 * p) + p2 * ((c2 + c3 * p) + p2 * (14.0 - 42.0 * p))
 }
 
 /// `(G0(d), G1(d), G2(d))` of a short step `d` (`|beta d^2| <= 1e-4`), by their series to
@@ -409,6 +405,28 @@ impl Lanes8 {
         &mut self,
     ) -> (&[Lane; 3], &mut [Lane; 3], &[f64; 2 * LANES], &[Lane; 4]) {
         (&self.x, &mut self.u, &self.gm2, &self.thr2)
+    }
+
+    /// The periodic check of the lanes' orbits on AVX-512 (`None` on other kernels): for the
+    /// planets' lanes, whether every state is finite and bound about its Kepler parameter,
+    /// and their semi-major axes `a = -mu / (2 E)` into `a[1..=n]` (bit for bit what the
+    /// scalar check computes from the same state).
+    pub(crate) fn bound_orbits(&self, a: &mut [f64]) -> Option<bool> {
+        if self.isa != LaneIsa::Avx512 {
+            return None;
+        }
+        #[cfg(target_arch = "x86_64")]
+        {
+            // SAFETY: `isa` is only ever set to a supported instruction set (new, set_isa).
+            let (ok, al) = unsafe { avx512::bound_orbits(self) };
+            a[1..=self.n].copy_from_slice(&al[..self.n]);
+            let planets = ((1u32 << self.n) - 1) as u8;
+            Some(ok & planets == planets)
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            unreachable!("AVX-512 kernels off x86-64: {}", a.len())
+        }
     }
 
     /// The kernels in use (by default [`kernels_for_cpu`]).
@@ -935,46 +953,24 @@ pub(crate) mod avx512 {
     #[target_feature(enable = "avx512f")]
     fn reversion(beta: __m512d, t2: __m512d, t3: __m512d, dn: __m512d) -> __m512d {
         let s = |v: f64| _mm512_set1_pd(v);
-        let (mul, fma, fms) = (_mm512_mul_pd, _mm512_fmadd_pd, _mm512_fmsub_pd);
-        let a2 = mul(s(0.5), t2);
-        let a3 = mul(s(1.0 / 6.0), t3);
-        let a4 = mul(mul(s(-1.0 / 12.0), beta), a2);
-        let a5 = mul(mul(s(-1.0 / 20.0), beta), a3);
-        let a6 = mul(mul(s(1.0 / 360.0), mul(beta, beta)), a2);
-        let a22 = mul(a2, a2);
-        let b3 = fms(s(2.0), a22, a3);
-        let b4 = fms(a2, mul(s(5.0), _mm512_sub_pd(a3, a22)), a4);
-        let b5 = _mm512_sub_pd(
-            fma(
-                mul(s(3.0), a3),
-                a3,
-                fma(
-                    mul(s(6.0), a2),
-                    a4,
-                    mul(a22, fms(s(14.0), a22, mul(s(21.0), a3))),
-                ),
-            ),
-            a5,
-        );
-        let inner = fma(
-            s(7.0),
-            a5,
-            fma(
-                mul(s(-28.0), a3),
-                a3,
-                fma(
-                    mul(s(-28.0), a2),
-                    a4,
-                    mul(a22, fms(s(84.0), a3, mul(s(42.0), a22))),
-                ),
-            ),
-        );
-        let b6 = _mm512_sub_pd(fma(a2, inner, mul(mul(s(7.0), a3), a4)), a6);
+        let (mul, fma) = (_mm512_mul_pd, _mm512_fmadd_pd);
         let dn2 = mul(dn, dn);
-        let p01 = _mm512_fnmadd_pd(a2, dn, s(1.0));
-        let p23 = fma(b4, dn, b3);
-        let p45 = fma(b6, dn, b5);
-        fma(dn2, fma(dn2, p45, p23), p01)
+        let p = mul(mul(s(0.5), t2), dn);
+        let q = mul(mul(s(1.0 / 6.0), t3), dn2);
+        let r = mul(beta, dn2);
+        let c0 = fma(q, fma(s(3.0), q, fma(r, s(1.0 / 20.0), s(-1.0))), s(1.0));
+        let c1 = fma(
+            q,
+            fma(s(-28.0), q, fma(s(-14.0 / 15.0), r, s(5.0))),
+            fma(r, fma(r, s(-1.0 / 360.0), s(1.0 / 12.0)), s(-1.0)),
+        );
+        let c2 = fma(s(-21.0), q, fma(s(-0.5), r, s(2.0)));
+        let c3 = fma(s(84.0), q, fma(s(7.0 / 3.0), r, s(-5.0)));
+        let p2 = mul(p, p);
+        let e45 = fma(s(-42.0), p, s(14.0));
+        let e23 = fma(c3, p, c2);
+        let e01 = fma(c1, p, c0);
+        fma(p2, fma(p2, e45, e23), e01)
     }
 
     /// [`super::radius_after`] lane by lane.
@@ -1078,16 +1074,18 @@ pub(crate) mod avx512 {
         let mut g2 = _mm512_setzero_pd();
         let mut rn = _mm512_setzero_pd();
         let mut done: __mmask8 = 0;
+        let neg_beta = _mm512_sub_pd(_mm512_setzero_pd(), beta);
         for _ in 0..LANE_NEWTON_MAX_ITER {
             let s2 = _mm512_mul_pd(s, s);
-            let w = _mm512_sub_pd(_mm512_setzero_pd(), _mm512_mul_pd(beta, s2));
+            let s3 = _mm512_mul_pd(s2, s);
+            let w = _mm512_mul_pd(neg_beta, s2);
             let w2 = _mm512_mul_pd(w, w);
             let w4 = _mm512_mul_pd(w2, w2);
             let w8 = _mm512_mul_pd(w4, w4);
             let c2 = estrin(&C2, w, w2, w4, w8);
             let c3 = estrin(&C3, w, w2, w4, w8);
             let gg2 = _mm512_mul_pd(c2, s2);
-            let gg3 = _mm512_mul_pd(_mm512_mul_pd(c3, s2), s);
+            let gg3 = _mm512_mul_pd(c3, s3);
             let gg1 = _mm512_fnmadd_pd(beta, gg3, s);
             let gg0 = _mm512_fnmadd_pd(beta, gg2, one);
             let q = _mm512_fmadd_pd(zeta, gg2, _mm512_mul_pd(eta, gg1));
@@ -1231,6 +1229,34 @@ pub(crate) mod avx512 {
             }
         }
         (a, worst)
+    }
+
+    /// Per lane: whether the state is finite and bound about the lane's Kepler parameter,
+    /// and the semi-major axis `a = -mu / (2 E)`, `E = v^2 / 2 - mu / r`, by the operations
+    /// of the scalar check (`Simulation::check`: products summed left to right, no fused
+    /// multiply-add, correctly rounded square root and division), so the same bits.
+    #[target_feature(enable = "avx512f")]
+    pub(super) fn bound_orbits(l8: &Lanes8) -> (u8, [f64; LANES]) {
+        let (x, u) = (load3(&l8.x), load3(&l8.u));
+        // SAFETY: `Lane` is 64-byte aligned and holds 8 f64.
+        let mu = unsafe { _mm512_load_pd(l8.mu_k.0.as_ptr()) };
+        let dot = |a: &[__m512d; 3]| {
+            let s = _mm512_add_pd(_mm512_mul_pd(a[0], a[0]), _mm512_mul_pd(a[1], a[1]));
+            _mm512_add_pd(s, _mm512_mul_pd(a[2], a[2]))
+        };
+        let r = _mm512_sqrt_pd(dot(&x));
+        let energy = _mm512_sub_pd(
+            _mm512_mul_pd(_mm512_set1_pd(0.5), dot(&u)),
+            _mm512_div_pd(mu, r),
+        );
+        let a = _mm512_div_pd(_mm512_mul_pd(_mm512_set1_pd(-0.5), mu), energy);
+        // Bound: E < 0 (false for NaN); a finite then follows unless E underflows.
+        let bound = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(energy, _mm512_setzero_pd());
+        let finite = _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(_mm512_sub_pd(a, a), _mm512_setzero_pd());
+        let mut out = Lane::default();
+        // SAFETY: as above.
+        unsafe { _mm512_store_pd(out.0.as_mut_ptr(), a) };
+        (bound & finite, out.0)
     }
 
     /// Jump, kick, jump on the lanes (see [`Lanes8::interaction`]).

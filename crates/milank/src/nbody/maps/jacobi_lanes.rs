@@ -212,6 +212,15 @@ impl WhMap for JacobiLanes {
     fn thresholds_changed(&mut self) {
         self.thresholds_stale = true;
     }
+
+    /// On the resident state only (one group, fused kick, `ahead`).
+    #[inline]
+    fn lane_check(&mut self, a: &mut [f64]) -> Option<bool> {
+        if !self.ahead {
+            return None;
+        }
+        self.groups[0].bound_orbits(a).filter(|&ok| ok)
+    }
 }
 
 impl DriftKick for JacobiLanes {

@@ -258,6 +258,14 @@ pub(crate) trait WhMap {
     /// next step.
     #[inline]
     fn invalidate(&mut self) {}
+    /// The periodic check's bound-orbit test and semi-major axes (`a[1..]`) computed on the
+    /// map's own state, when it holds the newer state on lanes and can (the Jacobi lanes on
+    /// AVX-512): `Some(true)` if every planet is finite and bound (no pull needed), else
+    /// `None` (the caller pulls and checks the state itself).
+    #[inline]
+    fn lane_check(&mut self, _a: &mut [f64]) -> Option<bool> {
+        None
+    }
     /// Only `b.thr2` changed (the periodic check refreshed the encounter thresholds; the
     /// state is the map's own): reload them before the next step. By default as
     /// [`WhMap::invalidate`].
@@ -315,6 +323,11 @@ impl WhMap for Map {
     #[inline]
     fn thresholds_changed(&mut self) {
         each_map!(self, m => m.thresholds_changed())
+    }
+
+    #[inline]
+    fn lane_check(&mut self, a: &mut [f64]) -> Option<bool> {
+        each_map!(self, m => m.lane_check(a))
     }
 }
 
