@@ -122,6 +122,8 @@ pub struct Core {
     /// Components per lane of the error norm.
     pub(crate) lane: usize,
     pub(crate) last: Option<DenseSegment>,
+    /// Storage of a released segment for the next one (empty when there is none).
+    pub(crate) spare: Vec<f64>,
     pub(crate) n_rhs: u64,
     pub(crate) n_accepted: u64,
     pub(crate) n_rejected: u64,
@@ -152,6 +154,7 @@ impl Core {
             opts,
             lane,
             last: None,
+            spare: Vec::new(),
             n_rhs: 0,
             n_accepted: 0,
             n_rejected: 0,
@@ -326,6 +329,18 @@ impl<P: EmbeddedPair> Adaptive<P> {
         self.core.last.as_ref()
     }
 
+    /// Moves the dense output of the last accepted step out ([`Adaptive::last_segment`] is
+    /// then `None` until the next step).
+    pub fn take_last_segment(&mut self) -> Option<DenseSegment> {
+        self.core.last.take()
+    }
+
+    /// Hands back a segment no longer needed: the next step builds its dense output in
+    /// the segment's storage instead of allocating.
+    pub fn recycle(&mut self, seg: DenseSegment) {
+        self.core.spare = seg.into_storage();
+    }
+
     /// Right-hand-side evaluations so far.
     pub fn n_rhs(&self) -> u64 {
         self.core.n_rhs
@@ -379,7 +394,9 @@ impl<P: EmbeddedPair> Adaptive<P> {
     /// Moves to the new point of an accepted step of size `h` with dense output `seg`.
     fn accept(&mut self, seg: DenseSegment, h: f64, t_new: f64, fac: f64, last_step: bool) {
         let core = &mut self.core;
-        core.last = Some(seg);
+        if let Some(old) = core.last.replace(seg) {
+            core.spare = old.into_storage();
+        }
         std::mem::swap(&mut core.y, &mut core.ynew);
         self.pair.swap_fsal(core);
         core.t = t_new;

@@ -16,7 +16,9 @@
 /// and DOP853, Hairer et al. Sect. II.6 and II.10).
 /// A dense-output table of `rows` rows of `n` (row-major: row `j` is `rc[j n .. (j + 1) n]`)
 /// with rows 0..4 the cubic Hermite coefficients of every component
-/// ([`hermite_coefficients`]); the method fills the rest.
+/// ([`hermite_coefficients`]); the method fills the rest. The table is built in `storage`
+/// (a released segment's, [`DenseSegment::into_storage`], or empty), so that a long run
+/// does not allocate one per step.
 pub(crate) fn hermite_table(
     rows: usize,
     y: &[f64],
@@ -24,9 +26,12 @@ pub(crate) fn hermite_table(
     h: f64,
     f_old: &[f64],
     f_new: &[f64],
+    storage: Vec<f64>,
 ) -> Vec<f64> {
     let n = y.len();
-    let mut rc = vec![0.0; rows * n];
+    let mut rc = storage;
+    rc.clear();
+    rc.resize(rows * n, 0.0);
     for i in 0..n {
         for (j, c) in hermite_coefficients(y[i], y_new[i], h, f_old[i], f_new[i])
             .into_iter()
@@ -90,6 +95,11 @@ impl DenseSegment {
             form: Form::Order7,
             rc,
         }
+    }
+
+    /// The segment's coefficient storage, for the integrator to build a later segment in.
+    pub(crate) fn into_storage(self) -> Vec<f64> {
+        self.rc
     }
 
     /// Dimension of the state.

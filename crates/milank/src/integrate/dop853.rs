@@ -33,6 +33,12 @@
 //! This module holds the pair ([`Dop853Pair`]: tableau, error norm, controller, dense
 //! output); the step loop, starting step size and failure handling are the driver
 //! [`super::adaptive::Adaptive`] shared with [`super::dopri5`].
+//!
+//! On a CPU with AVX-512F the stage combinations, the solution, the error norm and the
+//! dense-output coefficients are compiled for it (chosen at run time, [`Dop853Pair`]):
+//! each component's operations are the same IEEE operations in the same order (no fused
+//! multiply-add, the error sums still component after component), so the results have the
+//! same bits on every CPU.
 
 // The coefficients keep the published digits (the compiler rounds them to f64).
 #![allow(clippy::excessive_precision)]
@@ -220,6 +226,9 @@ pub type Dop853 = Adaptive<Dop853Pair>;
 #[derive(Debug, Clone)]
 pub struct Dop853Pair {
     k: [Vec<f64>; 15],
+    /// Whether the CPU has AVX-512F: the step's vector loops are then compiled for it
+    /// (the same IEEE operations in the same order, so the same bits; only faster).
+    avx512: bool,
 }
 
 /// `out = y + h * sum_j a_j k_j` over the given (coefficient, stage) pairs.
@@ -236,6 +245,7 @@ fn combine<const M: usize>(out: &mut [f64], y: &[f64], h: f64, terms: [(f64, &[f
 
 impl Dop853Pair {
     /// Stages 2..12 of a step of size `h` from the current point to `t_new`.
+    #[inline(always)]
     fn stages<S: OdeSystem + ?Sized>(&mut self, core: &mut Core, sys: &mut S, h: f64, t_new: f64) {
         let t = core.t;
         let y = &core.y;
@@ -328,6 +338,7 @@ impl Dop853Pair {
 
     /// The 8th-order solution of the step of size `h` in `core.ynew` and the error norm
     /// (Hairer et al. II.10; non-finite when a stage or the solution is).
+    #[inline(always)]
     fn solution_and_error(&self, core: &mut Core, h: f64) -> f64 {
         let y = &core.y;
         let k1 = &core.k1[..];
@@ -376,6 +387,7 @@ impl Dop853Pair {
 
     /// After an accepted step to `t_new`: f at the new point (stage 13), the three extra
     /// stages and the dense-output coefficients of the step.
+    #[inline(always)]
     fn dense<S: OdeSystem + ?Sized>(&mut self, trial: Trial<'_, S>) -> DenseSegment {
         let Trial {
             core,
@@ -440,21 +452,75 @@ impl Dop853Pair {
         );
         sys.rhs(t + C16 * h, yt, k16);
         core.n_rhs += 4;
-        let mut rc = hermite_table(8, &y[..n], &ynew[..n], h, &k1[..n], &k13[..n]);
-        for i in 0..n {
-            let ks = [
-                k1[i], k6[i], k7[i], k8[i], k9[i], k10[i], k11[i], k12[i], k13[i], k14[i], k15[i],
-                k16[i],
-            ];
-            for (row, d) in DENSE.iter().enumerate() {
+        let mut rc = hermite_table(
+            8,
+            &y[..n],
+            &ynew[..n],
+            h,
+            &k1[..n],
+            &k13[..n],
+            std::mem::take(&mut core.spare),
+        );
+        let ks: [&[f64]; 12] = [
+            &k1[..n],
+            &k6[..n],
+            &k7[..n],
+            &k8[..n],
+            &k9[..n],
+            &k10[..n],
+            &k11[..n],
+            &k12[..n],
+            &k13[..n],
+            &k14[..n],
+            &k15[..n],
+            &k16[..n],
+        ];
+        // Row by row, component after component (the sum over the stages in the order of
+        // `DENSE` for each component).
+        for (row, d) in DENSE.iter().enumerate() {
+            let out = &mut rc[(4 + row) * n..(5 + row) * n];
+            for (i, o) in out.iter_mut().enumerate() {
                 let mut s = 0.0;
                 for (dj, kj) in d.iter().zip(&ks) {
-                    s += dj * kj;
+                    s += dj * kj[i];
                 }
-                rc[(4 + row) * n + i] = h * s;
+                *o = h * s;
             }
         }
         DenseSegment::order7(t, h, n, rc)
+    }
+}
+
+impl Dop853Pair {
+    /// The stages and the error norm of a trial step (the driver's `attempt`).
+    #[inline(always)]
+    fn attempt_body<S: OdeSystem + ?Sized>(&mut self, trial: Trial<'_, S>) -> f64 {
+        let core = trial.core;
+        self.stages(core, trial.sys, trial.h, trial.t_new);
+        self.solution_and_error(core, trial.h)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn attempt_avx512<S: OdeSystem + ?Sized>(&mut self, trial: Trial<'_, S>) -> f64 {
+        self.attempt_body(trial)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn dense_avx512<S: OdeSystem + ?Sized>(&mut self, trial: Trial<'_, S>) -> DenseSegment {
+        self.dense(trial)
+    }
+
+    fn has_avx512() -> bool {
+        #[cfg(target_arch = "x86_64")]
+        {
+            std::is_x86_feature_detected!("avx512f")
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            false
+        }
     }
 }
 
@@ -465,13 +531,17 @@ impl EmbeddedPair for Dop853Pair {
     fn with_dim(n: usize) -> Self {
         Dop853Pair {
             k: std::array::from_fn(|_| vec![0.0; n]),
+            avx512: Self::has_avx512(),
         }
     }
 
     fn attempt<S: OdeSystem + ?Sized>(&mut self, trial: Trial<'_, S>) -> f64 {
-        let core = trial.core;
-        self.stages(core, trial.sys, trial.h, trial.t_new);
-        self.solution_and_error(core, trial.h)
+        #[cfg(target_arch = "x86_64")]
+        if self.avx512 {
+            // SAFETY: `avx512` was set after detecting AVX-512F.
+            return unsafe { self.attempt_avx512(trial) };
+        }
+        self.attempt_body(trial)
     }
 
     /// `clamp(0.9 err^(-1/8), 1/3, 6)` (DOP853's defaults, no PI term).
@@ -490,6 +560,14 @@ impl EmbeddedPair for Dop853Pair {
     /// Stage 13 (f at the new point), the three extra stages and the 7th-order dense
     /// output; `None` when stage 13 is not finite.
     fn dense_output<S: OdeSystem + ?Sized>(&mut self, trial: Trial<'_, S>) -> Option<DenseSegment> {
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: `avx512` was set after detecting AVX-512F.
+        let seg = if self.avx512 {
+            unsafe { self.dense_avx512(trial) }
+        } else {
+            self.dense(trial)
+        };
+        #[cfg(not(target_arch = "x86_64"))]
         let seg = self.dense(trial);
         if self.k[11].iter().any(|v| !v.is_finite()) {
             return None;

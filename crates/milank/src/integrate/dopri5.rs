@@ -203,7 +203,15 @@ impl EmbeddedPair for Dopri5Pair {
         let ynew = &core.ynew;
         let k1 = &core.k1;
         let [_, k3, k4, k5, k6, k7] = &self.k;
-        let mut rc = hermite_table(5, &y[..n], &ynew[..n], h, &k1[..n], &k7[..n]);
+        let mut rc = hermite_table(
+            5,
+            &y[..n],
+            &ynew[..n],
+            h,
+            &k1[..n],
+            &k7[..n],
+            std::mem::take(&mut core.spare),
+        );
         for i in 0..n {
             rc[4 * n + i] =
                 h * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);

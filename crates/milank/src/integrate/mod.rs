@@ -147,6 +147,24 @@ impl Integrator {
         }
     }
 
+    /// Moves the dense output of the last accepted step out (see
+    /// [`Adaptive::take_last_segment`]).
+    pub fn take_last_segment(&mut self) -> Option<DenseSegment> {
+        match self {
+            Integrator::Dopri5(i) => i.take_last_segment(),
+            Integrator::Dop853(i) => i.take_last_segment(),
+        }
+    }
+
+    /// Hands back a segment no longer needed, to build a later one in (see
+    /// [`Adaptive::recycle`]).
+    pub fn recycle(&mut self, seg: DenseSegment) {
+        match self {
+            Integrator::Dopri5(i) => i.recycle(seg),
+            Integrator::Dop853(i) => i.recycle(seg),
+        }
+    }
+
     /// Statistics: (accepted steps, rejected steps, right-hand-side evaluations).
     pub fn stats(&self) -> (u64, u64, u64) {
         match self {

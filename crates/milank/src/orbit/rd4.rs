@@ -84,38 +84,84 @@ pub struct Rd4Model {
 }
 
 /// Up to [`LANES`] pairs whose gradients are evaluated together: each pair's f1..f26 lane
-/// by lane, the body index of its inner and outer body. Unused lanes have zero f, and
-/// their elements are read as zeros, so their gradient is zero and is never added.
+/// by lane, the body index of its inner and outer body, where in the state each lane's
+/// elements are, and the pair's mass factors. Unused lanes have zero f and read the first
+/// body's elements, so their gradient is zero, and it is never added.
 #[derive(Debug, Clone)]
 struct PairBlock {
     f: [PairLanes; 27],
+    /// Each lane's pair (index into [`Rd4Model::pairs`]).
+    pair: [usize; LANES],
     inner: [usize; LANES],
     outer: [usize; LANES],
+    /// `4 inner + c` and `4 outer + c`: the state index of component c (h, k, p, q) of
+    /// each lane's inner and outer body (0 in unused lanes).
+    at_inner: [[usize; LANES]; 4],
+    at_outer: [[usize; LANES]; 4],
+    /// [`Pair::c_inner`] and [`Pair::c_outer`] lane by lane (0 in unused lanes).
+    c_inner: PairLanes,
+    c_outer: PairLanes,
     /// Lanes in use (1..=LANES).
     len: usize,
 }
 
 impl PairBlock {
+    /// The pairs in blocks of [`LANES`], in their order.
     fn blocks_of(pairs: &[Pair]) -> Vec<PairBlock> {
         pairs
             .chunks(LANES)
-            .map(|chunk| {
+            .enumerate()
+            .map(|(first, chunk)| {
                 let mut b = PairBlock {
                     f: [PairLanes([0.0; LANES]); 27],
+                    pair: [0; LANES],
                     inner: [0; LANES],
                     outer: [0; LANES],
+                    at_inner: [[0; LANES]; 4],
+                    at_outer: [[0; LANES]; 4],
+                    c_inner: PairLanes([0.0; LANES]),
+                    c_outer: PairLanes([0.0; LANES]),
                     len: chunk.len(),
                 };
                 for (l, pr) in chunk.iter().enumerate() {
                     for m in 0..27 {
                         b.f[m].0[l] = pr.f.f[m];
                     }
+                    b.pair[l] = first * LANES + l;
                     b.inner[l] = pr.inner;
                     b.outer[l] = pr.outer;
+                    for c in 0..4 {
+                        b.at_inner[c][l] = 4 * pr.inner + c;
+                        b.at_outer[c][l] = 4 * pr.outer + c;
+                    }
+                    b.c_inner.0[l] = pr.c_inner;
+                    b.c_outer.0[l] = pr.c_outer;
                 }
                 b
             })
             .collect()
+    }
+
+    /// Copies the pairs' mass factors into the blocks (they change without the functions).
+    fn refresh_mass_factors(blocks: &mut [PairBlock], pairs: &[Pair]) {
+        for b in blocks {
+            for l in 0..b.len {
+                b.c_inner.0[l] = pairs[b.pair[l]].c_inner;
+                b.c_outer.0[l] = pairs[b.pair[l]].c_outer;
+            }
+        }
+    }
+
+    /// The elements `[h, k, p, q]` of the bodies at `at`, lane by lane, from the state `y`.
+    #[inline(always)]
+    fn gather(y: &[f64], at: &[[usize; LANES]; 4]) -> [PairLanes; 4] {
+        let mut el = [PairLanes([0.0; LANES]); 4];
+        for c in 0..4 {
+            for l in 0..LANES {
+                el[c].0[l] = y[at[c][l]];
+            }
+        }
+        el
     }
 }
 
@@ -220,8 +266,11 @@ impl Rd4Model {
             }
         }
         if recomputed > 0 {
-            // The blocks hold copies of the pairs' functions.
+            // The blocks hold copies of the pairs' functions...
             self.blocks = PairBlock::blocks_of(&self.pairs);
+        } else {
+            // ...and of their mass factors, which follow every call.
+            PairBlock::refresh_mass_factors(&mut self.blocks, &self.pairs);
         }
         recomputed
     }
@@ -281,28 +330,22 @@ impl Rd4Model {
     #[inline(always)]
     fn derivatives_body(&self, y: &[f64], dy: &mut [f64]) {
         let n = self.n;
-        // Accumulate dR/d(h,k,p,q) per body in dy first.
-        let grad = dy;
-        grad[..4 * n].iter_mut().for_each(|g| *g = 0.0);
-        for (b, block) in self.blocks.iter().enumerate() {
-            let gather = |bodies: &[usize; LANES]| {
-                let mut el = [PairLanes([0.0; LANES]); 4];
-                for l in 0..block.len {
-                    for c in 0..4 {
-                        el[c].0[l] = y[4 * bodies[l] + c];
-                    }
-                }
-                el
-            };
-            let (gi, go) = rd_gradient_lanes(&block.f, gather(&block.inner), gather(&block.outer));
-            for (l, pr) in self.pairs[b * LANES..b * LANES + block.len]
-                .iter()
-                .enumerate()
-            {
-                let (i, o) = (pr.inner, pr.outer);
+        let y = &y[..4 * n];
+        // Accumulate dR/d(h,k,p,q) per body in dy first, pair after pair.
+        let grad = &mut dy[..4 * n];
+        grad.iter_mut().for_each(|g| *g = 0.0);
+        for block in &self.blocks {
+            let inner = PairBlock::gather(y, &block.at_inner);
+            let outer = PairBlock::gather(y, &block.at_outer);
+            let (gi, go) = rd_gradient_lanes(&block.f, inner, outer);
+            // R = c R_D on each body: the same products as pair by pair, lane by lane.
+            let gi = gi.map(|g| block.c_inner * g);
+            let go = go.map(|g| block.c_outer * g);
+            for l in 0..block.len {
+                let (i, o) = (block.inner[l], block.outer[l]);
                 for c in 0..4 {
-                    grad[4 * i + c] += pr.c_inner * gi[c].0[l];
-                    grad[4 * o + c] += pr.c_outer * go[c].0[l];
+                    grad[4 * i + c] += gi[c].0[l];
+                    grad[4 * o + c] += go[c].0[l];
                 }
             }
         }
@@ -473,7 +516,8 @@ impl Rd4History {
     /// Drives the integrator to the end of the run (recording outputs on the way).
     pub fn run_to_end(&mut self) -> Result<()> {
         let t_end = self.t_end;
-        self.advance_to(t_end)?;
+        // No time before the end can be asked for afterwards: no step is kept.
+        self.advance(t_end, false)?;
         self.segs.clear();
         Ok(())
     }
@@ -505,6 +549,12 @@ impl Rd4History {
     }
 
     fn advance_to(&mut self, t: f64) -> Result<()> {
+        self.advance(t, true)
+    }
+
+    /// Steps past `t`, recording the outputs on the way; keeps the steps' dense output for
+    /// [`Rd4History::state_y_at`] when `keep` (else hands it back to the integrator).
+    fn advance(&mut self, t: f64, keep: bool) -> Result<()> {
         while (t - self.ig.t()) * self.dir > 0.0 {
             if (self.ig.t() - self.t_end) * self.dir >= 0.0 {
                 return Err(Error::Integration {
@@ -516,7 +566,7 @@ impl Rd4History {
                 });
             }
             self.ig.step(&mut self.model, self.t_end)?;
-            let seg = self.ig.last_segment().expect("a step was taken").clone();
+            let seg = self.ig.take_last_segment().expect("a step was taken");
             while self.record_next < self.record_times.len()
                 && ((self.record_times[self.record_next] - seg.t1()) * self.dir) <= 0.0
             {
@@ -526,7 +576,11 @@ impl Rd4History {
                 self.recorded.push((tr, v));
                 self.record_next += 1;
             }
-            self.segs.push_back(seg);
+            if keep {
+                self.segs.push_back(seg);
+            } else {
+                self.ig.recycle(seg);
+            }
         }
         Ok(())
     }
@@ -601,7 +655,9 @@ impl OrbitHistory for Rd4History {
     fn release_before(&mut self, t_yr: f64) {
         while let Some(s) = self.segs.front() {
             if (s.t1() - t_yr) * self.dir < 0.0 && self.segs.len() > 1 {
-                self.segs.pop_front();
+                if let Some(old) = self.segs.pop_front() {
+                    self.ig.recycle(old);
+                }
             } else {
                 break;
             }
@@ -634,7 +690,8 @@ mod tests {
     /// Every compiled version of the blocked right-hand side this CPU can run gives, bit for
     /// bit, the pair-by-pair scalar sum ([`Rd4Model::body_derivatives`], one `rd_gradient`
     /// per pair): 2 to 9 bodies (1 to 36 pairs: one partial block, full blocks and a partial
-    /// last block), seeded states with e and sin(i/2) up to 0.3.
+    /// last block), seeded states with e and sin(i/2) up to 0.3; after moved semi-major
+    /// axes with the functions recomputed, and with only the mass factors changed.
     #[test]
     fn blocked_pairs_equal_the_pair_by_pair_sum_in_every_kernel() {
         let mut seed = 0x5eed_u64;
@@ -664,6 +721,11 @@ mod tests {
                     // Moved semi-major axes (the tidal orbit's): the blocks follow the pairs.
                     let moved: Vec<f64> = a.iter().map(|x| x * (1.0 + 0.01 * x)).collect();
                     assert_eq!(model.set_semi_major_axes(&moved, 0.0), n * (n - 1) / 2);
+                }
+                if round == 15 {
+                    // Moved by less than the tolerance: new mass factors, same functions.
+                    let moved: Vec<f64> = a.iter().map(|x| x * (1.0 + 0.02 * x)).collect();
+                    assert_eq!(model.set_semi_major_axes(&moved, 1.0), 0);
                 }
                 let y: Vec<f64> = (0..4 * n).map(|_| draw()).collect();
                 for &k in &kernels {
