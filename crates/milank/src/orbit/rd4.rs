@@ -152,13 +152,16 @@ impl PairBlock {
         }
     }
 
-    /// The elements `[h, k, p, q]` of the bodies at `at`, lane by lane, from the state `y`.
+    /// The elements `[h, k, p, q]` of the bodies at `at`, lane by lane, from the state `y`
+    /// of the block's model (`y.len() == 4 n`).
     #[inline(always)]
     fn gather(y: &[f64], at: &[[usize; LANES]; 4]) -> [PairLanes; 4] {
         let mut el = [PairLanes([0.0; LANES]); 4];
         for c in 0..4 {
             for l in 0..LANES {
-                el[c].0[l] = y[at[c][l]];
+                // SAFETY: `blocks_of` wrote every index as `4 b + c` with `b` a body of the
+                // model (or 0), so below `4 n`, and the caller passes `4 n` elements.
+                el[c].0[l] = unsafe { *y.get_unchecked(at[c][l]) };
             }
         }
         el
