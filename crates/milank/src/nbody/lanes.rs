@@ -590,19 +590,18 @@ impl Lanes8 {
         let mut best: Option<(usize, usize, f64, f64)> = None;
         for s in 0..4 {
             for l in 0..LANES {
-                let j = (l + s + 1) % LANES;
                 let t2 = self.thr2[s].0[l];
-                if t2 == 0.0 {
+                let Some((i, j)) = pair_of_shift(s, l, self.n).filter(|_| t2 != 0.0) else {
                     continue;
-                }
+                };
                 let mut r2 = 0.0;
                 for k in 0..3 {
-                    let d = self.x[k].0[j] - self.x[k].0[l];
+                    let d = self.x[k].0[j - 1] - self.x[k].0[i - 1];
                     r2 += d * d;
                 }
                 let ratio = t2 / r2;
                 if best.is_none_or(|b| ratio > b.3) {
-                    best = Some((l.min(j) + 1, l.max(j) + 1, r2, ratio));
+                    best = Some((i, j, r2, ratio));
                 }
             }
         }

@@ -747,37 +747,30 @@ impl Simulation {
     /// non-finite state, unbound orbit) and refreshes the encounter thresholds. Called by
     /// [`Simulation::integrate_to`]; call it yourself when driving [`Simulation::step`].
     pub fn check(&mut self) -> Result<()> {
-        if self.quick_check() {
-            return Ok(());
-        }
-        self.map.pull(&mut self.bodies);
-        // The thresholds are refreshed below: the lanes reload them before the next step.
-        self.map.thresholds_changed();
         self.steps_since_check = 0;
-        self.check_failures()?;
-        self.check_tidal_contact()?;
-        self.check_encounter()?;
-        self.check_bound_orbits()?;
+        if !self.lanes_are_sound() {
+            self.map.pull(&mut self.bodies);
+            self.check_failures()?;
+            self.check_tidal_contact()?;
+            self.check_encounter()?;
+            self.check_bound_orbits()?;
+        }
         self.refresh_thresholds();
+        // The lanes reload them before the next step.
+        self.map.thresholds_changed();
         Ok(())
     }
 
     /// The check on a lane map's resident state (`WhMap::lane_check`: the same bound-orbit
-    /// test and semi-major axes, bit for bit, without storing the state back): true when
-    /// nothing is pending and every planet is finite and bound, the thresholds refreshed;
-    /// false, nothing done, otherwise (the full check runs and reports).
-    fn quick_check(&mut self) -> bool {
+    /// test and semi-major axes into `a_scratch`, bit for bit, without storing the state
+    /// back): true when nothing is pending and every planet is finite and bound; false
+    /// otherwise, and the full check runs and reports.
+    fn lanes_are_sound(&mut self) -> bool {
         let b = &self.bodies;
         if b.encounter.is_some() || b.kepler_failure.is_some() || b.tides.is_some() {
             return false;
         }
-        if self.map.lane_check(&mut self.a_scratch) != Some(true) {
-            return false;
-        }
-        self.steps_since_check = 0;
-        self.refresh_thresholds();
-        self.map.thresholds_changed();
-        true
+        self.map.lane_check(&mut self.a_scratch) == Some(true)
     }
 
     /// A Kepler solver failure or a non-finite state.

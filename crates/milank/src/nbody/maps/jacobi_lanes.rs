@@ -102,11 +102,7 @@ impl JacobiLanes {
     /// planets): the sums of [`inertial_pair_accelerations`] in another order (the star's
     /// pairs are in [`JacobiKickLanes::add_star_terms`]).
     fn pair_accelerations_on_lanes(&mut self, b: &mut Bodies) {
-        let n = b.n();
-        if self.thresholds_stale {
-            self.groups[0].load_thresholds(&b.thr2, n);
-            self.thresholds_stale = false;
-        }
+        self.reload_stale_thresholds(b);
         let worst = self.groups[0].pair_accelerations(&self.pos, &mut self.acc);
         if worst >= 1.0 {
             let pos = &self.pos;
@@ -114,16 +110,27 @@ impl JacobiLanes {
         }
     }
 
-    /// The fused kick (`JacobiKickLanes::fused_kick` in [`crate::nbody::jacobi_lanes`]: one lane group on AVX-512 kernels)
-    /// of the state in `b` by `h`; false (nothing done) when it does not apply.
-    fn fused_kick(&mut self, b: &mut Bodies, h: f64) -> bool {
-        if self.groups.len() != 1 || !self.kick.fuses(&self.groups[0]) {
-            return false;
-        }
+    /// One lane group whose kick is fused ([`JacobiKickLanes::fuses`]: at most
+    /// [`LANES`] planets, AVX-512 kernels).
+    fn fuses(&self) -> bool {
+        self.groups.len() == 1 && self.kick.fuses(&self.groups[0])
+    }
+
+    /// Copies `b.thr2` into the first lane group if the thresholds changed since.
+    fn reload_stale_thresholds(&mut self, b: &Bodies) {
         if self.thresholds_stale {
             self.groups[0].load_thresholds(&b.thr2, b.n());
             self.thresholds_stale = false;
         }
+    }
+
+    /// The fused kick (`JacobiKickLanes::fused_kick` in [`crate::nbody::jacobi_lanes`]: one lane group on AVX-512 kernels)
+    /// of the state in `b` by `h`; false (nothing done) when it does not apply.
+    fn fused_kick(&mut self, b: &mut Bodies, h: f64) -> bool {
+        if !self.fuses() {
+            return false;
+        }
+        self.reload_stale_thresholds(b);
         self.groups[0].load_state(&b.x, &b.v);
         self.kick_resident(b, h);
         self.groups[0].store_state(&mut b.x, &mut b.v);
@@ -149,10 +156,7 @@ impl JacobiLanes {
             self.groups[0].load_state(&b.x, &b.v);
             self.stale = false;
         }
-        if self.thresholds_stale {
-            self.groups[0].load_thresholds(&b.thr2, b.n());
-            self.thresholds_stale = false;
-        }
+        self.reload_stale_thresholds(b);
         let rep = self.groups[0].drift(dt);
         if let Some(i) = rep.failed_body {
             b.kepler_failure.get_or_insert(i);
@@ -184,7 +188,7 @@ impl WhMap for JacobiLanes {
     /// every other case run on `b.x`, `b.v`.
     #[inline]
     fn step(&mut self, b: &mut Bodies, dt: f64, first: bool) {
-        if !first && self.groups.len() == 1 && self.kick.fuses(&self.groups[0]) {
+        if !first && self.fuses() {
             self.resident_step(b, dt);
             return;
         }
