@@ -342,17 +342,270 @@ pub fn fmt_number(x: f64) -> String {
 
 /// Appends [`fmt_number`]`(x)` to `out` (no allocation of its own: the CSV writers format
 /// millions of numbers into one line buffer).
+///
+/// The digits are the shortest that read back to `x`, the closest to `x` among those (Ryu,
+/// Adams 2018, PLDI, doi:10.1145/3192366.3192369, from the `ryu` crate), laid out as Rust's
+/// `Display` (`{x}`) inside [1e-4, 1e15) and as its `LowerExp` (`{x:e}`) outside: the same
+/// characters as `std`'s own formatting (which finds the same shortest closest digits by Grisu
+/// with a Dragon4 fallback, but breaks exact ties upwards where Ryu takes the even digit:
+/// [`round_ties_up`]), 29 vs 70 ns a number on the AMD EPYC (Zen 5) of `docs/performance.md`.
+/// Test `numbers_are_laid_out_as_std_formats_them` compares the two on 10^6 random bit
+/// patterns, 3 10^5 numbers where ties happen, and the edge cases.
 pub fn push_number(out: &mut String, x: f64) {
-    use std::fmt::Write;
     if x == 0.0 {
         out.push('0');
         return;
     }
-    // Rust's Display for f64 is the shortest representation that round-trips. Writing
-    // into a String cannot fail.
-    let _ = if (1e-4..1e15).contains(&x.abs()) {
-        write!(out, "{x}")
+    if !x.is_finite() {
+        out.push_str(if x.is_nan() {
+            "NaN"
+        } else if x > 0.0 {
+            "inf"
+        } else {
+            "-inf"
+        });
+        return;
+    }
+    let a = x.abs();
+    let mut buf = ryu::Buffer::new();
+    let ryu = buf.format_finite(x);
+    // Ryu's own layout is `std`'s apart from a trailing ".0" on whole numbers: positional in
+    // [1e-5, 1e16), `d.ddde-X` outside.
+    if !may_tie(a) {
+        if (1e-4..1e15).contains(&a) {
+            out.push_str(ryu.strip_suffix(".0").unwrap_or(ryu));
+            return;
+        }
+        if !(1e-5..1e16).contains(&a) {
+            out.push_str(ryu);
+            return;
+        }
+    }
+    let (digits, exp10) = shortest_digits(ryu.trim_start_matches('-'));
+    let (digits, exp10) = round_ties_up(a, digits, exp10);
+    if x < 0.0 {
+        out.push('-');
+    }
+    if (1e-4..1e15).contains(&a) {
+        push_positional(out, digits, exp10);
     } else {
-        write!(out, "{x:e}")
+        push_scientific(out, digits, exp10);
+    }
+}
+
+/// `x = m 2^-k` with `m` odd and `0 < k <= 25`: only then can two shortest candidates tie
+/// (see [`round_ties_up`]).
+fn may_tie(x: f64) -> bool {
+    odd_mantissa_and_power(x).1.is_some()
+}
+
+/// `(m, k)` with `x = m 2^-k`, `m` odd, when `0 < k <= 25` (else `k` is `None`).
+fn odd_mantissa_and_power(x: f64) -> (u64, Option<u32>) {
+    let bits = x.to_bits();
+    let (biased, frac) = ((bits >> 52) as i32 & 0x7ff, bits & ((1u64 << 52) - 1));
+    let (mut m, mut exp2) = if biased == 0 {
+        (frac, -1074)
+    } else {
+        (frac | (1u64 << 52), biased - 1075)
     };
+    if m == 0 {
+        return (0, None);
+    }
+    let tz = m.trailing_zeros();
+    m >>= tz;
+    exp2 += tz as i32;
+    (m, (-25..0).contains(&exp2).then_some((-exp2) as u32))
+}
+
+/// The shortest digits of a positive finite number as Ryu writes it (`"1.0"`, `"0.001"`,
+/// `"1.5e-7"`, `"1e16"`): `(d, e)` with the value `0.d * 10^e`, `d` an ASCII digit string
+/// without leading or trailing zeros, at most 17 digits.
+fn shortest_digits(ryu: &str) -> (DigitString, i32) {
+    let (mantissa, exp) = match ryu.split_once('e') {
+        Some((m, e)) => (m, e.parse::<i32>().unwrap_or(0)),
+        None => (ryu, 0),
+    };
+    let (int_part, frac_part) = mantissa.split_once('.').unwrap_or((mantissa, ""));
+    let mut d = DigitString::default();
+    let mut point = int_part.len() as i32 + exp;
+    for b in int_part.bytes().chain(frac_part.bytes()) {
+        if d.len == 0 && b == b'0' {
+            point -= 1;
+        } else {
+            d.push(b);
+        }
+    }
+    while d.len > 1 && d.bytes[d.len - 1] == b'0' {
+        d.len -= 1;
+    }
+    (d, point)
+}
+
+/// Ryu breaks an exact tie between two shortest candidates to the even one, `std` upwards
+/// (e.g. 258707053516051.625 -> `...51.62` vs `...51.63`; both read back to `x`): returns the
+/// digits `std` writes. A tie needs the exact decimal of `x` to have one digit more than the
+/// candidates, ending in 5: `x = m 2^-k` (m odd) is `m 5^k / 10^k`, whose digits are those of
+/// the integer `N = m 5^k`, at most 18 only when `k <= 25`.
+fn round_ties_up(x: f64, d: DigitString, e: i32) -> (DigitString, i32) {
+    let (m, Some(k)) = odd_mantissa_and_power(x) else {
+        return (d, e);
+    };
+    let n = u128::from(m) * 5u128.pow(k);
+    let n_digits = n.ilog10() as usize + 1;
+    let shortest: u128 = d.as_str().parse().unwrap_or(0);
+    if n_digits != d.len + 1 || shortest != n / 10 {
+        return (d, e);
+    }
+    let up = (n / 10 + 1).to_string();
+    let mut out = DigitString::default();
+    up.bytes().for_each(|b| out.push(b));
+    let grown = up.len() as i32 - d.len as i32;
+    while out.len > 1 && out.bytes[out.len - 1] == b'0' {
+        out.len -= 1;
+    }
+    (out, e + grown)
+}
+
+/// Up to 17 significant digits (an `f64`'s shortest form has at most 17), ASCII.
+#[derive(Default, Clone, Copy)]
+struct DigitString {
+    bytes: [u8; 24],
+    len: usize,
+}
+
+impl DigitString {
+    fn push(&mut self, b: u8) {
+        if self.len < self.bytes.len() {
+            self.bytes[self.len] = b;
+            self.len += 1;
+        }
+    }
+
+    fn as_str(&self) -> &str {
+        // Only ASCII digits are pushed.
+        std::str::from_utf8(&self.bytes[..self.len]).unwrap_or("")
+    }
+}
+
+/// `0.d * 10^e` as `Display` writes an `f64`: no exponent, no trailing `.0`.
+fn push_positional(out: &mut String, d: DigitString, e: i32) {
+    let digits = d.as_str();
+    let n = digits.len() as i32;
+    if e <= 0 {
+        out.push_str("0.");
+        (0..-e).for_each(|_| out.push('0'));
+        out.push_str(digits);
+    } else if e < n {
+        out.push_str(&digits[..e as usize]);
+        out.push('.');
+        out.push_str(&digits[e as usize..]);
+    } else {
+        out.push_str(digits);
+        (0..e - n).for_each(|_| out.push('0'));
+    }
+}
+
+/// `0.d * 10^e` as `LowerExp` writes an `f64`: `d1[.d2...]e<e-1>`.
+fn push_scientific(out: &mut String, d: DigitString, e: i32) {
+    let digits = d.as_str();
+    out.push_str(&digits[..1]);
+    if digits.len() > 1 {
+        out.push('.');
+        out.push_str(&digits[1..]);
+    }
+    out.push('e');
+    let exp = e - 1;
+    if exp < 0 {
+        out.push('-');
+    }
+    let mut mag = exp.unsigned_abs();
+    let mut rev = [0u8; 10];
+    let mut len = 0;
+    loop {
+        rev[len] = b'0' + (mag % 10) as u8;
+        len += 1;
+        mag /= 10;
+        if mag == 0 {
+            break;
+        }
+    }
+    rev[..len].iter().rev().for_each(|&b| out.push(b as char));
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// The layout `push_number` promises, written with `std`'s formatting (the oracle).
+    fn std_layout(x: f64) -> String {
+        if x == 0.0 {
+            "0".into()
+        } else if (1e-4..1e15).contains(&x.abs()) {
+            format!("{x}")
+        } else {
+            format!("{x:e}")
+        }
+    }
+
+    /// Numbers with few fractional bits drawn by the test (3 10^7 passed once, 11 s).
+    const NEAR_TIES: usize = 300_000;
+
+    /// Ryu's digits laid out by `push_number` are the characters `std` writes (Display inside
+    /// [1e-4, 1e15), LowerExp outside): on 10^6 random bit patterns (every exponent and
+    /// mantissa; 2 10^7 passed once), 10^5 random numbers of the magnitudes the CSV files
+    /// hold, the numbers where ties happen, and the edges.
+    #[test]
+    fn numbers_are_laid_out_as_std_formats_them() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0x5eed_2024);
+        let check =
+            |x: f64| assert_eq!(fmt_number(x), std_layout(x), "bits {:#x}", x.to_bits());
+        for _ in 0..1_000_000 {
+            check(f64::from_bits(rng.gen::<u64>()));
+        }
+        for _ in 0..100_000 {
+            let mag = 10f64.powf(rng.gen_range(-8.0..8.0));
+            check(if rng.gen::<bool>() { mag } else { -mag });
+        }
+        // Where ties between two shortest candidates happen: m 2^-k with few fractional bits
+        // (see `round_ties_up`), 53-bit and shorter m.
+        for _ in 0..NEAR_TIES {
+            let m = rng.gen::<u64>() >> rng.gen_range(11..40);
+            check(m as f64 * 2f64.powi(-rng.gen_range(1..=30)));
+        }
+        let edges = [
+            1e-4,
+            1e-4 - 1e-20,
+            1e15,
+            1e15 - 0.125,
+            9.999_999_999_999_999e14,
+            1.0,
+            -1.0,
+            0.1,
+            0.5,
+            100.0,
+            123_456.0,
+            1e-5,
+            1e16,
+            1e22,
+            1e23,
+            5e-324,
+            -5e-324,
+            f64::MIN_POSITIVE,
+            f64::MAX,
+            f64::MIN,
+            f64::EPSILON,
+            2f64.powi(53),
+            0.3,
+            2.0 / 3.0,
+            1e-300,
+            1e300,
+            -0.0,
+            0.0,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ];
+        edges.iter().for_each(|&x| check(x));
+    }
 }
