@@ -60,6 +60,7 @@ const CRATES: &[Krate] = &[
             "serde_json",
             "toml",
             "sha2",
+            "ryu",
         ],
     },
     Krate {

@@ -348,7 +348,7 @@ pub fn fmt_number(x: f64) -> String {
 /// `Display` (`{x}`) inside [1e-4, 1e15) and as its `LowerExp` (`{x:e}`) outside: the same
 /// characters as `std`'s own formatting (which finds the same shortest closest digits by Grisu
 /// with a Dragon4 fallback, but breaks exact ties upwards where Ryu takes the even digit:
-/// [`round_ties_up`]), 29 vs 70 ns a number on the AMD EPYC (Zen 5) of `docs/performance.md`.
+/// `round_ties_up`), 29 vs 70 ns a number on the AMD EPYC (Zen 5) of `docs/performance.md`.
 /// Test `numbers_are_laid_out_as_std_formats_them` compares the two on 10^6 random bit
 /// patterns, 3 10^5 numbers where ties happen, and the edge cases.
 pub fn push_number(out: &mut String, x: f64) {
@@ -558,8 +558,7 @@ mod tests {
     #[test]
     fn numbers_are_laid_out_as_std_formats_them() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0x5eed_2024);
-        let check =
-            |x: f64| assert_eq!(fmt_number(x), std_layout(x), "bits {:#x}", x.to_bits());
+        let check = |x: f64| assert_eq!(fmt_number(x), std_layout(x), "bits {:#x}", x.to_bits());
         for _ in 0..1_000_000 {
             check(f64::from_bits(rng.gen::<u64>()));
         }

@@ -15,6 +15,7 @@ pub mod history;
 pub mod laplace;
 pub mod ll2;
 pub mod rd4;
+mod rd4_bodies;
 pub mod rd4_tidal;
 pub mod sampled;
 

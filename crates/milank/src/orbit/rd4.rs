@@ -22,6 +22,9 @@
 //! bodies in the scalar order, so every version gives the same bits (test
 //! `blocked_pairs_equal_the_pair_by_pair_sum_in_every_kernel`). On Kepler-62 A (10 pairs)
 //! this made a 1-Myr `milank run` 1.8x cheaper (0.61 -> 0.34 CPU-s, `docs/performance.md`).
+//! With AVX-512F and at most 8 bodies, the bodies are on the lanes as well
+//! (`orbit::rd4_bodies`: permutes instead of gathers, the bodies' sums and Lagrange's
+//! equations in registers), the same bits again: a further 0.31 -> 0.25 CPU-s with the spin.
 //!
 //! Validity: 4th order in e and sin(i/2) (truncation error O(e^6)); use for e <~ 0.3 and
 //! mutual inclinations <~ 20-30 deg, away from mean-motion resonances. [`crate::system::secular_validity_warnings`]
@@ -38,6 +41,7 @@ use super::disturbing::{
 };
 use super::history::{OrbitHistory, OrbitSample};
 use super::ll2::{gr_apsidal_rate_rad_yr, mean_motion_rad_yr};
+use super::rd4_bodies::{BodyPlan, PairBlock};
 use crate::constants::G_AU3_MSUN_YR2;
 use crate::error::{Error, Result};
 use crate::integrate::{DenseSegment, Integrator, Method, OdeSystem, Options};
@@ -74,6 +78,9 @@ pub struct Rd4Model {
     blocks: Vec<PairBlock>,
     /// Which compiled version of [`Rd4Model::derivatives`] runs.
     kernels: Kernels,
+    /// The bodies' side of the [`Kernels::Avx512Bodies`] version (`None` above
+    /// [`super::rd4_bodies::MAX_BODIES`] bodies).
+    bodies: Option<BodyPlan>,
     /// The star's mass and each body's mass, Msun, and GR flags (kept so that
     /// [`Rd4Model::set_semi_major_axes`] can rebuild the a-dependent factors).
     star_mass_msun: f64,
@@ -81,28 +88,6 @@ pub struct Rd4Model {
     gr: Vec<bool>,
     /// Right-hand-side evaluations so far.
     pub n_rhs: u64,
-}
-
-/// Up to [`LANES`] pairs whose gradients are evaluated together: each pair's f1..f26 lane
-/// by lane, the body index of its inner and outer body, where in the state each lane's
-/// elements are, and the pair's mass factors. Unused lanes have zero f and read the first
-/// body's elements, so their gradient is zero, and it is never added.
-#[derive(Debug, Clone)]
-struct PairBlock {
-    f: [PairLanes; 27],
-    /// Each lane's pair (index into [`Rd4Model::pairs`]).
-    pair: [usize; LANES],
-    inner: [usize; LANES],
-    outer: [usize; LANES],
-    /// `4 inner + c` and `4 outer + c`: the state index of component c (h, k, p, q) of
-    /// each lane's inner and outer body (0 in unused lanes).
-    at_inner: [[usize; LANES]; 4],
-    at_outer: [[usize; LANES]; 4],
-    /// [`Pair::c_inner`] and [`Pair::c_outer`] lane by lane (0 in unused lanes).
-    c_inner: PairLanes,
-    c_outer: PairLanes,
-    /// Lanes in use (1..=LANES).
-    len: usize,
 }
 
 impl PairBlock {
@@ -173,17 +158,25 @@ impl PairBlock {
 /// the results have the same bits on every machine; only the speed differs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Kernels {
+    /// AVX-512F with the bodies on the lanes as well ([`super::rd4_bodies`]; at most
+    /// [`super::rd4_bodies::MAX_BODIES`] bodies).
+    Avx512Bodies,
     Avx512,
     Avx2,
     Baseline,
 }
 
 impl Kernels {
-    fn for_cpu() -> Kernels {
+    /// The fastest version for this CPU and a model with a body plan (`bodies`) or not.
+    fn for_cpu(bodies: bool) -> Kernels {
         #[cfg(target_arch = "x86_64")]
         {
             if std::is_x86_feature_detected!("avx512f") {
-                return Kernels::Avx512;
+                return if bodies {
+                    Kernels::Avx512Bodies
+                } else {
+                    Kernels::Avx512
+                };
             }
             if std::is_x86_feature_detected!("avx2") {
                 return Kernels::Avx2;
@@ -223,14 +216,17 @@ impl Rd4Model {
                 });
             }
         }
+        let ends: Vec<(usize, usize)> = pairs.iter().map(|p| (p.inner, p.outer)).collect();
+        let bodies = BodyPlan::new(n, &ends, &na2, &gr_coeff);
         Rd4Model {
             n,
             a_au: a_au.to_vec(),
+            kernels: Kernels::for_cpu(bodies.is_some()),
+            bodies,
             na2,
             gr_coeff,
             blocks: PairBlock::blocks_of(&pairs),
             pairs,
-            kernels: Kernels::for_cpu(),
             star_mass_msun,
             masses_msun: masses_msun.to_vec(),
             gr: gr.to_vec(),
@@ -256,6 +252,9 @@ impl Rd4Model {
             };
         }
         self.a_au.copy_from_slice(a_au);
+        if let Some(b) = &mut self.bodies {
+            b.set_body_constants(&self.na2, &self.gr_coeff);
+        }
         let mut recomputed = 0;
         for pr in &mut self.pairs {
             let (i, o) = (pr.inner, pr.outer);
@@ -307,13 +306,19 @@ impl Rd4Model {
             "RD4 state of {} bodies",
             self.n
         );
-        match self.kernels {
+        match (self.kernels, &self.bodies) {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `Kernels::for_cpu` chose this version after detecting AVX-512F, for a
+            // model whose plan was built from its pairs and blocks.
+            (Kernels::Avx512Bodies, Some(plan)) => unsafe {
+                super::rd4_bodies::derivatives(plan, &self.blocks, y, dy)
+            },
             #[cfg(target_arch = "x86_64")]
             // SAFETY: `Kernels::for_cpu` chose this version after detecting AVX-512F.
-            Kernels::Avx512 => unsafe { self.derivatives_avx512(y, dy) },
+            (Kernels::Avx512, _) => unsafe { self.derivatives_avx512(y, dy) },
             #[cfg(target_arch = "x86_64")]
             // SAFETY: `Kernels::for_cpu` chose this version after detecting AVX2.
-            Kernels::Avx2 => unsafe { self.derivatives_avx2(y, dy) },
+            (Kernels::Avx2, _) => unsafe { self.derivatives_avx2(y, dy) },
             _ => self.derivatives_body(y, dy),
         }
     }
@@ -690,11 +695,13 @@ mod tests {
         }
     }
 
-    /// Every compiled version of the blocked right-hand side this CPU can run gives, bit for
-    /// bit, the pair-by-pair scalar sum ([`Rd4Model::body_derivatives`], one `rd_gradient`
-    /// per pair): 2 to 9 bodies (1 to 36 pairs: one partial block, full blocks and a partial
-    /// last block), seeded states with e and sin(i/2) up to 0.3; after moved semi-major
-    /// axes with the functions recomputed, and with only the mass factors changed.
+    /// Every compiled version of the blocked right-hand side this CPU can run (with the
+    /// bodies on the lanes too, `rd4_bodies`, up to 8 bodies) gives, bit for bit (signed
+    /// zeros included), the pair-by-pair scalar sum ([`Rd4Model::body_derivatives`], one
+    /// `rd_gradient` per pair): 1 to 9 bodies (0 to 36 pairs: no block, one partial block,
+    /// full blocks and a partial last block), seeded states with e and sin(i/2) up to 0.3 and
+    /// one with signed zeros; after moved semi-major axes with the functions recomputed, and
+    /// with only the mass factors changed.
     #[test]
     fn blocked_pairs_equal_the_pair_by_pair_sum_in_every_kernel() {
         let mut seed = 0x5eed_u64;
@@ -712,9 +719,10 @@ mod tests {
             }
             if std::is_x86_feature_detected!("avx512f") {
                 kernels.push(Kernels::Avx512);
+                kernels.push(Kernels::Avx512Bodies);
             }
         }
-        for n in 2..=9 {
+        for n in 1..=9 {
             let m: Vec<f64> = (0..n).map(|j| 1e-6 * (1.0 + j as f64)).collect();
             let a: Vec<f64> = (0..n).map(|j| 0.1 * 1.6f64.powi(j as i32)).collect();
             let gr: Vec<bool> = (0..n).map(|j| j == 0).collect();
@@ -730,16 +738,40 @@ mod tests {
                     let moved: Vec<f64> = a.iter().map(|x| x * (1.0 + 0.02 * x)).collect();
                     assert_eq!(model.set_semi_major_axes(&moved, 1.0), 0);
                 }
-                let y: Vec<f64> = (0..4 * n).map(|_| draw()).collect();
+                let mut y: Vec<f64> = (0..4 * n).map(|_| draw()).collect();
+                if round == 19 {
+                    // Signed zeros and circular, flat orbits (the zeros' signs must follow).
+                    y.iter_mut().enumerate().for_each(|(i, v)| {
+                        *v = if i % 3 == 0 {
+                            -0.0
+                        } else if i % 3 == 1 {
+                            0.0
+                        } else {
+                            *v
+                        }
+                    });
+                }
                 for &k in &kernels {
+                    if k == Kernels::Avx512Bodies && model.bodies.is_none() {
+                        assert!(n > super::super::rd4_bodies::MAX_BODIES);
+                        continue;
+                    }
                     model.kernels = k;
                     let mut dy = vec![0.0; 4 * n];
                     model.derivatives(&y, &mut dy);
                     for j in 0..n {
+                        let want = model.body_derivatives(&y, j).map(f64::to_bits);
+                        let got: Vec<u64> =
+                            dy[4 * j..4 * j + 4].iter().map(|v| v.to_bits()).collect();
                         assert_eq!(
-                            model.body_derivatives(&y, j),
-                            dy[4 * j..4 * j + 4],
-                            "{k:?}, {n} bodies, body {j}"
+                            want[..],
+                            got[..],
+                            "{k:?}, {n} bodies, body {j}, round {round}"
+                        );
+                        let one = model.body_derivatives(&y, j).map(f64::to_bits);
+                        assert_eq!(
+                            want, one,
+                            "{k:?} one body, {n} bodies, body {j}, round {round}"
                         );
                     }
                 }
