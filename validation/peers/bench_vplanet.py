@@ -27,9 +27,11 @@ Runs, one after the other in this invocation:
       (default 1 (VPLanet's default), 0.1) over --vplanet-years, CPU-s per Myr and the max
       |obliquity difference| to the dEta --eta run of (c); milank's successive-tolerance
       differences are also given over that span, for an equal-accuracy comparison.
-Each milank run is timed twice: as `milank run` writes it (with its figures, ~0.2 CPU-s for
-Kepler-62's five bodies) and with --no-plots (code "milank --no-plots"; VPLanet draws no
-figures), and the ratio is given for both ("<pair>" and "<pair>, no figures").
+Each run of (a)-(c), milank's and VPLanet's alike, is repeated --repeats times (default 3) and
+its least CPU time kept (every repeat's is in the JSON): single runs on a shared 2-core machine
+vary by up to ~1.5x with the other core's load. Each milank run is timed twice: as `milank run`
+writes it (with its figures, ~0.2 CPU-s for Kepler-62's five bodies) and with --no-plots (code
+"milank --no-plots"; VPLanet draws no figures), and the ratio is given for both ("<pair>" and "<pair>, no figures").
 Wall time (time.perf_counter) and CPU time (user+sys of the child, from
 resource.getrusage(RUSAGE_CHILDREN) deltas) of each run; CPU-s per simulated Myr; the ratio
 VPLanet/milank of CPU-s per Myr. Prints a markdown table and writes the JSON with the command
@@ -72,6 +74,17 @@ def timed(cmd, cwd=None):
     if p.returncode != 0:
         raise RuntimeError(f"{shlex.join(cmd)} failed ({p.returncode}):\n{p.stderr[-3000:]}")
     return wall, cpu, p
+
+
+def timed_best(cmd, cwd=None, repeats=1):
+    """timed() `repeats` times: (min wall_s, min cpu_s, every cpu_s). The same for both codes:
+    on a shared machine the load of the other core inflates single runs by up to ~1.5x."""
+    walls, cpus = [], []
+    for _ in range(max(1, repeats)):
+        wall, cpu, _ = timed(cmd, cwd=cwd)
+        walls.append(wall)
+        cpus.append(cpu)
+    return min(walls), min(cpus), cpus
 
 
 def cpu_model():
@@ -197,9 +210,10 @@ def tolerance_check(a, work, stem, body, vpl_dir):
     return res
 
 
-def row(label, code, years, wall, cpu, extrapolated):
+def row(label, code, years, wall, cpu, extrapolated, cpus=None):
+    """One timed run; `cpus`: the CPU-s of each repeat when it was repeated (cpu is their min)."""
     per_myr = cpu / (abs(years) / 1e6)
-    return {
+    r = {
         "run": label,
         "pair": label.split(") ", 1)[-1],
         "code": code,
@@ -210,6 +224,9 @@ def row(label, code, years, wall, cpu, extrapolated):
         "wall_s_per_myr": round(wall / (abs(years) / 1e6), 3),
         "per_myr_extrapolated": extrapolated,
     }
+    if cpus:
+        r["cpu_s_each_run"] = [round(c, 3) for c in cpus]
+    return r
 
 
 def main():
@@ -222,6 +239,8 @@ def main():
     ap.add_argument("--eta", type=float, default=0.01, help="VPLanet dEta")
     ap.add_argument("--out", default=None, help="JSON path (default data/peers/bench_vplanet_<case>.json)")
     ap.add_argument("--workdir", default=None, help="keep run directories here (default: temp)")
+    ap.add_argument("--repeats", type=int, default=3,
+                    help="(a)-(c): run each code this many times and keep its least CPU time")
     ap.add_argument("--no-spin", action="store_true", help="skip (c) and (d)")
     ap.add_argument("--no-tolerance-check", action="store_true", help="skip (d)")
     ap.add_argument("--eta-scan", type=lambda x: [float(v) for v in x.split(",") if v],
@@ -245,20 +264,22 @@ def main():
     # (a) milank RD4 orbits only
     orbit_case = vc.modified_case_copy(a.case, os.path.join(work, f"{stem}_orbits.toml"),
                                        drop_spin=True, model="rd4", years=a.years)
-    wall, cpu, _ = timed([a.milank, "run", orbit_case, "--out", os.path.join(work, "milank_rd4"),
-                          "--model", "rd4", "--years", repr(a.years), "--quiet"])
-    rows.append(row("(a) orbits RD4", "milank", a.years, wall, cpu, False))
+    wall, cpu, cpus = timed_best([a.milank, "run", orbit_case, "--out",
+                                  os.path.join(work, "milank_rd4"), "--model", "rd4", "--years",
+                                  repr(a.years), "--quiet"], repeats=a.repeats)
+    rows.append(row("(a) orbits RD4", "milank", a.years, wall, cpu, False, cpus))
     # The same without the figures (VPLanet draws none): the integration's own cost.
-    wall, cpu, _ = timed([a.milank, "run", orbit_case, "--out", os.path.join(work, "milank_rd4_np"),
-                          "--model", "rd4", "--years", repr(a.years), "--quiet", "--no-plots"])
-    rows.append(row("(a) orbits RD4", NO_FIGURES, a.years, wall, cpu, False))
+    wall, cpu, cpus = timed_best([a.milank, "run", orbit_case, "--out",
+                                  os.path.join(work, "milank_rd4_np"), "--model", "rd4", "--years",
+                                  repr(a.years), "--quiet", "--no-plots"], repeats=a.repeats)
+    rows.append(row("(a) orbits RD4", NO_FIGURES, a.years, wall, cpu, False, cpus))
 
     # (b) VPLanet RD4 orbits only
     d = os.path.join(work, "vplanet_rd4")
     info = vc.write_case(orbit_case, d, model="rd4", years=a.vplanet_years,
                          output_years=out_years, spin=False, eta=a.eta)
-    wall, cpu, _ = timed([vc.need_vplanet(), "vpl.in"], cwd=d)
-    rows.append(row("(b) orbits RD4", "VPLanet DistOrb", a.vplanet_years, wall, cpu, vpl_extrap))
+    wall, cpu, cpus = timed_best([vc.need_vplanet(), "vpl.in"], cwd=d, repeats=a.repeats)
+    rows.append(row("(b) orbits RD4", "VPLanet DistOrb", a.vplanet_years, wall, cpu, vpl_extrap, cpus))
     notes += info["notes"]
 
     # (c) with spins
@@ -271,22 +292,24 @@ def main():
             if spin_supported:
                 full = vc.modified_case_copy(a.case, os.path.join(work, f"{stem}_spin.toml"),
                                              model="rd4", years=a.years)
-                wall, cpu, _ = timed([a.milank, "run", full, "--out",
-                                      os.path.join(work, "milank_rd4_spin"), "--model", "rd4",
-                                      "--years", repr(a.years), "--quiet"])
-                rows.append(row("(c) orbits RD4 + spin", "milank", a.years, wall, cpu, False))
-                wall, cpu, _ = timed([a.milank, "run", full, "--out",
-                                      os.path.join(work, "milank_rd4_spin_np"), "--model", "rd4",
-                                      "--years", repr(a.years), "--quiet", "--no-plots"])
-                rows.append(row("(c) orbits RD4 + spin", NO_FIGURES, a.years, wall, cpu, False))
+                wall, cpu, cpus = timed_best([a.milank, "run", full, "--out",
+                                              os.path.join(work, "milank_rd4_spin"), "--model",
+                                              "rd4", "--years", repr(a.years), "--quiet"],
+                                             repeats=a.repeats)
+                rows.append(row("(c) orbits RD4 + spin", "milank", a.years, wall, cpu, False, cpus))
+                wall, cpu, cpus = timed_best([a.milank, "run", full, "--out",
+                                              os.path.join(work, "milank_rd4_spin_np"), "--model",
+                                              "rd4", "--years", repr(a.years), "--quiet",
+                                              "--no-plots"], repeats=a.repeats)
+                rows.append(row("(c) orbits RD4 + spin", NO_FIGURES, a.years, wall, cpu, False, cpus))
             else:
                 notes.append("milank does not write obliquity_deg yet: (c) has VPLanet only")
             d = os.path.join(work, "vplanet_rd4_spin")
             info = vc.write_case(a.case, d, model="rd4", years=a.vplanet_years,
                                  output_years=out_years, spin=True, eta=a.eta)
-            wall, cpu, _ = timed([vc.need_vplanet(), "vpl.in"], cwd=d)
+            wall, cpu, cpus = timed_best([vc.need_vplanet(), "vpl.in"], cwd=d, repeats=a.repeats)
             rows.append(row("(c) orbits RD4 + spin", "VPLanet DistOrb+DistRot", a.vplanet_years,
-                            wall, cpu, vpl_extrap))
+                            wall, cpu, vpl_extrap, cpus))
             notes += info["notes"]
             vpl_spin_dir = d
         if spin_supported and not a.no_tolerance_check:
@@ -318,6 +341,7 @@ def main():
         "milank_commit": git_commit(),
         "vplanet_version": vc.vplanet_version(),
         "vplanet_eta": a.eta,
+        "repeats": a.repeats,
         "output_years": out_years,
         "milank_spin_supported": spin_supported,
         "spin_bodies": spin_bodies,
