@@ -1168,17 +1168,30 @@ pub(crate) mod avx512 {
         // Finite: sum - sum == 0 fails for inf and NaN.
         let finite = _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(_mm512_sub_pd(sum, sum), _mm512_setzero_pd());
         let in_range = _mm512_cmp_pd_mask::<_CMP_LE_OQ>(_mm512_abs_pd(z), one);
-        let good = done & finite & in_range;
+        // The positions (all the kick that follows needs first) are written on the lanes
+        // that converged in range without waiting for the velocities' two divisions and
+        // the finiteness test that needs them; a lane that then fails it gets its old
+        // position back below. The same values as blending both with `good`.
+        let advanced = done & in_range;
         let mut xn = x;
-        let mut un = u;
         for c in 0..3 {
             let xc = _mm512_add_pd(x[c], _mm512_fmadd_pd(fm1, x[c], _mm512_mul_pd(g, u[c])));
-            let uc = _mm512_add_pd(u[c], _mm512_fmadd_pd(fdot, x[c], _mm512_mul_pd(gdm1, u[c])));
-            xn[c] = _mm512_mask_mov_pd(x[c], good, xc);
-            un[c] = _mm512_mask_mov_pd(u[c], good, uc);
+            xn[c] = _mm512_mask_mov_pd(x[c], advanced, xc);
         }
         store3(&mut l8.x, &xn);
+        let good = advanced & finite;
+        let mut un = u;
+        for c in 0..3 {
+            let uc = _mm512_add_pd(u[c], _mm512_fmadd_pd(fdot, x[c], _mm512_mul_pd(gdm1, u[c])));
+            un[c] = _mm512_mask_mov_pd(u[c], good, uc);
+        }
         store3(&mut l8.u, &un);
+        if good != advanced {
+            for c in 0..3 {
+                xn[c] = _mm512_mask_mov_pd(xn[c], advanced & !good, x[c]);
+            }
+            store3(&mut l8.x, &xn);
+        }
         good
     }
 
