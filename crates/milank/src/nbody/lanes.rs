@@ -194,6 +194,9 @@ pub struct Lanes8 {
     kgr: Lane,
     /// Encounter threshold^2 (au^2) of the pair (lane, lane + shift), shifts 1..=4 (0 = none).
     thr2: [Lane; 4],
+    /// For the body count `.0` of the last [`Lanes8::load_thresholds`], where each entry of
+    /// `thr2` is in its table (built once: the reload runs after every check).
+    thr_src: (usize, [[Option<u32>; LANES]; 4]),
     /// The kernels in use (supported by this CPU: checked when set).
     isa: LaneIsa,
 }
@@ -374,6 +377,7 @@ impl Lanes8 {
             gm2: [0.0; 2 * LANES],
             kgr: Lane::default(),
             thr2: [Lane::default(); 4],
+            thr_src: (0, [[None; LANES]; 4]),
             isa: kernels_for_cpu(),
         };
         for l in n..LANES {
@@ -419,7 +423,10 @@ impl Lanes8 {
         {
             // SAFETY: `isa` is only ever set to a supported instruction set (new, set_isa).
             let (ok, al) = unsafe { avx512::bound_orbits(self) };
-            a[1..=self.n].copy_from_slice(&al[..self.n]);
+            // (A loop: n <= 8 values, cheaper than the call of a copy.)
+            for (dst, &v) in a[1..=self.n].iter_mut().zip(&al[..self.n]) {
+                *dst = v;
+            }
             let planets = ((1u32 << self.n) - 1) as u8;
             Some(ok & planets == planets)
         }
@@ -466,14 +473,28 @@ impl Lanes8 {
 
     /// Copies the pair thresholds (row-major `nb x nb`, upper triangle) into the shifts.
     pub fn load_thresholds(&mut self, thr2: &[f64], nb: usize) {
+        if self.thr_src.0 != nb {
+            self.thr_src = (nb, Self::threshold_sources(self.n, nb));
+        }
+        let src = &self.thr_src.1;
         for s in 0..4 {
             for l in 0..LANES {
-                self.thr2[s].0[l] = match pair_of_shift(s, l, self.n) {
-                    Some((i, j)) => thr2[i * nb + j],
-                    None => 0.0,
-                };
+                // The sources were built for `nb` bodies: in `thr2` (`nb^2` entries) or 0.
+                self.thr2[s].0[l] = src[s][l].map_or(0.0, |k| thr2[k as usize]);
             }
         }
+    }
+
+    /// Where each lane's threshold of each shift is in a row-major `nb x nb` table (the
+    /// pair of [`pair_of_shift`]; `None` for a lane without a pair).
+    fn threshold_sources(n: usize, nb: usize) -> [[Option<u32>; LANES]; 4] {
+        let mut src = [[None; LANES]; 4];
+        for (s, row) in src.iter_mut().enumerate() {
+            for (l, k) in row.iter_mut().enumerate() {
+                *k = pair_of_shift(s, l, n).map(|(i, j)| (i * nb + j) as u32);
+            }
+        }
+        src
     }
 
     /// Kepler drift of every lane by `h` (yr) about `G m_0`.

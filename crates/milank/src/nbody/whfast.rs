@@ -888,13 +888,14 @@ impl Simulation {
     /// check.
     fn refresh_thresholds(&mut self) {
         let n = self.bodies.n();
+        let a = &self.a_scratch[..n];
+        // Row by row, without an index check per pair (it runs at every check).
         for i in 1..n {
-            for j in (i + 1)..n {
-                let rh = self.hill_factor
-                    * self.hill_mass[i * n + j]
-                    * 0.5
-                    * (self.a_scratch[i] + self.a_scratch[j]);
-                self.bodies.thr2[i * n + j] = rh * rh;
+            let hill = &self.hill_mass[i * n + i + 1..(i + 1) * n];
+            let thr2 = &mut self.bodies.thr2[i * n + i + 1..(i + 1) * n];
+            for ((t, &m), &aj) in thr2.iter_mut().zip(hill).zip(&a[i + 1..]) {
+                let rh = self.hill_factor * m * 0.5 * (a[i] + aj);
+                *t = rh * rh;
             }
         }
     }
