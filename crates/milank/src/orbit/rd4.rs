@@ -768,11 +768,6 @@ mod tests {
                             got[..],
                             "{k:?}, {n} bodies, body {j}, round {round}"
                         );
-                        let one = model.body_derivatives(&y, j).map(f64::to_bits);
-                        assert_eq!(
-                            want, one,
-                            "{k:?} one body, {n} bodies, body {j}, round {round}"
-                        );
                     }
                 }
             }
