@@ -1397,4 +1397,68 @@ mod tests {
             assert!(e.iter().all(|&x| x < 1e-15), "{e:?}");
         }
     }
+
+    /// Every term of the short-step series counts: where the last kept term of `short_g` is
+    /// >= 1000 times the first omitted one (|beta d^2| = 0.02), `short_g` equals the full
+    /// Stumpff series to twice that omitted term (z^4/8!, z^3 d/7!, z^3 d^2/8!); and
+    /// `radius_after`'s error falls as d^6 (ratio 64 when d halves: a wrong d^5 or d^4
+    /// coefficient would give 32 or 16), against `r0 G0 + eta G1 + mu G2` at `s + d`.
+    #[test]
+    fn short_step_series_keep_every_term() {
+        let full = |beta: f64, s: f64| {
+            let (c2, c3) = c2c3(beta * s * s);
+            let (g2, g3) = (c2 * s * s, c3 * s * s * s);
+            (1.0 - beta * g2, s - beta * g3, g2)
+        };
+        for beta in [39.0, -20.0, 1.5] {
+            let d = (0.02 / f64::abs(beta)).sqrt();
+            let z: f64 = beta * d * d;
+            let (a0, a1, a2) = short_g(beta, d);
+            let (e0, e1, e2) = full(beta, d);
+            let omitted = [
+                z.powi(4) / 40320.0,
+                z.abs().powi(3) * d / 5040.0,
+                z.abs().powi(3) * d * d / 40320.0,
+            ];
+            let kept = [
+                z.abs().powi(3) / 720.0,
+                z * z * d / 120.0,
+                z * z * d * d / 720.0,
+            ];
+            let err = [(a0 - e0).abs(), (a1 - e1).abs(), (a2 - e2).abs()];
+            println!(
+                "beta {beta}: errors {err:?}, omitted {omitted:?}, last kept {kept:?}"
+            );
+            for k in 0..3 {
+                assert!(kept[k] >= 1000.0 * omitted[k], "test too weak at term {k}");
+                assert!(
+                    err[k] <= 2.0 * omitted[k],
+                    "G{k}: {:.3e} > 2 x {:.3e}",
+                    err[k],
+                    omitted[k]
+                );
+            }
+        }
+        let (beta, r0, eta, mu) = (39.0, 0.35, 0.4, 39.5);
+        let zeta = mu - beta * r0;
+        let s = 0.05;
+        let (g0, g1, g2) = full(beta, s);
+        let t1 = r0 + eta * g1 + zeta * g2;
+        let t2 = eta * g0 + zeta * g1;
+        let t3 = zeta * g0 - beta * eta * g1;
+        let err = |d: f64| {
+            let (ge0, ge1, ge2) = full(beta, s + d);
+            (radius_after(beta, t1, t2, t3, d) - (r0 * ge0 + eta * ge1 + mu * ge2)).abs()
+        };
+        let (e1, e2) = (err(0.04), err(0.02));
+        println!(
+            "radius_after: error {e1:.3e} at d = 0.04, {e2:.3e} at 0.02, ratio {:.1}",
+            e1 / e2
+        );
+        assert!(
+            (45.0..90.0).contains(&(e1 / e2)),
+            "order: ratio {}",
+            e1 / e2
+        );
+    }
 }
