@@ -1398,8 +1398,8 @@ mod tests {
         }
     }
 
-    /// Every term of the short-step series counts: where the last kept term of `short_g` is
-    /// >= 1000 times the first omitted one (|beta d^2| = 0.02), `short_g` equals the full
+    /// Every term of the short-step series counts: where the last kept term of `short_g` is at
+    /// least 1000 times the first omitted one (|beta d^2| = 0.02), `short_g` equals the full
     /// Stumpff series to twice that omitted term (z^4/8!, z^3 d/7!, z^3 d^2/8!); and
     /// `radius_after`'s error falls as d^6 (ratio 64 when d halves: a wrong d^5 or d^4
     /// coefficient would give 32 or 16), against `r0 G0 + eta G1 + mu G2` at `s + d`.
