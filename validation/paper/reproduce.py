@@ -27,6 +27,8 @@ import sys
 import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+sys.path.insert(0, os.path.join(ROOT, "validation", "ensembles"))
+from mars_ensemble import quantile  # noqa: E402  (type-7 sample quantile, one definition)
 CASES = os.path.join(ROOT, "validation", "cases")
 
 
@@ -791,15 +793,6 @@ def read_series(path, *cols):
 
 def mean(v):
     return sum(v) / len(v)
-
-
-def quantile(v, q):
-    """Linear-interpolation quantile of a sample (type 7 of Hyndman & Fan 1996)."""
-    s = sorted(v)
-    x = q * (len(s) - 1)
-    i = int(math.floor(x))
-    j = min(i + 1, len(s) - 1)
-    return s[i] + (x - i) * (s[j] - s[i])
 
 
 def fig2_mars_nbody(ctx):
