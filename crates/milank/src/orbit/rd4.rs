@@ -601,16 +601,7 @@ impl Rd4History {
                 self.cache_y.copy_from_slice(&self.y0);
             } else {
                 self.advance_to(t)?;
-                let seg = self
-                    .segs
-                    .iter()
-                    .rev()
-                    .find(|s| s.contains(t))
-                    .ok_or_else(|| Error::Integration {
-                        t_yr: t,
-                        message: "orbit history asked for a time already released".into(),
-                    })?;
-                seg.eval(t, &mut self.cache_y);
+                eval_kept(&self.segs, t, &mut self.cache_y)?;
             }
             self.cache_t = t;
         }
@@ -626,6 +617,21 @@ impl Rd4History {
         }
         Ok((&self.cache_y, &self.cache_dy))
     }
+}
+
+/// The state at `t` from the kept dense-output segments `segs` (the latest that covers `t`)
+/// into `out`: an error when none does (`t` was released). Shared by the RD4 histories.
+pub(super) fn eval_kept(segs: &VecDeque<DenseSegment>, t: f64, out: &mut [f64]) -> Result<()> {
+    let seg = segs
+        .iter()
+        .rev()
+        .find(|s| s.contains(t))
+        .ok_or_else(|| Error::Integration {
+            t_yr: t,
+            message: "orbit history asked for a time already released".into(),
+        })?;
+    seg.eval(t, out);
+    Ok(())
 }
 
 impl OrbitHistory for Rd4History {

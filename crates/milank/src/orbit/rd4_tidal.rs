@@ -96,7 +96,7 @@
 use std::collections::VecDeque;
 
 use super::history::{OrbitHistory, OrbitSample};
-use super::rd4::Rd4Model;
+use super::rd4::{eval_kept, Rd4Model};
 use crate::error::{Error, Result};
 use crate::integrate::{DenseSegment, Integrator, OdeSystem, Options};
 use crate::system::System;
@@ -731,16 +731,7 @@ impl TidalRd4History {
                 self.cache_y.copy_from_slice(&self.y0);
             } else {
                 self.advance_to(t)?;
-                let seg = self
-                    .segs
-                    .iter()
-                    .rev()
-                    .find(|s| s.contains(t))
-                    .ok_or_else(|| Error::Integration {
-                        t_yr: t,
-                        message: "orbit history asked for a time already released".into(),
-                    })?;
-                seg.eval(t, &mut self.cache_y);
+                eval_kept(&self.segs, t, &mut self.cache_y)?;
             }
             self.cache_t = t;
         }
