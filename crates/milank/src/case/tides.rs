@@ -275,25 +275,7 @@ fn read_star(ctx: &Ctx, st: Option<&toml::Table>, cpl: bool) -> Result<(f64, f64
     let mut s = Table::new(ctx, "star", st);
     let m_star = s.req_f64("mass_msun", "> 0, solar masses")?;
     s.check("mass_msun", m_star, &limits::STAR_MASS_MSUN)?;
-    let r_star_au = match (s.opt_f64("radius_rsun")?, s.opt_f64("radius_au")?) {
-        (Some(r), None) => {
-            s.check("radius_rsun", r, &limits::STAR_RADIUS_RSUN)? * VPLANET_RSUN_M / AU_M
-        }
-        (None, Some(r)) => s.check("radius_au", r, &limits::STAR_RADIUS_AU)?,
-        (Some(_), Some(_)) => {
-            return Err(s.err(
-                "radius_au",
-                "give one of radius_rsun and radius_au, not both",
-            ))
-        }
-        (None, None) => {
-            return Err(s.err(
-                "radius_rsun",
-                "missing: give radius_rsun (solar radii) or radius_au (the radius of the \
-                 star's tidal bulge)",
-            ))
-        }
-    };
+    let r_star_au = star_radius_au(&mut s)?;
     let star_t = body_tides(&mut s, cpl)?;
     s.finish(STAR_KEYS)?;
     Ok((m_star, r_star_au, star_t))
@@ -413,6 +395,26 @@ fn build_spec(
         years: run.years,
         output_years: run.output_years,
         rel_tol: run.rel_tol,
+    }
+}
+
+/// The star's radius, au, from exactly one of `radius_rsun` (solar radii, VPLanet's
+/// `RSUN`) and `radius_au` in the table `t` ([star] or [star.tides]).
+fn star_radius_au(t: &mut Table) -> Result<f64> {
+    match (t.opt_f64("radius_rsun")?, t.opt_f64("radius_au")?) {
+        (Some(r), None) => {
+            Ok(t.check("radius_rsun", r, &limits::STAR_RADIUS_RSUN)? * VPLANET_RSUN_M / AU_M)
+        }
+        (None, Some(r)) => t.check("radius_au", r, &limits::STAR_RADIUS_AU),
+        (Some(_), Some(_)) => Err(t.err(
+            "radius_au",
+            "give one of radius_rsun and radius_au, not both",
+        )),
+        (None, None) => Err(t.err(
+            "radius_rsun",
+            "missing: give radius_rsun (solar radii) or radius_au (the radius of the \
+             star's tidal bulge)",
+        )),
     }
 }
 
@@ -632,25 +634,7 @@ fn run_star_tide(
     t.check("rot_period_days", rot, &limits::ROT_PERIOD_DAYS)?;
     let obl = t.opt_f64("obliquity_deg")?.unwrap_or(0.0);
     t.check("obliquity_deg", obl, &limits::OBLIQUITY_DEG)?;
-    let radius_au = match (t.opt_f64("radius_rsun")?, t.opt_f64("radius_au")?) {
-        (Some(r), None) => {
-            t.check("radius_rsun", r, &limits::STAR_RADIUS_RSUN)? * VPLANET_RSUN_M / AU_M
-        }
-        (None, Some(r)) => t.check("radius_au", r, &limits::STAR_RADIUS_AU)?,
-        (Some(_), Some(_)) => {
-            return Err(t.err(
-                "radius_au",
-                "give one of radius_rsun and radius_au, not both",
-            ))
-        }
-        (None, None) => {
-            return Err(t.err(
-                "radius_rsun",
-                "missing: give radius_rsun (solar radii) or radius_au (the radius of the \
-                 star's tidal bulge)",
-            ))
-        }
-    };
+    let radius_au = star_radius_au(&mut t)?;
     t.finish(RUN_STAR_TIDE_KEYS)?;
     Ok(crate::orbit::rd4_tidal::TideParams {
         radius_au,

@@ -1426,9 +1426,7 @@ mod tests {
                 z * z * d * d / 720.0,
             ];
             let err = [(a0 - e0).abs(), (a1 - e1).abs(), (a2 - e2).abs()];
-            println!(
-                "beta {beta}: errors {err:?}, omitted {omitted:?}, last kept {kept:?}"
-            );
+            println!("beta {beta}: errors {err:?}, omitted {omitted:?}, last kept {kept:?}");
             for k in 0..3 {
                 assert!(kept[k] >= 1000.0 * omitted[k], "test too weak at term {k}");
                 assert!(

@@ -195,6 +195,30 @@ pub enum Reuse {
     Shared,
 }
 
+/// Chunks of a live RD4 run advanced when no spin drove it (see [`advance_in_chunks`]).
+const RECORD_CHUNKS: u32 = 200;
+
+/// Advances a live RD4 run that no spin drove to `years` in [`RECORD_CHUNKS`] chunks,
+/// `advance(t)` at each chunk's end (which should release the dense output behind it, so
+/// memory stays bounded), reporting the fraction done to `progress`.
+fn advance_in_chunks(
+    years: f64,
+    progress: &mut dyn FnMut(f64),
+    mut advance: impl FnMut(f64) -> Result<()>,
+) -> Result<()> {
+    let chunk = years / f64::from(RECORD_CHUNKS);
+    for c in 1..=RECORD_CHUNKS {
+        let t = if c == RECORD_CHUNKS {
+            years
+        } else {
+            chunk * f64::from(c)
+        };
+        advance(t)?;
+        progress(f64::from(c) / f64::from(RECORD_CHUNKS));
+    }
+    Ok(())
+}
+
 impl OrbitSource {
     /// The orbits of `sys` under `settings.model` over `settings.years`. The N-body model
     /// runs its whole integration here (`progress` moves a bar through `tick(fraction)`).
@@ -423,19 +447,11 @@ impl OrbitSource {
                 if spins_ran {
                     hist.run_to_end()?;
                 } else {
-                    // No spin drove the integration: advance it in 200 chunks, releasing
-                    // the dense output behind (bounded memory).
-                    let chunk = src.years / 200.0;
-                    for c in 1..=200 {
-                        let t = if c == 200 {
-                            src.years
-                        } else {
-                            chunk * c as f64
-                        };
+                    advance_in_chunks(src.years, progress, |t| {
                         hist.state_at(t)?;
                         hist.release_before(t);
-                        progress(c as f64 / 200.0);
-                    }
+                        Ok(())
+                    })?;
                 }
                 let a = hist.model().a_au().to_vec();
                 for (t, y) in hist.take_recorded() {
@@ -453,17 +469,11 @@ impl OrbitSource {
                 if spins_ran {
                     hist.run_to_end()?;
                 } else {
-                    let chunk = src.years / 200.0;
-                    for c in 1..=200 {
-                        let t = if c == 200 {
-                            src.years
-                        } else {
-                            chunk * c as f64
-                        };
+                    advance_in_chunks(src.years, progress, |t| {
                         hist.state_at(t)?;
                         hist.release_before(t);
-                        progress(c as f64 / 200.0);
-                    }
+                        Ok(())
+                    })?;
                 }
                 let n = nb;
                 for (t, y) in hist.take_recorded() {
