@@ -28,7 +28,10 @@ WHFast512 (AVX512, at most 8 planets, needs G = 1: the systems are rescaled to a
 time unit 1/k day) is timed if `sim.integrator = "whfast512"` runs here; its steps are counted
 from sim.t (it concatenates steps). Beside it: milank's same map (democratic heliocentric, no
 corrector) on SIMD lanes (`WhOptions.vectorized`, criterion ids `<system>_dh_lanes_x100`, 100
-steps per iteration) and on the scalar kernels (`<system>_dh_scalar_x100`).
+steps per iteration) and on the scalar kernels (`<system>_dh_scalar_x100`). And the default
+map (`jacobi_lanes`, corrector 11) against WHFast512 side by side: --side-rounds interleaved
+rounds, each one WHFast512 timing and one milank timing (`examples/nbody_maps.rs`) of about
+--side-seconds, the least of each code's rounds compared, and how many rounds milank won.
 
 Writes the JSON (--out) with the command, date, machine (nproc, CPU model, AVX512 flags, load
 averages before/after) and prints a markdown table. Needs rebound (5.2.2), reboundx (5.1.0).
@@ -323,6 +326,10 @@ def main():
     ap.add_argument("--no-cli", action="store_true", help="skip the milank end-to-end runs")
     ap.add_argument("--maps-example", default=os.path.join(REPO, "target/release/examples/nbody_maps"),
                     help="examples/nbody_maps.rs binary (cargo build --release --example nbody_maps)")
+    ap.add_argument("--side-rounds", type=int, default=8,
+                    help="side by side: interleaved rounds of WHFast512 and the default map")
+    ap.add_argument("--side-seconds", type=float, default=0.4,
+                    help="side by side: length of each code's timing in a round")
     ap.add_argument("--maps-years", default="sun8_dt8d=1e5,kepler62A=1e3,tsys=1e3",
                     help="energy-error span per system for the milank maps table")
     a = ap.parse_args()
@@ -378,34 +385,52 @@ def main():
         print(f"not made: milank maps table ({a.maps_example} missing)", file=sys.stderr)
 
     # The default map (jacobi_lanes, corrector 11) against WHFast512 (democratic heliocentric,
-    # no corrector: REBOUND 5.2 has none for it) in one run, interleaved per system: WHFast512
-    # timed just before and just after milank (its best of both kept), milank's min of
-    # --repeats; each with its energy error over the maps' span.
+    # no corrector: REBOUND 5.2 has none for it) in one run, interleaved per system: --side-rounds
+    # rounds of one WHFast512 timing and one milank timing of about --side-seconds each (the
+    # same exposure to the shared machine's load, which changed the speed of both by up to 1.5x
+    # within minutes), the least of each code's rounds kept; each code's energy error over the
+    # maps' span from a separate, untimed run.
     side = {}
     if os.path.exists(a.maps_example):
         for item in a.maps_years.split(","):
             sid, yrs = item.split("=")
             make = SYSTEMS[sid][0]
-            print(f"side by side {sid}: WHFast512, milank jacobi_lanes, WHFast512 ...",
-                  file=sys.stderr, flush=True)
-            before, note = time_whfast512(make, 0, a.repeats, a.seconds)
+            print(f"side by side {sid}: {a.side_rounds} rounds of WHFast512 and milank "
+                  "jacobi_lanes ...", file=sys.stderr, flush=True)
+            w_rounds, m_rounds, note = [], [], None
+            for _ in range(a.side_rounds):
+                res, note = time_whfast512(make, 0, 1, a.side_seconds)
+                if res is None:
+                    break
+                w_rounds.append(res["cpu_ns_per_step_best"])
+                # About --side-seconds of milank steps at WHFast512's speed.
+                steps = max(10000, int(a.side_seconds / (res["cpu_ns_per_step_best"] * 1e-9)))
+                out = subprocess.run([a.maps_example, "--systems", sid, "--years", "0", "--maps",
+                                      "jacobi_lanes", "--repeats", "1", "--timing-steps",
+                                      str(steps)], capture_output=True, text=True,
+                                     check=True).stdout
+                m_rounds.append(json.loads(out.splitlines()[0])["ns_per_step"])
             out = subprocess.run([a.maps_example, "--systems", sid, "--years", yrs, "--maps",
-                                  "jacobi_lanes", "--repeats", str(a.repeats),
-                                  "--timing-steps", "100000"],
+                                  "jacobi_lanes", "--repeats", "1", "--timing-steps", "1000"],
                                  capture_output=True, text=True, check=True).stdout
             mil = json.loads(out.splitlines()[0])
-            after, _ = time_whfast512(make, 0, a.repeats, a.seconds)
-            if before is None or after is None:
+            if not w_rounds:
                 side[sid] = {"status": note, "milank_jacobi_lanes": mil}
                 continue
-            best = min(before["cpu_ns_per_step_best"], after["cpu_ns_per_step_best"])
+            mil["ns_per_step"] = min(m_rounds)
+            mil["timing"] = "least of the rounds (milank_rounds_ns); energy from an untimed run"
+            best = min(w_rounds)
             side[sid] = {
                 "status": note,
-                "whfast512_before": before, "whfast512_after": after,
+                "rounds": a.side_rounds,
+                "seconds_per_timing": a.side_seconds,
+                "whfast512_rounds_ns": w_rounds,
+                "milank_rounds_ns": m_rounds,
                 "whfast512_best_ns": best,
                 "whfast512_energy_rel_error_max": whfast512_energy_error(make, float(yrs)),
                 "milank_jacobi_lanes": mil,
                 "ratio_milank_over_whfast512": round(mil["ns_per_step"] / best, 3),
+                "rounds_milank_faster": sum(m < w for m, w in zip(m_rounds, w_rounds)),
             }
 
     # Each Jacobi map against REBOUND WHFast (Jacobi, corrector 11, lazy) on the same system,
@@ -486,8 +511,8 @@ def main():
                   f"{mp['energy_rel_error_max']:.1e} ({mp['years']:g}) | "
                   f"{f'{rb:.0f}' if rb else '-'} | {ra if ra is not None else '-'} |")
     if side:
-        print("\n| system | WHFast512 CPU ns/step (best of before/after) | its max \\|dE/E\\| | milank jacobi_lanes (default, corr 11) CPU ns/step (min) | its max \\|dE/E\\| | span yr | milank / WHFast512 |")
-        print("|---|---:|---:|---:|---:|---:|---:|")
+        print("\n| system | WHFast512 CPU ns/step (least of the rounds) | its max \\|dE/E\\| | milank jacobi_lanes (default, corr 11) CPU ns/step (least of the rounds) | its max \\|dE/E\\| | span yr | milank / WHFast512 | rounds milank faster |")
+        print("|---|---:|---:|---:|---:|---:|---:|---:|")
         for sid, w in side.items():
             mil = w["milank_jacobi_lanes"]
             if "whfast512_best_ns" not in w:
@@ -497,7 +522,8 @@ def main():
             ew = w["whfast512_energy_rel_error_max"]
             print(f"| {sid} | {w['whfast512_best_ns']:.0f} | {f'{ew:.1e}' if ew is not None else '-'} | "
                   f"{mil['ns_per_step']:.0f} | {mil['energy_rel_error_max']:.1e} | {mil['years']:g} | "
-                  f"{w['ratio_milank_over_whfast512']:.2f} |")
+                  f"{w['ratio_milank_over_whfast512']:.3f} | "
+                  f"{w['rounds_milank_faster']} of {w['rounds']} |")
     if cli:
         print("\n| system | milank run --model nbody: CPU ns/step (best / median) | wall ns/step (median) | steps |")
         print("|---|---:|---:|---:|")
