@@ -565,8 +565,8 @@ fn held_at_the_3n_over_2_jump_as_chattering_rk4() {
 /// `alpha ~ 1/Omega` as it slows) reaches `alpha / Omega = 1.5 (n/Omega)^2 J2 / C` = 1e-2
 /// (`MAX_ALPHA_OVER_SPIN`) at `Omega ~ 2.3 n`, a period of ~3.2 d, before it synchronises
 /// (7.4 d): the run records the first output past it (measured: 3.2006 d at 86.65 kyr
-/// against the predicted 3.1972 d, outputs every 50 yr; bound: within one output's
-/// spin-down, 2%) and goes on to lock (at 93.3 kyr). With `J2` following the rotation (`alpha ~ Omega`) it stays inside.
+/// against the predicted 3.1972 d, outputs every 50 yr; bound: above it by at most one
+/// output's spin-down, measured on the run) and goes on to lock (at 93.3 kyr). With `J2` following the rotation (`alpha ~ Omega`) it stays inside.
 #[test]
 fn a_spin_slowed_out_of_the_gyroscopic_regime_is_recorded() {
     let start = |dynamic_j2: bool| TidalStart {
@@ -592,10 +592,21 @@ fn a_spin_slowed_out_of_the_gyroscopic_regime_is_recorded() {
     // alpha / Omega = 1.5 (n / Omega)^2 J2 / C at e = 0 (seed paper Eq. 29 with S0 = 1).
     let omega_at_limit = n * (1.5 * p.j2_effective() / MOI / 1e-2).sqrt();
     let p_limit = TAU / omega_at_limit * DAYS_PER_YEAR;
-    eprintln!("left at {t} yr, {period} d (predicted {p_limit} d), alpha/Omega {ratio}");
+    // The record is the first output past the limit: its period lies within one output's
+    // spin-down (the period's rise from the output before, measured on this run) above it.
+    let i = fixed
+        .samples
+        .iter()
+        .position(|sm| sm.t_yr == t)
+        .expect("the record is an output");
+    let one_output = fixed.rot_period_days[i] - fixed.rot_period_days[i - 1];
+    eprintln!(
+        "left at {t} yr, {period} d (predicted {p_limit} d; one output's spin-down \
+         {one_output:.3e} d), alpha/Omega {ratio}"
+    );
     assert!(
-        period >= p_limit && period < 1.02 * p_limit,
-        "{period} d vs {p_limit} d"
+        period >= p_limit && period - p_limit <= one_output,
+        "{period} d vs {p_limit} d (+ {one_output} d)"
     );
     assert!((1e-2..1.05e-2).contains(&ratio), "{ratio}");
     assert!(fixed.lock_time_yr.is_some_and(|tl| tl > t));
