@@ -263,7 +263,9 @@ fn set_edits_star_tides_as_the_case_file_would() {
 /// falls measurably in 1e3 yr). The N-body orbit rows are block means (the filter), the RD4
 /// rows secular (and RD4 lets the star's spin evolve, N-body holds it): measured, a falls by
 /// 7.8041e-2 (RD4) and 7.8046e-2 (N-body), 6.5e-5 apart relative (bound 1e-3); without the
-/// star's tide the N-body a moves by 1.8e-15 (bound: a tenth of the tidal fall).
+/// star's tide the N-body a moves by 1.8e-15: the two-body problem keeps a, and rounding over
+/// the run's ~7.5e6 steps (dt = P / 20, P ~ 0.98 d), 1.1e-16 a step even if it grew linearly,
+/// stays below 1e-9 (the bound).
 #[test]
 fn the_stars_tide_acts_on_the_nbody_orbit() {
     let star = "[star.tides]\nk2 = 0.5\ntidal_tau_s = 1.0e4\nrad_gyra = 0.45\n\
@@ -282,7 +284,7 @@ rot_period_days = 20.0\nradius_rsun = 0.87\n";
     println!("a falls by {rd4:e} (RD4), {nbody:e} (N-body), {nbody_free:e} (N-body, no tide)");
     assert!(rd4 > 1e-4, "{rd4}");
     assert!((nbody / rd4 - 1.0).abs() < 1e-3, "{nbody} vs {rd4}");
-    assert!(nbody_free.abs() < 0.1 * rd4, "{nbody_free}");
+    assert!(nbody_free.abs() < 1e-9, "{nbody_free}");
 }
 
 /// The star's tide under N-body is refused, naming the key, where the force cannot carry
