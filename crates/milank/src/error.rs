@@ -340,6 +340,9 @@ pub fn fmt_number(x: f64) -> String {
     s
 }
 
+/// Where [`push_number`] writes a number without an exponent (by magnitude).
+const POSITIONAL: std::ops::Range<f64> = 1e-4..1e15;
+
 /// Appends [`fmt_number`]`(x)` to `out` (no allocation of its own: the CSV writers format
 /// millions of numbers into one line buffer).
 ///
@@ -372,7 +375,7 @@ pub fn push_number(out: &mut String, x: f64) {
     // Ryu's own layout is `std`'s apart from a trailing ".0" on whole numbers: positional in
     // [1e-5, 1e16), `d.ddde-X` outside.
     if !may_tie(a) {
-        if (1e-4..1e15).contains(&a) {
+        if POSITIONAL.contains(&a) {
             out.push_str(ryu.strip_suffix(".0").unwrap_or(ryu));
             return;
         }
@@ -386,7 +389,7 @@ pub fn push_number(out: &mut String, x: f64) {
     if x < 0.0 {
         out.push('-');
     }
-    if (1e-4..1e15).contains(&a) {
+    if POSITIONAL.contains(&a) {
         push_positional(out, digits, exp10);
     } else {
         push_scientific(out, digits, exp10);

@@ -30,10 +30,10 @@
 //! kernel (`JacobiKickLanes::fused_kick` in [`crate::nbody::jacobi_lanes`]: the Jacobi transforms as prefix sums across the
 //! lanes, no scalar pass), and the steps between synchronisations keep the state on the
 //! lanes (`JacobiLanes::resident_step`, as the democratic lanes do), and so is the periodic
-//! check (`Lanes8::bound_orbits`): Sun + 8 at 8 d, AVX-512, 353 -> 127 ns per step with the
-//! energy error unchanged (5.9e-11 over 1e5 yr), beside REBOUND's WHFast512 at 122 ns
-//! (democratic heliocentric, no corrector, 2.8e-9) in the same run
-//! (`data/peers/bench_rebound_avx512.json`). Otherwise
+//! check (`Lanes8::bound_orbits`): Sun + 8 at 8 d, AVX-512, 0.947 of the cost per step of
+//! REBOUND's WHFast512 (democratic heliocentric, no corrector) in interleaved rounds of one
+//! run, at an energy error of 5.9e-11 over 1e5 yr against its 2.8e-9
+//! (`data/peers/bench_rebound_avx512.json`, `docs/performance.md`). Otherwise
 //! the Jacobi transforms are scalar and shared with [`super::jacobi`]. The corrector's
 //! bookkeeping is shared with [`super::jacobi`]; only the order of the sums differs.
 
